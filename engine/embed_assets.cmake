@@ -1,0 +1,11 @@
+# Writes OUT: a C++ file with every JSON in FILES as (name, text) pairs.
+set(body "// Generated from assets/types/*.json. Do not edit.\n#include <string>\n#include <utility>\n#include <vector>\nnamespace arvo {\nconst std::vector<std::pair<std::string, std::string>>& builtinTypeAssets() {\n  static const std::vector<std::pair<std::string, std::string>> assets = {\n")
+list(SORT FILES)
+foreach(f ${FILES})
+  get_filename_component(name ${f} NAME)
+  file(READ ${f} text)
+  string(APPEND body "    {\"${name}\", R\"autorvo_json(${text})autorvo_json\"},\n")
+endforeach()
+string(APPEND body "  };\n  return assets;\n}\n}  // namespace arvo\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(RENAME ${OUT}.tmp ${OUT})

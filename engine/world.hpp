@@ -1,0 +1,167 @@
+// The world: agents, obstacles, a fixed-dt step in two phases (decide from a read-only snapshot,
+// then integrate), and the Method interface navigation methods implement.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "engine/agent_type.hpp"
+#include "engine/geometry.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/params.hpp"
+#include "engine/spatial_index.hpp"
+
+namespace arvo {
+
+using AgentId = std::int64_t;  ///< stable id, never reused within a world
+
+/// Behaviour label recorded per agent per control step (AutoRVO's b).
+enum class Behaviour : std::uint8_t { Ahead = 0, Left, Right, Wait, None };
+const char* behaviourName(Behaviour b);
+
+/// How an agent is created (scene files map 1:1 onto this). Defaults are documented per field.
+struct AgentDef {
+  AgentId id = -1;             ///< -1: assigned by the world (next free id)
+  std::string type = "car";    ///< agent type name
+  Vec2 position;               ///< footprint centre (m)
+  double heading = 0.0;        ///< rad, 0 = +x, counter-clockwise
+  double speed = 0.0;          ///< initial forward speed (m/s), >= 0
+  Vec2 goal;                   ///< goal for the footprint centre (m)
+  double goal_tolerance = 1.0; ///< m, > 0: the agent is "at goal" within this distance
+  /// Speed the agent would like when unobstructed (m/s); <= 0 means "type default"
+  /// (the method's own rule, e.g. v_max/2 for AutoRVO).
+  double preferred_speed = 0.0;
+};
+
+/// One agent as the world stores it. The type is a resolved copy (scene overrides applied).
+struct Agent {
+  AgentId id = -1;
+  int type_index = 0;          ///< index into World::types()
+  AgentState state;
+  Vec2 goal;
+  double goal_tolerance = 1.0;
+  double preferred_speed = 0.0;
+  bool reached_goal = false;   ///< latched once within tolerance
+  Controls last_controls;
+  Behaviour behaviour = Behaviour::None;
+};
+
+/// What a method returns for one agent: car-like controls, or a holonomic velocity.
+struct Decision {
+  bool holonomic = false;
+  Controls controls;
+  HolonomicCommand command;
+  Behaviour behaviour = Behaviour::None;
+};
+
+/// Read-only view of the world at the start of a control step. Methods see only this.
+struct Snapshot {
+  double time = 0.0;                      ///< s
+  double dt = 1.0 / 30.0;                 ///< integration step (s)
+  double control_interval = 0.1;          ///< tau (s)
+  const std::vector<AgentType>* types = nullptr;
+  const std::vector<Agent>* agents = nullptr;       ///< dense, ordered by id
+  const std::vector<PlacedShape>* shapes = nullptr; ///< agents' world shapes, same order
+  const std::vector<Polygon>* obstacles = nullptr;
+  const SpatialIndex* index = nullptr;    ///< over footprint bounding circles
+  const ParamSet* params = nullptr;
+  std::uint64_t seed = 0;
+  std::uint64_t step = 0;
+
+  const AgentType& typeOf(const Agent& a) const { return (*types)[a.type_index]; }
+};
+
+/// Optional per-decision inspection record (GUI inspector); methods fill it when non-null.
+struct Inspection;
+
+/// A navigation method: decides one agent's controls from the snapshot. decide() must be
+/// thread-safe and depend only on its arguments (determinism across thread counts).
+class Method {
+ public:
+  virtual ~Method() = default;
+  virtual std::string name() const = 0;
+  virtual Decision decide(const Snapshot& snap, std::size_t agent_index,
+                          Inspection* inspect) const = 0;
+};
+
+/// Factory registry of methods by name.
+class MethodRegistry {
+ public:
+  using Factory = std::unique_ptr<Method> (*)();
+  struct Entry {
+    std::string name;
+    std::string description;
+    Factory make;
+  };
+  static MethodRegistry& instance();
+  void add(Entry e);
+  const Entry* find(const std::string& name) const;
+  const std::vector<Entry>& all() const { return entries_; }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+struct WorldConfig {
+  double dt = 1.0 / 30.0;        ///< integration step (s)
+  double control_interval = 0.1; ///< tau (s), a whole multiple of dt
+  std::uint64_t seed = 1;
+  Vec2 bounds_min{-50, -50};     ///< world rectangle (m)
+  Vec2 bounds_max{50, 50};
+  int threads = 1;               ///< decide-phase threads (results do not depend on it)
+};
+
+class World {
+ public:
+  World(WorldConfig cfg, std::vector<AgentType> types, ParamSet params);
+
+  /// Adds an agent; throws std::invalid_argument on unknown type or duplicate id.
+  AgentId addAgent(const AgentDef& def);
+  bool removeAgent(AgentId id);
+  void addObstacle(Polygon poly);
+  void setMethod(std::unique_ptr<Method> m);
+  void setParams(ParamSet p) { params_ = std::move(p); }
+
+  /// Advances one dt. Every control interval, all agents decide from one snapshot first.
+  void step();
+
+  const std::vector<Agent>& agents() const { return agents_; }
+  const std::vector<AgentType>& types() const { return types_; }
+  const std::vector<Polygon>& obstacles() const { return obstacles_; }
+  const std::vector<PlacedShape>& shapes() const { return shapes_; }
+  const Agent* find(AgentId id) const;
+  int typeIndex(const std::string& name) const;  ///< -1 if unknown
+  const WorldConfig& config() const { return cfg_; }
+  const ParamSet& params() const { return params_; }
+  const Method* method() const { return method_.get(); }
+  double time() const { return static_cast<double>(step_count_) * cfg_.dt; }
+  std::uint64_t stepCount() const { return step_count_; }
+  /// Builds a snapshot of the current state (used by step() and by inspectors).
+  Snapshot snapshot() const;
+  /// FNV-1a hash of all agents' ids and state bits (determinism tests).
+  std::uint64_t stateHash() const;
+  /// Wall time of the last decide phase divided by the agents that decided (us); 0 if none.
+  double lastMeanDecisionMicros() const { return last_decide_us_; }
+
+ private:
+  void refreshShapes();
+  void decideAll();
+
+  WorldConfig cfg_;
+  std::vector<AgentType> types_;
+  ParamSet params_;
+  std::vector<Agent> agents_;            ///< ordered by id
+  std::vector<PlacedShape> shapes_;
+  std::vector<Polygon> obstacles_;
+  SpatialIndex index_;
+  std::unique_ptr<Method> method_;
+  std::vector<Decision> decisions_;
+  std::uint64_t step_count_ = 0;
+  AgentId next_id_ = 0;
+  int steps_per_control_ = 3;
+  double last_decide_us_ = 0.0;
+};
+
+}  // namespace arvo

@@ -1,0 +1,18 @@
+# CLI tests: doctest cases that run the real `autorvo` binary and parse what it writes.
+file(GLOB CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(test_cli ${CLI_TESTS})
+target_link_libraries(test_cli PRIVATE arvo_test_main arvo_engine doctest::doctest)
+target_compile_definitions(test_cli PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AUTORVO_CLI="$<TARGET_FILE:autorvo>")
+add_dependencies(test_cli autorvo)
+doctest_discover_tests(test_cli TEST_PREFIX "cli/")
+
+# Every scene in scenes/ is a smoke test.
+file(GLOB SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.json)
+foreach(scene ${SCENES})
+  get_filename_component(stem ${scene} NAME_WE)
+  add_test(NAME smoke/${stem}/direct
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:autorvo> -DSCENE=${scene} -DMETHOD=direct
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${stem}-direct
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
+endforeach()

@@ -82,6 +82,8 @@ class Method {
  public:
   virtual ~Method() = default;
   virtual std::string name() const = 0;
+  /// Called once per control step, before any decide(), single-threaded: cache parameters here.
+  virtual void prepare(const Snapshot& snap) { (void)snap; }
   virtual Decision decide(const Snapshot& snap, std::size_t agent_index,
                           Inspection* inspect) const = 0;
 };

@@ -1,0 +1,36 @@
+// The trajectories CSV the simulator writes and the dataset importers produce:
+// header `frame,t,id,type,x,y,heading,speed,steer[,behaviour]`; x, y = footprint centre (m),
+// heading and steer in radians, speed in m/s, t in seconds.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/world.hpp"
+
+namespace arvo {
+
+struct TrajectoryRow {
+  std::int64_t frame = 0;
+  double t = 0.0;        ///< s
+  AgentId id = 0;
+  std::string type;
+  double x = 0.0, y = 0.0;  ///< footprint centre (m)
+  double heading = 0.0;     ///< rad
+  double speed = 0.0;       ///< m/s
+  double steer = 0.0;       ///< rad (0 for pedestrians and holonomic agents)
+  std::string behaviour;    ///< optional column: ahead|left|right|wait|none; "" when absent
+};
+
+/// The header line without a newline.
+std::string trajectoryCsvHeader(bool with_behaviour);
+/// Appends one row per agent of the world's current state to `out`.
+void appendTrajectoryRows(const World& world, std::int64_t frame, bool with_behaviour,
+                          std::string& out);
+/// Formats one row (no newline).
+std::string formatTrajectoryRow(const TrajectoryRow& row, bool with_behaviour);
+/// Parses a whole CSV; throws InputErrors (engine/scene.hpp) naming the file and line.
+std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std::string& file);
+std::vector<TrajectoryRow> loadTrajectoryCsv(const std::string& path);
+
+}  // namespace arvo

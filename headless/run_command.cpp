@@ -1,0 +1,148 @@
+// `autorvo run`: simulate a scene, check every step with Box2D, write outputs atomically.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "autorvo/registry.hpp"
+#include "engine/contact_check.hpp"
+#include "engine/io.hpp"
+#include "engine/metrics.hpp"
+#include "engine/trajectory_csv.hpp"
+#include "headless/cli.hpp"
+
+namespace fs = std::filesystem;
+
+namespace arvo::cli {
+
+namespace {
+
+std::string defaultOutDir(const Scene& scene) {
+  const std::string stem = fs::path(scene.path).stem().string();
+  return (fs::path("out") / (stem + "-" + scene.method)).string();
+}
+
+nlohmann::json resolvedParams(const ParamSet& params) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const ParamSpec& s : ParamTable::instance().all()) {
+    switch (s.kind) {
+      case ParamKind::Real: j[s.name] = params.get(s.name); break;
+      case ParamKind::Int: j[s.name] = params.getInt(s.name); break;
+      case ParamKind::Bool: j[s.name] = params.getBool(s.name); break;
+      case ParamKind::Choice: j[s.name] = params.getChoice(s.name); break;
+    }
+  }
+  return j;
+}
+
+bool allFinite(const World& world) {
+  for (const Agent& a : world.agents()) {
+    const AgentState& s = a.state;
+    if (!isFinite(s.p) || !std::isfinite(s.theta) || !std::isfinite(s.v) || !std::isfinite(s.phi))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int runCommand(const RunOptions& opt, const std::string& command_line) {
+  std::vector<AgentType> base_types;
+  const Scene scene = loadSceneWithOverrides(opt.scene, base_types);
+  const std::string scene_text = readFile(scene.path);
+
+  World world = makeWorld(scene, opt.scene.threads);
+  world.setMethod(makeMethod(scene.method));
+
+  const std::int64_t steps =
+      opt.scene.steps ? std::max<std::int64_t>(0, *opt.scene.steps)
+                      : static_cast<std::int64_t>(std::llround(scene.duration / scene.dt));
+  const std::string out_dir = opt.out_dir.empty() ? defaultOutDir(scene) : opt.out_dir;
+
+  ContactChecker checker(world.obstacles());
+  ContactReport report;
+  std::vector<std::int64_t> ids;
+  for (const Agent& a : world.agents()) ids.push_back(a.id);
+
+  MetricsRecorder metrics(world.params());
+  metrics.begin(world);
+
+  std::string csv = trajectoryCsvHeader(true) + "\n";
+  appendTrajectoryRows(world, 0, true, csv);
+
+  const bool progress = !opt.quiet && isatty(STDERR_FILENO);
+  const auto wall0 = std::chrono::steady_clock::now();
+  bool finite = true;
+  for (std::int64_t k = 1; k <= steps; ++k) {
+    world.step();
+    checker.check(world.shapes(), report, &ids, 0.0);
+    metrics.afterStep(world, report);
+    if (k % opt.record_every == 0 || k == steps) appendTrajectoryRows(world, k, true, csv);
+    if (!allFinite(world)) {
+      finite = false;
+      break;
+    }
+    if (progress && (k % 30 == 0 || k == steps)) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      std::fprintf(stderr, "\rstep %lld/%lld  sim %.1f s  wall %.1f s  ETA %.1f s ",
+                   static_cast<long long>(k), static_cast<long long>(steps), world.time(), el,
+                   el / static_cast<double>(k) * static_cast<double>(steps - k));
+    }
+  }
+  if (progress) std::fprintf(stderr, "\n");
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  nlohmann::json m = metrics.result();
+  m["wall_s"] = wall_s;
+
+  nlohmann::json run{
+      {"seed", scene.seed},
+      {"scene", scene.path},
+      {"scene_sha256", sha256Hex(scene_text)},
+      {"scene_name", scene.name},
+      {"method", scene.method},
+      {"params", resolvedParams(scene.params)},
+      {"dt", scene.dt},
+      {"control_interval", scene.control_interval},
+      {"steps", world.stepCount()},
+      {"duration", world.time()},
+      {"threads", opt.scene.threads},
+      {"record_every", opt.record_every},
+      {"version", AUTORVO_VERSION},
+      {"build_type", AUTORVO_BUILD_TYPE},
+      {"command", command_line},
+      {"assets", opt.scene.assets_dir.empty() ? "built-in" : opt.scene.assets_dir},
+  };
+
+  fs::create_directories(out_dir);
+  writeFileAtomic((fs::path(out_dir) / "trajectories.csv").string(), csv);
+  writeFileAtomic((fs::path(out_dir) / "run.json").string(), run.dump(2) + "\n");
+  writeFileAtomic((fs::path(out_dir) / "metrics.json").string(), m.dump(2) + "\n");
+
+  if (!opt.quiet) {
+    std::printf("%s: %s, %zu agents, %lld steps (%.1f s simulated) in %.2f s wall\n",
+                scene.path.c_str(), scene.method.c_str(), world.agents().size(),
+                static_cast<long long>(world.stepCount()), world.time(), wall_s);
+    std::printf("  collision_pairs %s  obstacle_collisions %s  reached_goal %s/%zu  "
+                "kinematic_violations %s  min_separation_m %s\n",
+                m.value("collision_pairs", nlohmann::json()).dump().c_str(),
+                m.value("obstacle_collisions", nlohmann::json()).dump().c_str(),
+                m.value("reached_goal", nlohmann::json()).dump().c_str(), world.agents().size(),
+                m.value("kinematic_violations", nlohmann::json()).dump().c_str(),
+                m.value("min_separation_m", nlohmann::json()).dump().c_str());
+    std::printf("  outputs: %s/{trajectories.csv,run.json,metrics.json}\n", out_dir.c_str());
+  }
+  if (!finite) {
+    std::fprintf(stderr, "autorvo: a state became non-finite at t = %.3f s; outputs kept\n",
+                 world.time());
+    return kRuntimeFailure;
+  }
+  return kOk;
+}
+
+}  // namespace arvo::cli

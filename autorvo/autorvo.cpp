@@ -1,0 +1,822 @@
+// AutoRVO per-agent update (spec 3.6 steps 1-9). Index:
+//   [SECTION] parameters      autorvoParamSpecs, AutoRvoParams::from
+//   [SECTION] steering laws   pure pursuit, proportional
+//   [SECTION] scratch         per-thread buffers (decide() allocates nothing once warm)
+//   [SECTION] method          prepare, decide
+#include "autorvo/autorvo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "autorvo/fan_space.hpp"
+#include "autorvo/inspection.hpp"
+#include "autorvo/neighbours.hpp"
+#include "autorvo/speed_bounds.hpp"
+#include "engine/kinematics.hpp"
+
+namespace arvo {
+
+const char* rejectReasonName(RejectReason r) {
+  switch (r) {
+    case RejectReason::None: return "none";
+    case RejectReason::SpeedLimit: return "speed_limit";
+    case RejectReason::Collision: return "collision";
+  }
+  return "none";
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] parameters
+
+ParamSpec realSpec(const char* name, double def, double lo, double hi, const char* units,
+                   const char* doc) {
+  return {name, ParamKind::Real, def, lo, hi, units, doc, {}};
+}
+ParamSpec intSpec(const char* name, int def, int lo, int hi, const char* doc) {
+  return {name, ParamKind::Int, static_cast<double>(def), static_cast<double>(lo),
+          static_cast<double>(hi), "1", doc, {}};
+}
+ParamSpec boolSpec(const char* name, bool def, const char* doc) {
+  return {name, ParamKind::Bool, def ? 1.0 : 0.0, 0.0, 1.0, "1", doc, {}};
+}
+ParamSpec choiceSpec(const char* name, int def, std::vector<std::string> choices,
+                     const char* doc) {
+  const double last = static_cast<double>(choices.size()) - 1.0;
+  return {name, ParamKind::Choice, static_cast<double>(def), 0.0, last, "", doc,
+          std::move(choices)};
+}
+
+const std::vector<std::string> kSamplingRanges = {"current", "literal"};
+const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
+
+}  // namespace
+
+std::vector<ParamSpec> autorvoParamSpecs() {
+  const AutoRvoParams p;  // the struct's initialisers are the single source of the defaults
+  std::vector<std::string> laws;
+  for (const SteeringLaw& law : steeringLaws()) laws.push_back(law.name);
+  return {
+      realSpec("autorvo.a", p.a, 0, 100, "1", "weight of f1 (distance to the preferred v°, phi°)"),
+      realSpec("autorvo.b", p.b, 0, 100, "1", "weight of f2 (change from the current v', phi')"),
+      realSpec("autorvo.c", p.c, 0, 100, "1", "weight of f3 (type-weighted distance to neighbours)"),
+      realSpec("autorvo.d", p.d, 0, 100, "1", "weight of f4 (capped separation from neighbours)"),
+      realSpec("autorvo.e", p.e, 0, 100, "1", "weight of f5 (distance to the goal at t = tau)"),
+      boolSpec("autorvo.normalize", p.normalize,
+               "min-max normalise each cost term over the surviving candidates"),
+      realSpec("autorvo.normalize_floor", p.normalize_floor, 0, 10, "1",
+               "normalisation never stretches a term whose spread is below this"),
+      realSpec("autorvo.sigma", p.sigma, 0.1, 10, "1",
+               "a fan space is free when wider than sigma x the agent's width"),
+      realSpec("autorvo.kappa", p.kappa, 0, 10, "s",
+               "look-ahead of the wait / speed-up prediction"),
+      realSpec("autorvo.mu", p.mu, 0.05, 2, "1", "friction coefficient in v_max1 and v_max2"),
+      realSpec("autorvo.reaction_time", p.reaction_time, 0, 5, "s",
+               "t in v_max2: reaction / braking build-up time"),
+      realSpec("autorvo.gravity", p.gravity, 1, 20, "m/s^2", "g in v_max1 and v_max2"),
+      realSpec("autorvo.pref_speed_factor", p.pref_speed_factor, 0, 1, "1",
+               "v° = factor x v_max(phi°) (the paper uses 1/2)"),
+      realSpec("autorvo.arrival_decel", p.arrival_decel, 0.01, 1, "1",
+               "deceleration (fraction of b_max) that caps v° so the agent stops at its goal"),
+      choiceSpec("autorvo.speedup_rule", static_cast<int>(p.speedup), kSpeedupRules,
+                 "speed-up when the goal direction closes within kappa: v° = v_max(phi°), the "
+                 "window top, or off"),
+      intSpec("autorvo.grid_v", p.grid_v, 1, 50, "speed samples in the window T"),
+      intSpec("autorvo.grid_phi", p.grid_phi, 1, 50,
+              "steering (vehicles) or heading (pedestrians) samples in the window S"),
+      choiceSpec("autorvo.sampling_range", p.literal_window ? 1 : 0, kSamplingRanges,
+                 "speed window centred on the current speed v' or, literally, on v°"),
+      realSpec("autorvo.ped_heading_span", p.ped_heading_span, 0.05, kPi, "rad",
+               "pedestrians sample headings theta° +- this"),
+      realSpec("autorvo.ped_fan_span", p.ped_fan_span, 0.05, kPi / 2, "rad",
+               "half-angle of a pedestrian's fan spaces about its heading"),
+      realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
+               "collision-check horizon; effective H_c = max(tau, horizon)"),
+      realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
+               "spacing of the collision checks after tau"),
+      boolSpec("autorvo.brake_after_tau", p.brake_after_tau,
+               "check each sample as 'drive it for tau, then brake at b_max' (off: hold it)"),
+      realSpec("autorvo.margin_vehicle", p.margin_vehicle, 0, 2, "m",
+               "separation required between two vehicles"),
+      realSpec("autorvo.margin_other", p.margin_other, 0, 2, "m",
+               "separation required when a pedestrian or an obstacle is involved"),
+      intSpec("autorvo.k_max", p.k_max, 0, 64, "nearest neighbouring agents considered"),
+      realSpec("autorvo.range_pedestrian", p.range_pedestrian, 0.5, 100, "m",
+               "base neighbour range D_type of pedestrians"),
+      realSpec("autorvo.range_bicycle", p.range_bicycle, 0.5, 100, "m",
+               "base neighbour range of vehicles with type_code <= 2"),
+      realSpec("autorvo.range_tricycle", p.range_tricycle, 0.5, 100, "m",
+               "base neighbour range of vehicles with type_code 3"),
+      realSpec("autorvo.range_car", p.range_car, 0.5, 100, "m",
+               "base neighbour range of vehicles with type_code >= 4"),
+      realSpec("autorvo.d_cap_vehicle", p.d_cap_vehicle, 0.01, 100, "m",
+               "per-neighbour cap of the separation in f4, vehicles"),
+      realSpec("autorvo.d_cap_pedestrian", p.d_cap_pedestrian, 0.01, 100, "m",
+               "per-neighbour cap of the separation in f4, pedestrians"),
+      boolSpec("autorvo.clamp_type_weight", p.clamp_type_weight,
+               "clamp f3's type weight 1 + C_A - C_n at 0 (no attraction to larger agents)"),
+      boolSpec("autorvo.cap_f3", p.cap_f3, "cap f3's centre distances at the f4 cap D_cap too"),
+      choiceSpec("autorvo.steering_law", p.steering_law, laws,
+                 "law phi° = f(a, d°) for the preferred steering"),
+      realSpec("autorvo.k_la", p.k_la, 0, 10, "s", "pure-pursuit look-ahead gain (l_d = k_la v')"),
+      realSpec("autorvo.lookahead_min_wheelbases", p.lookahead_min_wheelbases, 0.1, 10, "1",
+               "minimum look-ahead in wheelbases (cars, tricycles)"),
+      realSpec("autorvo.lookahead_min_bicycle", p.lookahead_min_bicycle, 0.1, 20, "m",
+               "minimum look-ahead of bicycles (type_code 2)"),
+      realSpec("autorvo.turn_label_threshold", p.turn_label_threshold, 0, 1, "rad",
+               "|phi°| above this labels the step Left / Right"),
+  };
+}
+
+AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
+  AutoRvoParams p;
+  if (params == nullptr) return p;
+  const auto& values = params->values();
+  auto get = [&values](const char* name, double fallback) {
+    const auto it = values.find(name);
+    return it != values.end() ? it->second : fallback;
+  };
+  auto getInt = [&](const char* name, int fallback) {
+    return static_cast<int>(std::lround(get(name, fallback)));
+  };
+  auto getBool = [&](const char* name, bool fallback) {
+    return get(name, fallback ? 1.0 : 0.0) != 0.0;
+  };
+  p.a = get("autorvo.a", p.a);
+  p.b = get("autorvo.b", p.b);
+  p.c = get("autorvo.c", p.c);
+  p.d = get("autorvo.d", p.d);
+  p.e = get("autorvo.e", p.e);
+  p.normalize = getBool("autorvo.normalize", p.normalize);
+  p.normalize_floor = get("autorvo.normalize_floor", p.normalize_floor);
+  p.sigma = get("autorvo.sigma", p.sigma);
+  p.kappa = get("autorvo.kappa", p.kappa);
+  p.mu = get("autorvo.mu", p.mu);
+  p.reaction_time = get("autorvo.reaction_time", p.reaction_time);
+  p.gravity = get("autorvo.gravity", p.gravity);
+  p.pref_speed_factor = get("autorvo.pref_speed_factor", p.pref_speed_factor);
+  p.arrival_decel = get("autorvo.arrival_decel", p.arrival_decel);
+  const int rule = getInt("autorvo.speedup_rule", static_cast<int>(p.speedup));
+  p.speedup = rule == 1 ? SpeedupRule::WindowTop : (rule == 2 ? SpeedupRule::Off : SpeedupRule::VMax);
+  p.grid_v = std::max(1, getInt("autorvo.grid_v", p.grid_v));
+  p.grid_phi = std::max(1, getInt("autorvo.grid_phi", p.grid_phi));
+  p.literal_window = getInt("autorvo.sampling_range", p.literal_window ? 1 : 0) == 1;
+  p.ped_heading_span = get("autorvo.ped_heading_span", p.ped_heading_span);
+  p.ped_fan_span = std::clamp(get("autorvo.ped_fan_span", p.ped_fan_span), 1e-3, kPi / 2);
+  p.horizon = get("autorvo.horizon", p.horizon);
+  p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
+  p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
+  p.margin_vehicle = get("autorvo.margin_vehicle", p.margin_vehicle);
+  p.margin_other = get("autorvo.margin_other", p.margin_other);
+  p.k_max = std::max(0, getInt("autorvo.k_max", p.k_max));
+  p.range_pedestrian = get("autorvo.range_pedestrian", p.range_pedestrian);
+  p.range_bicycle = get("autorvo.range_bicycle", p.range_bicycle);
+  p.range_tricycle = get("autorvo.range_tricycle", p.range_tricycle);
+  p.range_car = get("autorvo.range_car", p.range_car);
+  p.d_cap_vehicle = get("autorvo.d_cap_vehicle", p.d_cap_vehicle);
+  p.d_cap_pedestrian = get("autorvo.d_cap_pedestrian", p.d_cap_pedestrian);
+  p.clamp_type_weight = getBool("autorvo.clamp_type_weight", p.clamp_type_weight);
+  p.cap_f3 = getBool("autorvo.cap_f3", p.cap_f3);
+  const int laws = static_cast<int>(steeringLaws().size());
+  p.steering_law = std::clamp(getInt("autorvo.steering_law", p.steering_law), 0, laws - 1);
+  p.k_la = get("autorvo.k_la", p.k_la);
+  p.lookahead_min_wheelbases = get("autorvo.lookahead_min_wheelbases", p.lookahead_min_wheelbases);
+  p.lookahead_min_bicycle = get("autorvo.lookahead_min_bicycle", p.lookahead_min_bicycle);
+  p.turn_label_threshold = get("autorvo.turn_label_threshold", p.turn_label_threshold);
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] steering laws
+
+double purePursuitLaw(const SteeringQuery& q) {
+  // Beyond +-pi/2 the target is behind: full lock towards its side (sin saturates at +-1).
+  const double alpha = std::clamp(q.alpha, -0.5 * kPi, 0.5 * kPi);
+  const double lookahead = std::max(q.lookahead_min, q.lookahead_gain * std::max(0.0, q.v));
+  const double phi = std::atan2(2.0 * q.wheelbase * std::sin(alpha), lookahead);
+  return std::clamp(phi, -q.phi_max, q.phi_max);
+}
+
+double proportionalLaw(const SteeringQuery& q) { return std::clamp(q.alpha, -q.phi_max, q.phi_max); }
+
+const std::vector<SteeringLaw>& steeringLaws() {
+  static const std::vector<SteeringLaw> laws = {
+      {"pure_pursuit", &purePursuitLaw,
+       "atan2(2 L sin(alpha), max(l_min, k_la v')) (spec 3.6 step 3)"},
+      {"proportional", &proportionalLaw, "phi° = alpha clamped to +-phi_max"},
+  };
+  return laws;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] scratch
+
+// A neighbour as the rollout sees it.
+struct Slot {
+  bool obstacle = false;
+  int index = -1;                  // snap.agents or snap.obstacles index
+  const AgentType* type = nullptr; // agents only
+  AgentState state;                // agents only
+  double gap = 0.0;                // bounding-circle gap from findNeighbours (m)
+  double margin = 0.0;             // required separation (m)
+  double weight = 1.0;             // f3 type weight
+};
+
+struct Candidate {
+  double v = 0.0;
+  double steer = 0.0;    // phi (vehicles) or world heading (pedestrians)
+  int column = 0;        // steering column (shares the speed limit)
+  double v_limit = 0.0;
+  bool feasible = false;
+  RejectReason reason = RejectReason::None;
+  double min_clearance = kNaN;
+  Vec2 pos_tau;
+  double f[5] = {0, 0, 0, 0, 0};
+  double f_norm[5] = {0, 0, 0, 0, 0};
+  double cost = kNaN;
+};
+
+struct Scratch {
+  std::vector<Neighbour> found;
+  std::vector<Slot> slots;
+  std::vector<Occlusion> occ, occ_later;
+  std::vector<FanGap> gaps, gaps_later;
+  std::vector<PlacedShape> later;   // agent slots at kappa
+  std::vector<double> times;        // check times (s)
+  std::vector<PlacedShape> future;  // [slot * times.size() + k]
+  std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
+  std::vector<double> column_limit; // v_max per steering column
+  std::vector<Candidate> cands;
+  std::vector<Circle> obstacle_bounds;        // used only without prepare()
+  std::vector<PlacedShape> obstacle_edges;    // used only without prepare()
+  PlacedShape me;
+  PlacedShape probe;
+  MinkowskiSum mink;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// Grows a vector of placed shapes without ever shrinking it, so inner buffers stay warm.
+void ensureShapes(std::vector<PlacedShape>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
+Circle polygonBound(const Polygon& poly) {
+  if (poly.vertices.empty()) return Circle{{0, 0}, 0.0};
+  Vec2 lo = poly.vertices[0], hi = poly.vertices[0];
+  for (const Vec2& v : poly.vertices) {
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  }
+  const Vec2 c = (lo + hi) * 0.5;
+  double r = 0.0;
+  for (const Vec2& v : poly.vertices) r = std::max(r, norm(v - c));
+  return {c, r};
+}
+
+// Polygon edges as zero-radius tuples, so the CTMAT Minkowski machinery gives exact ray entries.
+void polygonEdgesInto(const Polygon& poly, PlacedShape& out) {
+  out.tuples.clear();
+  const std::size_t n = poly.vertices.size();
+  const std::size_t edges = n >= 3 ? n : (n == 2 ? 1 : 0);
+  for (std::size_t k = 0; k < edges; ++k)
+    out.tuples.push_back({{poly.vertices[k], 0.0}, {poly.vertices[(k + 1) % n], 0.0}});
+  out.bound = polygonBound(poly);
+}
+
+// Distance (m) `me` can translate along the unit direction `dir` before touching `other`
+// (ray entry into other (+) (-me)); +infinity if never, 0 if already touching. `best` lets far
+// or lateral shapes be skipped by their bounding circles.
+double rayDistance(const PlacedShape& me, const PlacedShape& other, Vec2 dir, double best,
+                   MinkowskiSum& mink) {
+  const Vec2 o = other.bound.c - me.bound.c;
+  const double reach = me.bound.r + other.bound.r;
+  const double along = dot(o, dir);
+  if (std::abs(cross(dir, o)) > reach || along < -reach || along - reach >= best) return kInf;
+  mink.pieces.clear();
+  for (const Tuple& p : me.tuples)
+    for (const Tuple& q : other.tuples)
+      mink.pieces.push_back({Circle{q.a.c - p.a.c, q.a.r + p.a.r},
+                             Circle{q.b.c - p.a.c, q.b.r + p.a.r},
+                             Circle{q.a.c - p.b.c, q.a.r + p.b.r},
+                             Circle{q.b.c - p.b.c, q.b.r + p.b.r}});
+  return rayEntryTime(mink, dir);
+}
+
+double neighbourRangeFor(const AutoRvoParams& p, const AgentType& t) {
+  if (t.motion == MotionModel::Pedestrian) return p.range_pedestrian;
+  if (t.type_code <= 2) return p.range_bicycle;
+  if (t.type_code == 3) return p.range_tricycle;
+  return p.range_car;
+}
+
+double lookaheadMinFor(const AutoRvoParams& p, const AgentType& t) {
+  return t.type_code == 2 ? p.lookahead_min_bicycle : p.lookahead_min_wheelbases * t.wheelbase;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] method
+
+class AutoRvoMethod final : public Method {
+ public:
+  std::string name() const override { return "autorvo"; }
+
+  void prepare(const Snapshot& snap) override {
+    p_ = AutoRvoParams::from(snap.params);
+    const std::size_t n = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
+    obstacle_bounds_.resize(n);
+    obstacle_edges_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      polygonEdgesInto((*snap.obstacles)[k], obstacle_edges_[k]);
+      obstacle_bounds_[k] = obstacle_edges_[k].bound;
+    }
+  }
+
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection* ins) const override;
+
+ private:
+  AutoRvoParams p_;
+  std::vector<Circle> obstacle_bounds_;
+  std::vector<PlacedShape> obstacle_edges_;
+};
+
+Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* ins) const {
+  const AutoRvoParams& p = p_;
+  Scratch& S = scratch();
+  const Agent& A = (*snap.agents)[i];
+  const AgentType& T = snap.typeOf(A);
+  const bool ped = T.motion == MotionModel::Pedestrian;
+  const AgentState s0 = A.state;
+  const double tau = snap.control_interval > 0.0 ? snap.control_interval : 0.1;
+  // The rollout replays the world's own integration: n_sub steps of stepAgent per interval.
+  const int n_sub =
+      snap.dt > 0.0 ? std::max(1, static_cast<int>(std::lround(tau / snap.dt))) : 1;
+  const double dt_sub = tau / n_sub;
+  const PlacedShape& my_shape = (*snap.shapes)[i];
+  const Vec2 apex = referencePointOf(T, s0);
+  const Vec2 centre = footprintCentreOf(T, s0);
+
+  // Obstacle caches: built by prepare(); rebuilt per thread if prepare() did not see them.
+  const std::size_t n_obst = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
+  const std::vector<Circle>* obounds = &obstacle_bounds_;
+  const std::vector<PlacedShape>* oedges = &obstacle_edges_;
+  if (obstacle_bounds_.size() != n_obst) {
+    S.obstacle_bounds.resize(n_obst);
+    ensureShapes(S.obstacle_edges, n_obst);
+    for (std::size_t k = 0; k < n_obst; ++k) {
+      polygonEdgesInto((*snap.obstacles)[k], S.obstacle_edges[k]);
+      S.obstacle_bounds[k] = S.obstacle_edges[k].bound;
+    }
+    obounds = &S.obstacle_bounds;
+    oedges = &S.obstacle_edges;
+  }
+
+  // ---- 1. Neighbours: range grows with the stopping distance plus the body length.
+  const double range =
+      std::max(neighbourRangeFor(p, T),
+               stoppingDistance(s0.v, p.reaction_time, p.gravity, p.mu) + T.length());
+  findNeighbours(snap, i, range, p.k_max, range, S.found);
+  S.slots.clear();
+  for (const Neighbour& n : S.found) {
+    Slot s;
+    s.obstacle = n.kind == Neighbour::Kind::Obstacle;
+    s.index = n.index;
+    s.gap = n.gap;
+    if (s.obstacle) {
+      s.margin = p.margin_other;
+      s.weight = 1.0;
+    } else {
+      const Agent& B = (*snap.agents)[static_cast<std::size_t>(n.index)];
+      s.type = &snap.typeOf(B);
+      s.state = B.state;
+      const bool vehicles = !ped && s.type->motion == MotionModel::Car;
+      s.margin = vehicles ? p.margin_vehicle : p.margin_other;
+      s.weight = 1.0 + T.type_code - s.type->type_code;
+      if (p.clamp_type_weight) s.weight = std::max(0.0, s.weight);
+    }
+    S.slots.push_back(s);
+  }
+  const std::size_t n_slots = S.slots.size();
+
+  // ---- 2. Fan spaces from the reference point and the preferred direction d°.
+  const Vec2 to_goal = A.goal - apex;
+  const double goal_dist = norm(to_goal);
+  const double goal_rel = goal_dist > 1e-9 ? wrapAngle(angleOf(to_goal) - s0.theta) : 0.0;
+  FanFrame fan;
+  fan.apex = apex;
+  fan.heading = s0.theta;
+  fan.span = ped ? p.ped_fan_span : std::clamp(T.phi_max, 1e-3, kPi / 2);
+  fan.range = range;
+  fan.cut = goal_dist;
+  const double free_width = p.sigma * T.width;
+  S.occ.clear();
+  for (std::size_t k = 0; k < n_slots; ++k) {
+    const Slot& s = S.slots[k];
+    if (s.obstacle)
+      addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
+                           static_cast<int>(k), S.occ);
+    else
+      addShapeOcclusions(fan, (*snap.shapes)[static_cast<std::size_t>(s.index)],
+                         static_cast<int>(k), S.occ);
+  }
+  buildFanGaps(fan, S.occ, free_width, S.gaps);
+  const PreferredDirection pd = choosePreferredDirection(fan, S.gaps, goal_rel, T.width);
+  const bool free_now = pd.goal_free;
+  // An agent at its goal holds its heading.
+  const double d_rel = A.reached_goal ? 0.0 : pd.rel;
+  const double d_abs = wrapAngle(s0.theta + d_rel);
+
+  // ---- 3. Preferred steering phi° (vehicles) or heading theta° (pedestrians).
+  double phi_pref = 0.0;
+  double theta_pref = s0.theta;
+  if (ped) {
+    theta_pref = d_abs;
+  } else {
+    SteeringQuery q;
+    q.alpha = wrapAngle(d_rel);
+    q.wheelbase = T.wheelbase;
+    q.v = s0.v;
+    q.phi_max = T.phi_max;
+    q.lookahead_gain = p.k_la;
+    q.lookahead_min = lookaheadMinFor(p, T);
+    phi_pref = steeringLaws()[static_cast<std::size_t>(p.steering_law)].fn(q);
+  }
+
+  // ---- 4. Speed bounds. l = free distance of the whole shape along a direction.
+  auto freeDistance = [&](const PlacedShape& shape, Vec2 dir) {
+    double best = range;
+    for (const Slot& s : S.slots) {
+      const PlacedShape& other = s.obstacle ? (*oedges)[static_cast<std::size_t>(s.index)]
+                                            : (*snap.shapes)[static_cast<std::size_t>(s.index)];
+      best = std::min(best, rayDistance(shape, other, dir, best, S.mink));
+    }
+    return best;
+  };
+  // Pedestrians turn on the spot, so their free distance is taken along each sampled heading
+  // with the shape turned that way; vehicles use the current heading (paper 4.1.2).
+  auto pedFreeDistance = [&](double heading) {
+    placeShapeInto(T.shape, Pose{s0.p, heading}, S.probe);
+    return freeDistance(S.probe, unitFromAngle(heading));
+  };
+  const double l_now = freeDistance(my_shape, unitFromAngle(s0.theta));
+  const double l_pref = ped ? pedFreeDistance(theta_pref) : l_now;
+  const double v_max1 =
+      ped ? kInf : centripetalSpeedLimit(turningRadius(phi_pref, T.wheelbase), p.gravity, p.mu);
+  const double v_max2 = brakingSpeedLimit(l_pref, p.reaction_time, p.gravity, p.mu);
+  const double v_max3 = T.v_max;
+  const double v_max_pref = std::min({v_max1, v_max2, v_max3});
+  double v_pref = p.pref_speed_factor * v_max_pref;
+  if (A.preferred_speed > 0.0) v_pref = std::min(v_pref, A.preferred_speed);
+
+  // ---- 5. kappa-prediction: neighbours extrapolated at their current (v, phi), agent still.
+  ensureShapes(S.later, n_slots);
+  S.occ_later.clear();
+  for (std::size_t k = 0; k < n_slots; ++k) {
+    const Slot& s = S.slots[k];
+    if (s.obstacle) {
+      addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
+                           static_cast<int>(k), S.occ_later);
+      continue;
+    }
+    const AgentState st = integrateArc(s.state, s.type->wheelbase, s.state.v, s.state.phi, p.kappa);
+    placeShapeInto(s.type->shape, poseOf(st), S.later[k]);
+    addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_later);
+  }
+  buildFanGaps(fan, S.occ_later, free_width, S.gaps_later);
+  const bool free_later = goalDirectionFree(fan, S.gaps_later, goal_rel);
+  const bool waited = !A.reached_goal && !free_now && free_later;
+  const bool sped_up = !A.reached_goal && free_now && !free_later && p.speedup != SpeedupRule::Off;
+  if (waited) {
+    v_pref = 0.0;
+  } else if (sped_up) {
+    v_pref = p.speedup == SpeedupRule::VMax ? v_max_pref
+                                            : std::min(v_max3, s0.v + T.a_max * tau);
+  }
+  // Arrive instead of overshooting: v° never exceeds the speed that stops inside the goal zone.
+  const double centre_goal = norm(A.goal - centre);
+  v_pref = std::min(v_pref, std::sqrt(2.0 * p.arrival_decel * T.b_max *
+                                      std::max(0.0, centre_goal - 0.5 * A.goal_tolerance)));
+  if (A.reached_goal) v_pref = 0.0;
+
+  // ---- 6. Sampling box T x S, the grid, (v°, phi°) and (v_min, phi').
+  const Window speed_w = speedWindow(T, p.literal_window ? v_pref : s0.v, tau);
+  Window steer_w;
+  if (ped) {
+    steer_w = {theta_pref - p.ped_heading_span, theta_pref + p.ped_heading_span};
+  } else {
+    steer_w = steeringWindow(T, s0.phi, tau);
+  }
+  const int nv = p.grid_v, nc = p.grid_phi;
+  S.cands.clear();
+  for (int iv = 0; iv < nv; ++iv) {
+    for (int ic = 0; ic < nc; ++ic) {
+      Candidate c;
+      c.v = gridValue(speed_w, iv, nv);
+      c.steer = gridValue(steer_w, ic, nc);
+      c.column = ic;
+      S.cands.push_back(c);
+    }
+  }
+  {
+    Candidate c;
+    c.v = std::clamp(v_pref, speed_w.lo, speed_w.hi);
+    c.steer = ped ? theta_pref : std::clamp(phi_pref, steer_w.lo, steer_w.hi);
+    c.column = nc;
+    S.cands.push_back(c);
+    c.v = speed_w.lo;
+    c.steer = ped ? s0.theta : std::clamp(s0.phi, steer_w.lo, steer_w.hi);
+    c.column = nc + 1;
+    S.cands.push_back(c);
+  }
+  // Speed limit per steering column: v_max(phi) = min(v_max1(phi), v_max2, v_max3) for vehicles,
+  // min(v_max2(theta), v_max3) for pedestrians.
+  S.column_limit.assign(static_cast<std::size_t>(nc + 2), 0.0);
+  for (int col = 0; col < nc + 2; ++col) {
+    const double steer = col < nc ? gridValue(steer_w, col, nc)
+                                  : S.cands[S.cands.size() - 2 + (col - nc)].steer;
+    double lim;
+    if (ped) {
+      const double l = col == nc ? l_pref : pedFreeDistance(steer);
+      lim = std::min(brakingSpeedLimit(l, p.reaction_time, p.gravity, p.mu), v_max3);
+    } else {
+      const double v1 = centripetalSpeedLimit(turningRadius(steer, T.wheelbase), p.gravity, p.mu);
+      lim = std::min({v1, brakingSpeedLimit(l_now, p.reaction_time, p.gravity, p.mu), v_max3});
+    }
+    S.column_limit[static_cast<std::size_t>(col)] = lim;
+  }
+
+  // ---- 7. Filter. Check times: the world's integration steps over tau, then every check_step
+  // up to H_c = max(tau, horizon).
+  const double horizon = std::max(tau, p.horizon);
+  S.times.clear();
+  for (int k = 1; k <= n_sub; ++k) S.times.push_back(dt_sub * k);
+  for (int j = 1;; ++j) {
+    const double t = tau + p.check_step * j;
+    if (t > horizon + 1e-9) break;
+    S.times.push_back(t);
+  }
+  if (S.times.back() < horizon - 1e-9) S.times.push_back(horizon);
+  const std::size_t nt = S.times.size();
+  const std::size_t k_tau = static_cast<std::size_t>(n_sub - 1);
+  // Neighbours roll along their current arcs; their shapes are shared by every candidate.
+  ensureShapes(S.future, n_slots * nt);
+  S.centre_tau.resize(n_slots);
+  for (std::size_t s = 0; s < n_slots; ++s) {
+    const Slot& sl = S.slots[s];
+    if (sl.obstacle) continue;
+    for (std::size_t k = 0; k < nt; ++k) {
+      const AgentState st =
+          integrateArc(sl.state, sl.type->wheelbase, sl.state.v, sl.state.phi, S.times[k]);
+      placeShapeInto(sl.type->shape, poseOf(st), S.future[s * nt + k]);
+      if (k == k_tau) S.centre_tau[s] = footprintCentreOf(*sl.type, st);
+    }
+  }
+  const double d_cap = ped ? p.d_cap_pedestrian : p.d_cap_vehicle;
+
+  auto controlsFor = [&](const Candidate& c) {
+    Controls u;
+    u.u_t = throttleFor(T, s0.v, c.v, tau);
+    if (ped) {
+      u.heading = wrapAngle(c.steer);
+    } else {
+      u.u_phi = steerFor(T, c.steer);
+      u.heading = s0.theta;
+    }
+    return u;
+  };
+
+  // Rolls candidate c out: tau under its controls (the world's integrator), then maximum braking
+  // along the arc reached (or holding it, brake_after_tau off). Returns true when every check
+  // keeps separation > margin; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
+  // the first violation (min_clearance is then partial).
+  auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum) {
+    const Controls u = controlsFor(c);
+    AgentState s = s0;
+    AgentState s_tau = s0;
+    double min_clear = kInf;
+    bool ok = true;
+    f4_sum = 0.0;
+    for (std::size_t k = 0; k < nt; ++k) {
+      AgentState st;
+      if (k < static_cast<std::size_t>(n_sub)) {
+        s = stepAgent(T, s, u, dt_sub);
+        st = s;
+        if (k == k_tau) s_tau = s;
+      } else {
+        const double dt = S.times[k] - tau;
+        if (p.brake_after_tau) {
+          const double t_stop = s_tau.v / T.b_max;
+          const double tt = std::min(dt, t_stop);
+          const double dist = s_tau.v * tt - 0.5 * T.b_max * tt * tt;
+          st = integrateArc(s_tau, T.wheelbase, 1.0, s_tau.phi, dist);
+        } else {
+          st = integrateArc(s_tau, T.wheelbase, s_tau.v, s_tau.phi, dt);
+        }
+      }
+      placeShapeInto(T.shape, poseOf(st), S.me);
+      for (std::size_t n = 0; n < n_slots; ++n) {
+        const Slot& sl = S.slots[n];
+        const Circle& ob = sl.obstacle ? (*obounds)[static_cast<std::size_t>(sl.index)]
+                                       : S.future[n * nt + k].bound;
+        const double lower = norm(S.me.bound.c - ob.c) - S.me.bound.r - ob.r;
+        // Exact only when the bound could be violated (or f4 needs the value at tau).
+        const bool exact = lower <= sl.margin || (k == k_tau && lower < d_cap);
+        double sep = lower;
+        if (exact) {
+          sep = sl.obstacle
+                    ? shapePolygonSignedDistance(S.me,
+                                                 (*snap.obstacles)[static_cast<std::size_t>(sl.index)])
+                    : shapeSeparation(S.me, S.future[n * nt + k]);
+        }
+        if (k == k_tau) f4_sum += std::min(sep, d_cap);
+        min_clear = std::min(min_clear, sep - sl.margin);
+        if (sep <= sl.margin) {
+          ok = false;
+          if (early_exit) {
+            c.min_clearance = min_clear;
+            return false;
+          }
+        }
+      }
+    }
+    c.min_clearance = min_clear;
+    c.pos_tau = footprintCentreOf(T, s_tau);
+    return ok;
+  };
+
+  int feasible_count = 0;
+  for (Candidate& c : S.cands) {
+    c.v_limit = S.column_limit[static_cast<std::size_t>(c.column)];
+    // The strongest braking available is always allowed: it is the only way down to v_max.
+    if (c.v > c.v_limit + 1e-9 && c.v > speed_w.lo + 1e-12) {
+      c.reason = RejectReason::SpeedLimit;
+      continue;
+    }
+    double f4_sum = 0.0;
+    if (!rollout(c, true, f4_sum)) {
+      c.reason = RejectReason::Collision;
+      continue;
+    }
+    c.feasible = true;
+    ++feasible_count;
+    // ---- 8. Cost terms at t = tau.
+    const double dsteer = ped ? wrapAngle(c.steer - theta_pref) : c.steer - phi_pref;
+    const double dchange = ped ? wrapAngle(c.steer - s0.theta) : c.steer - s0.phi;
+    c.f[0] = (c.v - v_pref) * (c.v - v_pref) + dsteer * dsteer;
+    c.f[1] = std::abs(c.v - s0.v) + std::abs(dchange);
+    double f3 = 0.0;
+    for (std::size_t n = 0; n < n_slots; ++n) {
+      const Slot& sl = S.slots[n];
+      double dist = sl.obstacle
+                        ? polygonSignedDistance((*snap.obstacles)[static_cast<std::size_t>(sl.index)],
+                                                c.pos_tau)
+                        : norm(c.pos_tau - S.centre_tau[n]);
+      if (p.cap_f3) dist = std::min(dist, d_cap);
+      f3 -= sl.weight * dist;
+    }
+    c.f[2] = f3;
+    c.f[3] = -f4_sum;
+    c.f[4] = norm(c.pos_tau - A.goal);
+  }
+
+  int chosen = -1;
+  bool fallback = false;
+  if (feasible_count > 0) {
+    double lo[5], spread[5];
+    for (int t = 0; t < 5; ++t) {
+      double mn = kInf, mx = -kInf;
+      for (const Candidate& c : S.cands) {
+        if (!c.feasible) continue;
+        mn = std::min(mn, c.f[t]);
+        mx = std::max(mx, c.f[t]);
+      }
+      lo[t] = p.normalize ? mn : 0.0;
+      spread[t] = p.normalize ? std::max(mx - mn, std::max(p.normalize_floor, 1e-12)) : 1.0;
+    }
+    const double w[5] = {p.a, p.b, p.c, p.d, p.e};
+    double best = kInf;
+    for (std::size_t k = 0; k < S.cands.size(); ++k) {
+      Candidate& c = S.cands[k];
+      if (!c.feasible) continue;
+      double F = 0.0;
+      for (int t = 0; t < 5; ++t) {
+        c.f_norm[t] = (c.f[t] - lo[t]) / spread[t];
+        F += w[t] * c.f_norm[t];
+      }
+      c.cost = F;
+      if (F < best) {  // strict: the lowest index wins ties
+        best = F;
+        chosen = static_cast<int>(k);
+      }
+    }
+  } else {
+    // Nothing is safe: take the candidate that keeps the largest minimum clearance over the
+    // whole horizon; within 1 mm of the best, the slowest (hardest braking), then lowest index.
+    fallback = true;
+    double best = -kInf;
+    for (Candidate& c : S.cands) {
+      double unused = 0.0;
+      rollout(c, false, unused);
+      best = std::max(best, c.min_clearance);
+    }
+    for (std::size_t k = 0; k < S.cands.size(); ++k) {
+      const Candidate& c = S.cands[k];
+      if (c.min_clearance < best - 1e-3) continue;
+      if (chosen < 0 || c.v < S.cands[static_cast<std::size_t>(chosen)].v) chosen = static_cast<int>(k);
+    }
+  }
+
+  // ---- 9. Controls that reach the chosen (v, phi) over tau, and the behaviour label.
+  const Candidate& pick = S.cands[static_cast<std::size_t>(chosen)];
+  Decision out;
+  out.controls = controlsFor(pick);
+  const double turn = ped ? wrapAngle(theta_pref - s0.theta) : phi_pref;
+  if (waited)
+    out.behaviour = Behaviour::Wait;
+  else if (turn > p.turn_label_threshold)
+    out.behaviour = Behaviour::Left;
+  else if (turn < -p.turn_label_threshold)
+    out.behaviour = Behaviour::Right;
+  else
+    out.behaviour = Behaviour::Ahead;
+
+  if (ins != nullptr) {
+    Inspection& r = *ins;
+    r = Inspection{};
+    r.agent = A.id;
+    r.pedestrian = ped;
+    r.neighbour_range = range;
+    for (const Slot& s : S.slots) {
+      InspectedNeighbour n;
+      n.obstacle = s.obstacle;
+      n.index = s.index;
+      n.id = s.obstacle ? -1 : (*snap.agents)[static_cast<std::size_t>(s.index)].id;
+      n.gap = s.gap;
+      n.margin = s.margin;
+      n.type_weight = s.weight;
+      r.neighbours.push_back(n);
+    }
+    r.fan = fan;
+    r.free_width = free_width;
+    r.occlusions = S.occ;
+    r.gaps = S.gaps;
+    r.goal_direction = wrapAngle(s0.theta + goal_rel);
+    r.goal_free_now = free_now;
+    r.detour = pd.detour && !A.reached_goal;
+    r.chosen_gap = pd.gap;
+    r.preferred_direction = d_abs;
+    r.preferred_steer = ped ? theta_pref : phi_pref;
+    r.free_distance = l_pref;
+    r.v_max1 = v_max1;
+    r.v_max2 = v_max2;
+    r.v_max3 = v_max3;
+    r.v_max = v_max_pref;
+    r.preferred_speed = v_pref;
+    r.occlusions_later = S.occ_later;
+    r.gaps_later = S.gaps_later;
+    r.goal_free_later = free_later;
+    r.waited = waited;
+    r.sped_up = sped_up;
+    r.speed_window = speed_w;
+    r.steer_window = steer_w;
+    r.horizon = horizon;
+    for (const Candidate& c : S.cands) {
+      InspectedCandidate ic;
+      ic.v = c.v;
+      ic.steer = c.steer;
+      ic.v_limit = c.v_limit;
+      ic.feasible = c.feasible;
+      ic.reason = c.reason;
+      ic.min_clearance = c.min_clearance;
+      ic.position_tau = c.pos_tau;
+      for (int t = 0; t < 5; ++t) {
+        ic.f[t] = c.feasible ? c.f[t] : kNaN;
+        ic.f_norm[t] = c.feasible ? c.f_norm[t] : kNaN;
+      }
+      ic.cost = c.feasible ? c.cost : kNaN;
+      r.candidates.push_back(ic);
+    }
+    r.feasible_count = feasible_count;
+    r.chosen = chosen;
+    r.fallback = fallback;
+    r.controls = out.controls;
+    r.behaviour = out.behaviour;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::unique_ptr<Method> makeAutoRvo() { return std::make_unique<AutoRvoMethod>(); }
+
+}  // namespace arvo

@@ -1,0 +1,101 @@
+// AutoRVO (Ma, Manocha, Wang, CSCS 2018): per-agent sampling-based navigation with dynamic
+// constraints and CTMAT shapes. Steps and every reading of the paper's ambiguities are in
+// docs/autorvo-method.md; the spec is /work/shared/reference/autorvo-spec.md sections 3.6 and 4.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/params.hpp"
+#include "engine/world.hpp"
+
+namespace arvo {
+
+/// The "autorvo.*" entries of the parameter table (names, defaults, ranges, units, docs).
+std::vector<ParamSpec> autorvoParamSpecs();
+
+/// A new AutoRVO method instance (registered as "autorvo" by autorvo/registry.cpp).
+std::unique_ptr<Method> makeAutoRvo();
+
+/// Inputs of a preferred-steering law phi° = f(a, d°) (paper Eq. 1).
+struct SteeringQuery {
+  double alpha = 0.0;           ///< signed angle from the heading a to d° (rad), in (-pi, pi]
+  double wheelbase = 2.7;       ///< L (m), > 0
+  double v = 0.0;               ///< current speed v' (m/s), >= 0
+  double phi_max = 0.61;        ///< steering limit (rad)
+  double lookahead_gain = 1.0;  ///< k_la (s)
+  double lookahead_min = 5.4;   ///< minimum look-ahead distance l_min (m), > 0
+};
+using SteeringLawFn = double (*)(const SteeringQuery&);
+
+/// A named steering law; the "autorvo.steering_law" choice indexes steeringLaws().
+struct SteeringLaw {
+  const char* name;
+  SteeringLawFn fn;
+  const char* doc;
+};
+/// Available laws, in choice order: "pure_pursuit" (default), "proportional".
+const std::vector<SteeringLaw>& steeringLaws();
+
+/// Pure pursuit: l_d = max(l_min, k_la v'), phi° = atan2(2 L sin(alpha), l_d) clamped to
+/// +-phi_max. |alpha| beyond pi/2 is treated as pi/2 (full lock towards that side, continuous).
+double purePursuitLaw(const SteeringQuery& q);
+/// Proportional: phi° = clamp(alpha, -phi_max, phi_max).
+double proportionalLaw(const SteeringQuery& q);
+
+/// What the "autorvo.speedup_rule" choice does when the goal direction is free now but blocked
+/// after kappa (paper 4.1.3 "speed up within a reasonable range").
+enum class SpeedupRule {
+  VMax,       ///< "vmax": v° = v_max(phi°) (not halved), then capped by the sampling window
+  WindowTop,  ///< "window_top": v° = top of the reachable window min(v_max3, v' + a_max tau)
+  Off,        ///< "off": no speed-up
+};
+
+/// Parameter values cached once per control step by prepare() (defaults = the table defaults).
+struct AutoRvoParams {
+  // Cost weights (spec 4.2) and normalisation.
+  double a = 1.0, b = 0.5, c = 0.3, d = 0.5, e = 1.0;  ///< weights of f1..f5, >= 0
+  bool normalize = true;         ///< per-term min-max normalisation over the candidate set
+  double normalize_floor = 1e-3; ///< spreads below this (term units) are not stretched
+  // Fan spaces and prediction.
+  double sigma = 1.5;            ///< free-space width factor (x agent width)
+  double kappa = 1.0;            ///< s, look-ahead of the wait / speed-up rule
+  double ped_fan_span = kPi / 2; ///< rad, pedestrians' fan half-angle
+  // Speed bounds.
+  double mu = 0.7;               ///< friction coefficient
+  double reaction_time = 1.5;    ///< s, t in v_max2
+  double gravity = 9.81;         ///< m/s^2
+  double pref_speed_factor = 0.5;///< v° = factor * v_max(phi°)
+  double arrival_decel = 0.5;    ///< fraction of b_max used to stop at the goal
+  SpeedupRule speedup = SpeedupRule::VMax;
+  // Sampling.
+  int grid_v = 10;               ///< speed samples
+  int grid_phi = 10;             ///< steering (vehicles) or heading (pedestrians) samples
+  bool literal_window = false;   ///< sampling_range "literal": T(v°, tau) instead of T(v', tau)
+  double ped_heading_span = kPi / 2;  ///< rad, pedestrians sample theta° +- this
+  // Collision filter.
+  double horizon = 1.0;          ///< s, H_c = max(tau, horizon)
+  double check_step = 0.1;       ///< s, check spacing after tau
+  bool brake_after_tau = true;   ///< roll out "sample for tau, then brake at b_max"
+  double margin_vehicle = 0.05;  ///< m, required separation between two vehicles
+  double margin_other = 0.0;     ///< m, any pair involving a pedestrian or an obstacle
+  // Neighbours.
+  int k_max = 10;                ///< nearest agents considered
+  double range_pedestrian = 4.0, range_bicycle = 6.0, range_tricycle = 8.0, range_car = 10.0;
+  // Cost details.
+  double d_cap_vehicle = 2.0;    ///< m, per-neighbour cap in f4 (and f3 with cap_f3)
+  double d_cap_pedestrian = 1.0; ///< m
+  bool clamp_type_weight = true; ///< f3 weight max(0, 1 + C_A - C_n)
+  bool cap_f3 = false;           ///< cap f3's centre distances at D_cap too
+  // Steering.
+  int steering_law = 0;          ///< index into steeringLaws()
+  double k_la = 1.0;             ///< s, look-ahead gain
+  double lookahead_min_wheelbases = 2.0;  ///< l_min = this * L (cars, tricycles)
+  double lookahead_min_bicycle = 1.5;     ///< m, l_min of bicycles (type_code 2)
+  double turn_label_threshold = 0.05;     ///< rad, |phi°| above it labels Left/Right
+
+  /// Reads every "autorvo.*" value from `params` (missing entries keep their defaults).
+  static AutoRvoParams from(const ParamSet* params);
+};
+
+}  // namespace arvo

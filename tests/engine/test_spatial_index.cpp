@@ -127,7 +127,7 @@ TEST_CASE("empty sets and degenerate queries") {
   }
 }
 
-TEST_CASE("huge radii return everything; far-away queries return nothing") {
+TEST_CASE("huge radii return everything and far-away queries return nothing") {
   std::mt19937_64 rng(5);
   const std::vector<Circle> items = randomCircles(rng, 800, 100.0, 2.0);
   SpatialIndex index;

@@ -8,7 +8,7 @@ add_custom_command(OUTPUT ${EMBED_OUT}
   COMMAND ${CMAKE_COMMAND} -DOUT=${EMBED_OUT} "-DFILES=${AUTORVO_TYPE_ASSETS}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   DEPENDS ${AUTORVO_TYPE_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
-  COMMENT "Embedding agent-type assets")
+  COMMENT "Embedding agent-type assets" VERBATIM)
 
 add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT})
 target_include_directories(arvo_engine PUBLIC ${CMAKE_SOURCE_DIR})

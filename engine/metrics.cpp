@@ -1,0 +1,183 @@
+#include "engine/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace arvo {
+namespace {
+
+double paramOr(const ParamSet& params, const char* name, double fallback) {
+  try {
+    return params.get(name);
+  } catch (const std::out_of_range&) {
+    return fallback;  // table not registered (unit tests that build a bare ParamSet)
+  }
+}
+
+/// Chords shorter than this (m) are too short for a meaningful curvature ratio.
+constexpr double kMinChord = 1e-6;
+
+}  // namespace
+
+MetricsRecorder::MetricsRecorder(const ParamSet& params)
+    : collision_depth_(paramOr(params, "metrics.collision_depth", 0.01)),
+      kinematic_tolerance_(paramOr(params, "metrics.kinematic_tolerance", 1e-6)),
+      gridlock_time_(paramOr(params, "metrics.gridlock_time", 10.0)) {}
+
+void MetricsRecorder::begin(const World& world) {
+  tracks_.clear();
+  collision_pairs_.clear();
+  obstacle_collisions_.clear();
+  by_kind_ = {};
+  violating_agent_steps_ = 0;
+  steps_ = 0;
+  start_time_ = world.time();
+  sim_time_ = 0.0;
+  max_penetration_ = 0.0;
+  max_obstacle_penetration_ = 0.0;
+  min_separation_ = std::numeric_limits<double>::infinity();
+  speed_sum_ = 0.0;
+  speed_samples_ = 0;
+  update_us_sum_ = 0.0;
+  control_steps_ = 0;
+  observe(world, false);
+}
+
+bool MetricsRecorder::checkKinematics(const AgentType& type, const Track& track,
+                                      const AgentState& now, double dt) {
+  const double tol = kinematic_tolerance_;
+  // Relative slack, absolute for limits below 1 so that zero-ish caps keep a floor.
+  auto exceeds = [tol](double value, double cap) {
+    return value > cap + tol * std::max(1.0, std::fabs(cap));
+  };
+  const bool car = type.motion == MotionModel::Car;
+  bool any = false;
+  auto count = [&any](bool broke, std::int64_t& counter) {
+    if (broke) {
+      ++counter;
+      any = true;
+    }
+  };
+  count(exceeds(now.v, type.v_max), by_kind_.speed);
+  if (car) count(exceeds(std::fabs(now.phi), type.phi_max), by_kind_.steer);
+  if (!track.has_prev || !(dt > 0.0)) return any;
+
+  const AgentState& prev = track.prev;
+  const double dv = now.v - prev.v;
+  count(exceeds(dv / dt, type.a_max), by_kind_.accel);
+  count(exceeds(-dv / dt, type.b_max), by_kind_.brake);
+  if (!car) return any;
+
+  count(exceeds(std::fabs(now.phi - prev.phi) / dt, type.phi_rate_max), by_kind_.steer_rate);
+  const double kappa_max = std::tan(type.phi_max) / type.wheelbase;
+  const double chord = norm(now.p - prev.p);
+  const double turn = std::fabs(wrapAngle(now.theta - prev.theta));
+  bool bent;
+  if (chord >= kMinChord) {
+    // An arc of curvature k turning by dtheta has chord 2 sin(dtheta/2) / k.
+    bent = exceeds(2.0 * std::sin(0.5 * turn) / chord, kappa_max);
+  } else {
+    // (Almost) no motion: any turn beyond what a max-curvature arc of kMinChord allows.
+    bent = turn > kappa_max * kMinChord + tol;
+  }
+  count(bent, by_kind_.curvature);
+  return any;
+}
+
+void MetricsRecorder::observe(const World& world, bool advance) {
+  const double dt = world.config().dt;
+  for (const Agent& a : world.agents()) {
+    const AgentType& type = world.types()[a.type_index];
+    Track& track = tracks_[a.id];
+    if (advance) {
+      if (checkKinematics(type, track, a.state, dt)) ++violating_agent_steps_;
+      speed_sum_ += a.state.v;
+      ++speed_samples_;
+    }
+    const double goal_dist = norm(footprintCentreOf(type, a.state) - a.goal);
+    if (a.reached_goal || goal_dist <= a.goal_tolerance) track.reached = true;
+    if (advance) {
+      if (a.state.v < kStillSpeed && !track.reached) {
+        ++track.still_steps;
+        // Counting whole steps keeps "more than T seconds" free of accumulated rounding.
+        if (static_cast<double>(track.still_steps) * dt > gridlock_time_ + 1e-9)
+          track.gridlocked = true;
+      } else {
+        track.still_steps = 0;
+      }
+    }
+    track.prev = a.state;
+    track.has_prev = true;
+  }
+}
+
+void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
+  ++steps_;
+  sim_time_ = now.time() - start_time_;
+  // World::step() decides when the step count before it was a multiple of the control period.
+  const WorldConfig& cfg = now.config();
+  const auto per_control = static_cast<std::uint64_t>(
+      std::max(1L, std::lround(cfg.control_interval / cfg.dt)));
+  if (now.stepCount() > 0 && (now.stepCount() - 1) % per_control == 0 && !now.agents().empty()) {
+    update_us_sum_ += now.lastMeanDecisionMicros();
+    ++control_steps_;
+  }
+
+  observe(now, true);
+
+  const std::vector<Agent>& agents = now.agents();
+  auto idAt = [&agents](int index, std::int64_t fallback) {
+    return index >= 0 && static_cast<std::size_t>(index) < agents.size() ? agents[index].id
+                                                                          : fallback;
+  };
+  for (const PairContact& c : report.agent_pairs) {
+    max_penetration_ = std::max(max_penetration_, c.depth);
+    if (c.depth > collision_depth_) {
+      AgentId a = idAt(c.a, c.id_a), b = idAt(c.b, c.id_b);
+      if (b < a) std::swap(a, b);
+      collision_pairs_.insert({a, b});
+    }
+  }
+  for (const ObstacleContact& c : report.obstacle_hits) {
+    max_obstacle_penetration_ = std::max(max_obstacle_penetration_, c.depth);
+    if (c.depth > collision_depth_) obstacle_collisions_.insert({idAt(c.agent, c.agent_id), c.obstacle});
+  }
+  min_separation_ = std::min(min_separation_, report.min_separation);
+}
+
+nlohmann::json MetricsRecorder::result() const {
+  std::int64_t reached = 0, gridlocked = 0;
+  for (const auto& [id, track] : tracks_) {
+    (void)id;
+    reached += track.reached ? 1 : 0;
+    gridlocked += track.gridlocked ? 1 : 0;
+  }
+  nlohmann::json j;
+  j["agents"] = tracks_.size();
+  j["steps"] = steps_;
+  j["sim_time_s"] = sim_time_;
+  j["wall_s"] = wall_s_;
+  j["collision_pairs"] = collision_pairs_.size();
+  j["obstacle_collisions"] = obstacle_collisions_.size();
+  j["max_penetration_m"] = max_penetration_;
+  j["max_obstacle_penetration_m"] = max_obstacle_penetration_;
+  // JSON has no infinity: null means no pair ever came within the broad-phase margin.
+  j["min_separation_m"] =
+      std::isfinite(min_separation_) ? nlohmann::json(min_separation_) : nlohmann::json();
+  j["reached_goal"] = reached;
+  j["kinematic_violations"] = violating_agent_steps_;
+  j["kinematic_violations_by_kind"] = {
+      {"speed", by_kind_.speed},           {"accel", by_kind_.accel},
+      {"brake", by_kind_.brake},           {"steer", by_kind_.steer},
+      {"steer_rate", by_kind_.steer_rate}, {"curvature", by_kind_.curvature},
+  };
+  j["mean_update_us"] =
+      control_steps_ > 0 ? update_us_sum_ / static_cast<double>(control_steps_) : 0.0;
+  j["gridlocked"] = gridlocked;
+  j["mean_speed_mps"] =
+      speed_samples_ > 0 ? speed_sum_ / static_cast<double>(speed_samples_) : 0.0;
+  return j;
+}
+
+}  // namespace arvo

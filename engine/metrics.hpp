@@ -1,0 +1,100 @@
+// Run metrics (metrics.json): collisions from the contact check, goal arrival, kinematic limit
+// violations, gridlock and timing. The recorder keeps each agent's previous state itself.
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <utility>
+
+#include "engine/contact_check.hpp"
+#include "engine/params.hpp"
+#include "engine/world.hpp"
+
+namespace arvo {
+
+/// Agent-steps that broke one limit; one agent-step can break several.
+struct KinematicViolationCounts {
+  std::int64_t speed = 0;       ///< v > v_max
+  std::int64_t accel = 0;       ///< dv/dt > a_max
+  std::int64_t brake = 0;       ///< -dv/dt > b_max
+  std::int64_t steer = 0;       ///< |phi| > phi_max (cars)
+  std::int64_t steer_rate = 0;  ///< |dphi/dt| > phi_rate_max (cars)
+  std::int64_t curvature = 0;   ///< rear-axle path curvature > tan(phi_max)/L (cars)
+};
+
+/// Collects metrics over a run: begin() once, afterStep() after every World::step() with that
+/// step's ContactReport (indices into now.shapes()), then result().
+///
+/// Definitions (also in docs/metrics.md):
+/// * collision_pairs / obstacle_collisions: distinct agent-agent id pairs / agent-obstacle pairs
+///   whose exact CTMAT depth ever exceeded metrics.collision_depth (m).
+/// * max_penetration_m: largest exact agent-agent depth seen (0 if none); the obstacle figure is
+///   the extra max_obstacle_penetration_m.
+/// * min_separation_m: smallest ContactReport::min_separation (null when no pair was ever within
+///   the broad-phase margin).
+/// * reached_goal: distinct agents that were ever at their goal, i.e. World's latched
+///   Agent::reached_goal OR the footprint centre within goal_tolerance in some recorded state
+///   (including the initial and final ones). Agents removed later still count.
+/// * kinematic_violations: agent-steps breaking a limit by more than
+///   metrics.kinematic_tolerance (relative, and absolute below 1). Rates use consecutive recorded
+///   states and the world's dt. Curvature is 2 sin(|dtheta|/2) / chord, exact for an arc.
+///   Pedestrians are checked for speed, acceleration and braking only.
+/// * gridlocked: distinct agents that stood still (v < 0.05 m/s) for more than
+///   metrics.gridlock_time (s) in a row without having reached their goal.
+/// * mean_update_us: mean of World::lastMeanDecisionMicros() over control steps with agents.
+class MetricsRecorder {
+ public:
+  /// Reads metrics.collision_depth, metrics.kinematic_tolerance and metrics.gridlock_time
+  /// (falling back to the defaults 0.01 m, 1e-6, 10 s when they are not registered).
+  explicit MetricsRecorder(const ParamSet& params);
+
+  void begin(const World& world);
+  void afterStep(const World& now, const ContactReport& report);
+  /// Wall time of the run (s), reported as wall_s (the caller measures it).
+  void setWallSeconds(double seconds) { wall_s_ = seconds; }
+
+  nlohmann::json result() const;
+
+  const KinematicViolationCounts& violationsByKind() const { return by_kind_; }
+  double collisionDepth() const { return collision_depth_; }
+  double gridlockTime() const { return gridlock_time_; }
+
+ private:
+  struct Track {
+    AgentState prev;
+    bool has_prev = false;
+    std::uint64_t still_steps = 0;
+    bool reached = false;
+    bool gridlocked = false;
+  };
+  /// Returns true when the agent-step broke any limit.
+  bool checkKinematics(const AgentType& type, const Track& track, const AgentState& now,
+                       double dt);
+  void observe(const World& world, bool advance);
+
+  double collision_depth_ = 0.01;
+  double kinematic_tolerance_ = 1e-6;
+  double gridlock_time_ = 10.0;
+  static constexpr double kStillSpeed = 0.05;  ///< m/s, "stood still" threshold
+
+  std::map<AgentId, Track> tracks_;  ///< ordered: deterministic iteration
+  std::set<std::pair<AgentId, AgentId>> collision_pairs_;
+  std::set<std::pair<AgentId, int>> obstacle_collisions_;
+  KinematicViolationCounts by_kind_;
+  std::int64_t violating_agent_steps_ = 0;
+  std::int64_t steps_ = 0;
+  double start_time_ = 0.0;
+  double sim_time_ = 0.0;
+  double wall_s_ = 0.0;
+  double max_penetration_ = 0.0;
+  double max_obstacle_penetration_ = 0.0;
+  double min_separation_ = std::numeric_limits<double>::infinity();
+  double speed_sum_ = 0.0;
+  std::int64_t speed_samples_ = 0;
+  double update_us_sum_ = 0.0;
+  std::int64_t control_steps_ = 0;
+};
+
+}  // namespace arvo

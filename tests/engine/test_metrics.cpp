@@ -1,0 +1,254 @@
+// MetricsRecorder on small hand-built worlds driven by a fixed-decision test method.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+
+#include "engine/contact_check.hpp"
+#include "engine/metrics.hpp"
+#include "engine/world.hpp"
+
+using namespace arvo;
+
+namespace {
+
+AgentType carType() {
+  AgentType t;  // defaults are the spec's car (v_max 13.9, a 2.5, b 6.0, phi 0.61, rate 0.6)
+  t.name = "car";
+  t.shape.circles = {{{0.10, 0}, 0.90},    {{2.80, 0}, 0.90},    {{3.50, 0.70}, 0.20},
+                     {{3.50, -0.70}, 0.20}, {{-0.60, 0.70}, 0.20}, {{-0.60, -0.70}, 0.20}};
+  t.shape.edges = {{0, 1}, {1, 2}, {1, 3}, {0, 4}, {0, 5}};
+  return t;
+}
+
+AgentType pedestrianType() {
+  AgentType t;
+  t.name = "pedestrian";
+  t.motion = MotionModel::Pedestrian;
+  t.shape.circles = {{{0, 0.10}, 0.15}, {{0, -0.10}, 0.15}};
+  t.shape.edges = {{0, 1}};
+  t.wheelbase = 0.0;
+  t.width = 0.5;
+  t.body_x_min = -0.15;
+  t.body_x_max = 0.15;
+  t.bounding_radius = 0.25;
+  t.v_max = 2.5;
+  t.a_max = 2.0;
+  t.b_max = 2.0;
+  t.type_code = 1;
+  return t;
+}
+
+/// Returns a decision chosen by a callback of (snapshot, agent); default: hold still.
+class ScriptedMethod : public Method {
+ public:
+  using Rule = std::function<Decision(const Snapshot&, const Agent&)>;
+  explicit ScriptedMethod(Rule rule) : rule_(std::move(rule)) {}
+  std::string name() const override { return "scripted"; }
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
+    return rule_(snap, (*snap.agents)[i]);
+  }
+
+ private:
+  Rule rule_;
+};
+
+Decision holdStill(const Snapshot&, const Agent& a) {
+  Decision d;
+  d.controls.u_t = -1.0;
+  d.controls.heading = a.state.theta;
+  return d;
+}
+
+World makeTestWorld(ScriptedMethod::Rule rule = holdStill) {
+  registerEngineParams();
+  World w(WorldConfig{}, {carType(), pedestrianType()}, ParamSet::defaults());
+  w.setMethod(std::make_unique<ScriptedMethod>(std::move(rule)));
+  return w;
+}
+
+AgentDef def(const std::string& type, Vec2 pos, double heading, Vec2 goal, double speed = 0.0) {
+  AgentDef d;
+  d.type = type;
+  d.position = pos;
+  d.heading = heading;
+  d.goal = goal;
+  d.speed = speed;
+  return d;
+}
+
+nlohmann::json run(World& w, int steps) {
+  ContactChecker checker(w.obstacles());
+  MetricsRecorder metrics(w.params());
+  metrics.begin(w);
+  ContactReport report;
+  for (int k = 0; k < steps; ++k) {
+    w.step();
+    checker.check(w.shapes(), report);
+    metrics.afterStep(w, report);
+  }
+  metrics.setWallSeconds(1.25);
+  return metrics.result();
+}
+
+}  // namespace
+
+TEST_CASE("metrics: result has exactly the documented keys") {
+  World w = makeTestWorld();
+  w.addAgent(def("car", {0, 0}, 0.0, {50, 0}));
+  const nlohmann::json m = run(w, 3);
+  std::set<std::string> keys;
+  for (auto it = m.begin(); it != m.end(); ++it) keys.insert(it.key());
+  const std::set<std::string> expected = {
+      "agents", "steps", "sim_time_s", "wall_s", "collision_pairs", "obstacle_collisions",
+      "max_penetration_m", "min_separation_m", "reached_goal", "kinematic_violations",
+      "mean_update_us", "gridlocked", "mean_speed_mps", "kinematic_violations_by_kind",
+      "max_obstacle_penetration_m"};
+  CHECK(keys == expected);
+  std::set<std::string> kinds;
+  for (auto it = m["kinematic_violations_by_kind"].begin();
+       it != m["kinematic_violations_by_kind"].end(); ++it)
+    kinds.insert(it.key());
+  CHECK(kinds == std::set<std::string>{"speed", "accel", "brake", "steer", "steer_rate", "curvature"});
+  CHECK(m["agents"] == 1);
+  CHECK(m["steps"] == 3);
+  CHECK(m["sim_time_s"].get<double>() == doctest::Approx(3.0 / 30.0));
+  CHECK(m["wall_s"].get<double>() == 1.25);
+  CHECK(m["min_separation_m"].is_null());  // a lone agent has no pairs
+  CHECK(m["mean_update_us"].get<double>() >= 0.0);
+}
+
+TEST_CASE("metrics: two cars overlapping by 0.3 m are one collision pair") {
+  World w = makeTestWorld();
+  // Car bodies are 1.8 m wide: centres 1.5 m apart side by side overlap by 0.3 m.
+  w.addAgent(def("car", {0, 0}, 0.0, {50, 0}));
+  w.addAgent(def("car", {0, 1.5}, 0.0, {50, 1.5}));
+  w.addAgent(def("car", {0, -6}, 0.0, {50, -6}));  // clear of both
+  const nlohmann::json m = run(w, 10);
+  CHECK(m["collision_pairs"] == 1);
+  CHECK(m["obstacle_collisions"] == 0);
+  CHECK(m["max_penetration_m"].get<double>() == doctest::Approx(0.3).epsilon(1e-3));
+  CHECK(m["min_separation_m"].get<double>() == doctest::Approx(-0.3).epsilon(1e-2));
+  CHECK(m["reached_goal"] == 0);
+  CHECK(m["kinematic_violations"] == 0);
+  CHECK(m["agents"] == 3);
+}
+
+TEST_CASE("metrics: an overlap below metrics.collision_depth is no collision") {
+  World w = makeTestWorld();
+  w.addAgent(def("car", {0, 0}, 0.0, {50, 0}));
+  w.addAgent(def("car", {0, 1.795}, 0.0, {50, 1.795}));  // 5 mm overlap < 1 cm
+  const nlohmann::json m = run(w, 2);
+  CHECK(m["collision_pairs"] == 0);
+  CHECK(m["max_penetration_m"].get<double>() == doctest::Approx(0.005).epsilon(1e-2));
+}
+
+TEST_CASE("metrics: an agent overlapping an obstacle counts once per obstacle") {
+  World w = makeTestWorld();
+  w.addObstacle(Polygon{{{2, -1}, {6, -1}, {6, 3}, {2, 3}}});
+  w.addObstacle(Polygon{{{20, 20}, {21, 20}, {21, 21}}});
+  // Car footprint x in [-2.25, 2.25]: 0.25 m into the square.
+  w.addAgent(def("car", {0, 0}, 0.0, {50, 0}));
+  const nlohmann::json m = run(w, 5);
+  CHECK(m["obstacle_collisions"] == 1);
+  CHECK(m["collision_pairs"] == 0);
+  CHECK(m["max_obstacle_penetration_m"].get<double>() == doctest::Approx(0.25).epsilon(1e-2));
+}
+
+TEST_CASE("metrics: an agent at its goal is counted in reached_goal") {
+  World w = makeTestWorld();
+  w.addAgent(def("car", {5, 5}, 0.0, {5.2, 5}));       // 0.2 m from its goal (tolerance 1 m)
+  w.addAgent(def("pedestrian", {-5, -5}, 0.0, {30, 30}));
+  const nlohmann::json m = run(w, 4);
+  CHECK(m["reached_goal"] == 1);
+}
+
+TEST_CASE("metrics: a holonomic command breaks the car's acceleration limit") {
+  World w = makeTestWorld([](const Snapshot&, const Agent&) {
+    Decision d;
+    d.holonomic = true;
+    d.command.velocity = {50.0, 20.0};  // above v_max: stepHolonomic caps it, but v jumps
+    return d;
+  });
+  w.addAgent(def("car", {0, 0}, 0.0, {100, 0}));
+  const nlohmann::json m = run(w, 6);
+  CHECK(m["kinematic_violations"].get<int>() > 0);
+  CHECK(m["kinematic_violations_by_kind"]["accel"].get<int>() >= 1);
+  // Heading snaps to the command's direction without moving along an arc.
+  CHECK(m["kinematic_violations_by_kind"]["curvature"].get<int>() >= 1);
+}
+
+TEST_CASE("metrics: full throttle, full lock and hard braking stay within the limits") {
+  // Car-like controls through stepAgent must never be flagged (no false positives at the limits).
+  World w = makeTestWorld([](const Snapshot& snap, const Agent& a) {
+    Decision d;
+    d.controls.heading = a.state.theta;
+    if (snap.time < 3.0) {
+      d.controls.u_t = 1.0;
+      d.controls.u_phi = 1.0;
+    } else {
+      d.controls.u_t = -1.0;
+      d.controls.u_phi = -1.0;
+    }
+    return d;
+  });
+  w.addAgent(def("car", {0, 0}, 0.3, {100, 0}, 6.0));
+  w.addAgent(def("pedestrian", {0, 20}, 0.0, {100, 20}, 1.0));
+  const nlohmann::json m = run(w, 240);
+  CHECK(m["kinematic_violations"] == 0);
+  CHECK(m["mean_speed_mps"].get<double>() > 0.5);
+}
+
+TEST_CASE("metrics: pedestrians may turn on the spot but not exceed their acceleration") {
+  World sharp = makeTestWorld([](const Snapshot& snap, const Agent&) {
+    Decision d;
+    d.holonomic = true;
+    // Constant 1 m/s, direction flipping every control step: no curvature check for walkers.
+    const double dir = (snap.step / 3) % 2 == 0 ? 0.0 : 2.0;
+    d.command.velocity = unitFromAngle(dir);
+    return d;
+  });
+  sharp.addAgent(def("pedestrian", {0, 0}, 0.0, {100, 0}, 1.0));
+  CHECK(run(sharp, 30)["kinematic_violations"] == 0);
+
+  World jump = makeTestWorld([](const Snapshot&, const Agent&) {
+    Decision d;
+    d.holonomic = true;
+    d.command.velocity = {2.4, 0.0};  // from rest in one step: 72 m/s^2 > a_max = 2
+    return d;
+  });
+  jump.addAgent(def("pedestrian", {0, 0}, 0.0, {100, 0}));
+  const nlohmann::json m = run(jump, 5);
+  CHECK(m["kinematic_violations"] == 1);
+  CHECK(m["kinematic_violations_by_kind"]["accel"] == 1);
+}
+
+TEST_CASE("metrics: standing still for more than metrics.gridlock_time is gridlock") {
+  {
+    World w = makeTestWorld();
+    w.addAgent(def("car", {0, 0}, 0.0, {50, 0}));
+    w.addAgent(def("car", {0, 10}, 0.0, {0.3, 10}));  // waits at its goal: not gridlocked
+    CHECK(run(w, 330)["gridlocked"] == 1);           // 11 s at dt = 1/30
+  }
+  {
+    World w = makeTestWorld();
+    w.addAgent(def("car", {0, 0}, 0.0, {50, 0}));
+    CHECK(run(w, 270)["gridlocked"] == 0);  // 9 s
+  }
+  {
+    // Moving at 1 m/s resets the clock: still for 6 s, move, still for 6 s -> no gridlock.
+    World w = makeTestWorld([](const Snapshot& snap, const Agent& a) {
+      Decision d = holdStill(snap, a);
+      if (snap.time > 6.0 && snap.time < 7.0) {
+        d.holonomic = true;
+        d.command.velocity = {1.0, 0.0};
+      }
+      return d;
+    });
+    w.addAgent(def("pedestrian", {0, 0}, 0.0, {50, 0}));
+    CHECK(run(w, 390)["gridlocked"] == 0);
+  }
+}

@@ -1,0 +1,519 @@
+#include "autorvo/orca.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "autorvo/neighbours.hpp"
+
+namespace arvo {
+
+namespace {
+
+// Lines whose directions' cross product is below this count as parallel (unit directions).
+constexpr double kParallelEps = 1e-9;
+// Slack for "this obstacle's VO is already covered" (m/s).
+constexpr double kCoveredEps = 1e-9;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// > 0 when v is on the forbidden (right) side of the line.
+double violation(const OrcaLine& line, Vec2 v) { return cross(line.direction, line.point - v); }
+
+double distSqPointSegment(Vec2 a, Vec2 b, Vec2 x) {
+  const Vec2 ab = b - a;
+  const double len_sq = normSq(ab);
+  double s = len_sq > 0.0 ? dot(x - a, ab) / len_sq : 0.0;
+  s = std::clamp(s, 0.0, 1.0);
+  return normSq(x - (a + s * ab));
+}
+
+// Tangent directions from the origin of the agent to a disk of radius r about `rel` (the
+// relative position of the disk centre), |rel| > r. Left/right as seen from the agent.
+Vec2 leftTangent(Vec2 rel, double r) {
+  const double dist_sq = normSq(rel);
+  const double leg = std::sqrt(std::max(0.0, dist_sq - r * r));
+  return Vec2{rel.x * leg - rel.y * r, rel.x * r + rel.y * leg} / dist_sq;
+}
+Vec2 rightTangent(Vec2 rel, double r) {
+  const double dist_sq = normSq(rel);
+  const double leg = std::sqrt(std::max(0.0, dist_sq - r * r));
+  return Vec2{rel.x * leg + rel.y * r, -rel.x * r + rel.y * leg} / dist_sq;
+}
+
+// Unit vector along v, or `fallback` when v has no direction.
+Vec2 unitOr(Vec2 v, Vec2 fallback) {
+  const double n = norm(v);
+  return n > 1e-12 ? v / n : fallback;
+}
+
+}  // namespace
+
+int appendObstacle(const Polygon& poly, std::vector<OrcaObstacleVertex>& out) {
+  // Drop repeated vertices (zero-length edges have no direction).
+  std::vector<Vec2> pts;
+  pts.reserve(poly.vertices.size());
+  for (Vec2 p : poly.vertices)
+    if (pts.empty() || p != pts.back()) pts.push_back(p);
+  while (pts.size() > 1 && pts.front() == pts.back()) pts.pop_back();
+  if (pts.size() < 2) return -1;
+
+  if (pts.size() > 2) {
+    double twice_area = 0.0;
+    for (std::size_t k = 0; k < pts.size(); ++k)
+      twice_area += cross(pts[k], pts[(k + 1) % pts.size()]);
+    if (twice_area < 0.0) std::reverse(pts.begin(), pts.end());
+  }
+
+  const int first = static_cast<int>(out.size());
+  const int n = static_cast<int>(pts.size());
+  for (int k = 0; k < n; ++k) {
+    const int next = (k + 1) % n;
+    const int prev = (k + n - 1) % n;
+    OrcaObstacleVertex v;
+    v.point = pts[k];
+    v.unit_dir = normalized(pts[next] - pts[k]);
+    // A two-vertex obstacle is a segment: both ends are convex.
+    v.convex = n == 2 || cross(pts[k] - pts[prev], pts[next] - pts[k]) >= 0.0;
+    v.next = first + next;
+    v.prev = first + prev;
+    out.push_back(v);
+  }
+  return first;
+}
+
+OrcaLine orcaAgentLine(const OrcaDisk& self, const OrcaDisk& other, double time_horizon,
+                       double time_step) {
+  const Vec2 rel_pos = other.position - self.position;
+  const Vec2 rel_vel = self.velocity - other.velocity;
+  const double dist_sq = normSq(rel_pos);
+  const double combined = self.radius + other.radius;
+  const double combined_sq = combined * combined;
+
+  OrcaLine line;
+  Vec2 u;
+  if (dist_sq > combined_sq) {
+    const double inv_tau = 1.0 / time_horizon;
+    // w: relative velocity seen from the centre of the cut-off disk.
+    const Vec2 w = rel_vel - inv_tau * rel_pos;
+    const double w_len_sq = normSq(w);
+    const double w_dot_p = dot(w, rel_pos);
+    if (w_dot_p < 0.0 && w_dot_p * w_dot_p > combined_sq * w_len_sq) {
+      // Closest boundary point lies on the cut-off circle.
+      const double w_len = std::sqrt(w_len_sq);
+      const Vec2 unit_w = w / w_len;
+      line.direction = Vec2{unit_w.y, -unit_w.x};
+      u = (combined * inv_tau - w_len) * unit_w;
+    } else {
+      // Closest boundary point lies on a leg of the cone.
+      line.direction = cross(rel_pos, w) > 0.0 ? leftTangent(rel_pos, combined)
+                                               : -rightTangent(rel_pos, combined);
+      u = dot(rel_vel, line.direction) * line.direction - rel_vel;
+    }
+  } else {
+    // Already overlapping: resolve within one step (cut-off disk at p/dt).
+    const double inv_dt = 1.0 / time_step;
+    const Vec2 w = rel_vel - inv_dt * rel_pos;
+    const double w_len = norm(w);
+    // w == 0 has no direction: push straight away from the other disk.
+    const Vec2 unit_w = w_len > 1e-12 ? w / w_len : unitOr(-rel_pos, Vec2{1.0, 0.0});
+    line.direction = Vec2{unit_w.y, -unit_w.x};
+    u = (combined * inv_dt - w_len) * unit_w;
+  }
+  line.point = self.velocity + 0.5 * u;
+  return line;
+}
+
+std::size_t orcaObstacleLines(const OrcaDisk& self, const std::vector<OrcaObstacleVertex>& vertices,
+                              const int* edges, std::size_t edge_count,
+                              double obstacle_time_horizon, std::vector<OrcaLine>& lines) {
+  const std::size_t start = lines.size();
+  const double inv_tau = 1.0 / obstacle_time_horizon;
+  const double r = self.radius;
+  const double r_sq = r * r;
+  const Vec2 vel = self.velocity;
+
+  for (std::size_t e = 0; e < edge_count; ++e) {
+    int k1 = edges[e];
+    int k2 = vertices[k1].next;
+    const Vec2 rel1 = vertices[k1].point - self.position;
+    const Vec2 rel2 = vertices[k2].point - self.position;
+
+    // Skip an edge whose truncated VO lies wholly behind an obstacle line already found: both
+    // end disks (scaled by 1/tau) are on the forbidden side of it.
+    bool covered = false;
+    for (std::size_t j = start; j < lines.size() && !covered; ++j) {
+      const OrcaLine& l = lines[j];
+      covered = cross(inv_tau * rel1 - l.point, l.direction) - inv_tau * r >= -kCoveredEps &&
+                cross(inv_tau * rel2 - l.point, l.direction) - inv_tau * r >= -kCoveredEps;
+    }
+    if (covered) continue;
+
+    const double dist_sq1 = normSq(rel1);
+    const double dist_sq2 = normSq(rel2);
+    const Vec2 edge_vec = vertices[k2].point - vertices[k1].point;
+    // s: where the agent projects onto the edge (0 at k1, 1 at k2).
+    const double s = dot(-rel1, edge_vec) / normSq(edge_vec);
+    const double dist_sq_line = normSq(-rel1 - s * edge_vec);
+
+    // Already touching the obstacle: forbid any velocity towards it (point at the origin).
+    if (s < 0.0 && dist_sq1 <= r_sq) {
+      if (vertices[k1].convex)
+        lines.push_back({Vec2{0.0, 0.0}, unitOr(perp(rel1), -vertices[k1].unit_dir)});
+      continue;
+    }
+    if (s > 1.0 && dist_sq2 <= r_sq) {
+      // A concave end, or one the next edge handles, adds nothing here.
+      if (vertices[k2].convex && cross(rel2, vertices[k2].unit_dir) >= 0.0)
+        lines.push_back({Vec2{0.0, 0.0}, unitOr(perp(rel2), -vertices[k1].unit_dir)});
+      continue;
+    }
+    if (s >= 0.0 && s <= 1.0 && dist_sq_line <= r_sq) {
+      lines.push_back({Vec2{0.0, 0.0}, -vertices[k1].unit_dir});
+      continue;
+    }
+
+    // Not touching: the VO is bounded by two legs and the cut-off (edge / tau, radius r / tau).
+    Vec2 left_leg, right_leg;
+    if (s < 0.0 && dist_sq_line <= r_sq) {
+      // Seen so obliquely that the k1 end alone shapes the VO.
+      if (!vertices[k1].convex) continue;
+      k2 = k1;
+      left_leg = leftTangent(rel1, r);
+      right_leg = rightTangent(rel1, r);
+    } else if (s > 1.0 && dist_sq_line <= r_sq) {
+      if (!vertices[k2].convex) continue;
+      k1 = k2;
+      left_leg = leftTangent(rel2, r);
+      right_leg = rightTangent(rel2, r);
+    } else {
+      // At a concave end the leg continues the edge itself.
+      left_leg = vertices[k1].convex ? leftTangent(rel1, r) : -vertices[k1].unit_dir;
+      right_leg = vertices[k2].convex ? rightTangent(rel2, r) : vertices[k1].unit_dir;
+    }
+
+    // A leg pointing into the neighbouring edge is replaced by that edge's direction; that
+    // edge's own line then covers it ("foreign" leg: projecting onto it adds no line).
+    const OrcaObstacleVertex& left_neighbour = vertices[vertices[k1].prev];
+    bool left_foreign = false, right_foreign = false;
+    if (vertices[k1].convex && cross(left_leg, -left_neighbour.unit_dir) >= 0.0) {
+      left_leg = -left_neighbour.unit_dir;
+      left_foreign = true;
+    }
+    if (vertices[k2].convex && cross(right_leg, vertices[k2].unit_dir) <= 0.0) {
+      right_leg = vertices[k2].unit_dir;
+      right_foreign = true;
+    }
+
+    const Vec2 left_cutoff = inv_tau * (vertices[k1].point - self.position);
+    const Vec2 right_cutoff = inv_tau * (vertices[k2].point - self.position);
+    const Vec2 cutoff_vec = right_cutoff - left_cutoff;
+    const bool single_vertex = k1 == k2;
+    const double t =
+        single_vertex ? 0.5 : dot(vel - left_cutoff, cutoff_vec) / normSq(cutoff_vec);
+    const double t_left = dot(vel - left_cutoff, left_leg);
+    const double t_right = dot(vel - right_cutoff, right_leg);
+
+    // Velocity projects onto one of the cut-off end circles.
+    if ((t < 0.0 && t_left < 0.0) || (single_vertex && t_left < 0.0 && t_right < 0.0)) {
+      const Vec2 unit_w = unitOr(vel - left_cutoff, unitOr(-left_cutoff, Vec2{1.0, 0.0}));
+      lines.push_back({left_cutoff + r * inv_tau * unit_w, Vec2{unit_w.y, -unit_w.x}});
+      continue;
+    }
+    if (t > 1.0 && t_right < 0.0) {
+      const Vec2 unit_w = unitOr(vel - right_cutoff, unitOr(-right_cutoff, Vec2{1.0, 0.0}));
+      lines.push_back({right_cutoff + r * inv_tau * unit_w, Vec2{unit_w.y, -unit_w.x}});
+      continue;
+    }
+
+    // Otherwise the nearest of the cut-off segment, the left leg and the right leg.
+    const double d_cutoff = (t < 0.0 || t > 1.0 || single_vertex)
+                                ? kInf
+                                : normSq(vel - (left_cutoff + t * cutoff_vec));
+    const double d_left = t_left < 0.0 ? kInf : normSq(vel - (left_cutoff + t_left * left_leg));
+    const double d_right =
+        t_right < 0.0 ? kInf : normSq(vel - (right_cutoff + t_right * right_leg));
+
+    if (d_cutoff <= d_left && d_cutoff <= d_right) {
+      const Vec2 dir = -vertices[k1].unit_dir;
+      lines.push_back({left_cutoff + r * inv_tau * perp(dir), dir});
+    } else if (d_left <= d_right) {
+      if (left_foreign) continue;
+      lines.push_back({left_cutoff + r * inv_tau * perp(left_leg), left_leg});
+    } else {
+      if (right_foreign) continue;
+      const Vec2 dir = -right_leg;
+      lines.push_back({right_cutoff + r * inv_tau * perp(dir), dir});
+    }
+  }
+  return lines.size() - start;
+}
+
+void collectObstacleEdges(Vec2 position, double range,
+                          const std::vector<OrcaObstacleVertex>& vertices, int first, int count,
+                          std::vector<int>& edges) {
+  const std::size_t begin = edges.size();
+  const double range_sq = range * range;
+  for (int k = first; k < first + count; ++k) {
+    const Vec2 a = vertices[k].point;
+    const Vec2 b = vertices[vertices[k].next].point;
+    // Only edges whose outer side faces the agent (the obstacle lies on their left).
+    if (cross(b - a, position - a) >= 0.0) continue;
+    if (distSqPointSegment(a, b, position) < range_sq) edges.push_back(k);
+  }
+  std::sort(edges.begin() + static_cast<std::ptrdiff_t>(begin), edges.end(),
+            [&](int ka, int kb) {
+              const double da = distSqPointSegment(
+                  vertices[ka].point, vertices[vertices[ka].next].point, position);
+              const double db = distSqPointSegment(
+                  vertices[kb].point, vertices[vertices[kb].next].point, position);
+              return da != db ? da < db : ka < kb;
+            });
+}
+
+bool linearProgram1(const std::vector<OrcaLine>& lines, std::size_t line_no, double max_speed,
+                    Vec2 opt, bool direction_opt, Vec2& result) {
+  const OrcaLine& line = lines[line_no];
+  const double p_dot_d = dot(line.point, line.direction);
+  const double discriminant = p_dot_d * p_dot_d + max_speed * max_speed - normSq(line.point);
+  // The line misses the speed disk.
+  if (discriminant < 0.0) return false;
+  const double root = std::sqrt(discriminant);
+  double t_left = -p_dot_d - root;
+  double t_right = -p_dot_d + root;
+
+  for (std::size_t j = 0; j < line_no; ++j) {
+    const double den = cross(line.direction, lines[j].direction);
+    const double num = cross(lines[j].direction, line.point - lines[j].point);
+    if (std::fabs(den) <= kParallelEps) {
+      // Parallel: either line j excludes all of line i, or it constrains nothing.
+      if (num < 0.0) return false;
+      continue;
+    }
+    const double t = num / den;
+    if (den >= 0.0)
+      t_right = std::min(t_right, t);
+    else
+      t_left = std::max(t_left, t);
+    if (t_left > t_right) return false;
+  }
+
+  if (direction_opt) {
+    result = line.point + (dot(opt, line.direction) > 0.0 ? t_right : t_left) * line.direction;
+  } else {
+    const double t = std::clamp(dot(line.direction, opt - line.point), t_left, t_right);
+    result = line.point + t * line.direction;
+  }
+  return true;
+}
+
+std::size_t linearProgram2(const std::vector<OrcaLine>& lines, double max_speed, Vec2 opt,
+                           bool direction_opt, Vec2& result) {
+  if (direction_opt)
+    result = opt * max_speed;  // opt is a unit direction here
+  else if (normSq(opt) > max_speed * max_speed)
+    result = normalized(opt) * max_speed;
+  else
+    result = opt;
+
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (violation(lines[i], result) > 0.0) {
+      const Vec2 previous = result;
+      if (!linearProgram1(lines, i, max_speed, opt, direction_opt, result)) {
+        result = previous;
+        return i;
+      }
+    }
+  }
+  return lines.size();
+}
+
+void linearProgram3(const std::vector<OrcaLine>& lines, std::size_t obstacle_lines,
+                    std::size_t begin_line, double max_speed, Vec2& result,
+                    std::vector<OrcaLine>& scratch) {
+  double worst = 0.0;  // largest violation of the agent lines so far
+  for (std::size_t i = begin_line; i < lines.size(); ++i) {
+    if (violation(lines[i], result) <= worst) continue;
+    // Lines where line i's violation equals line j's; obstacle lines stay as they are.
+    scratch.assign(lines.begin(), lines.begin() + static_cast<std::ptrdiff_t>(obstacle_lines));
+    for (std::size_t j = obstacle_lines; j < i; ++j) {
+      OrcaLine projected;
+      const double det = cross(lines[i].direction, lines[j].direction);
+      if (std::fabs(det) <= kParallelEps) {
+        // Parallel and same way: line j is never the binding one; opposite: meet halfway.
+        if (dot(lines[i].direction, lines[j].direction) > 0.0) continue;
+        projected.point = 0.5 * (lines[i].point + lines[j].point);
+      } else {
+        projected.point =
+            lines[i].point +
+            (cross(lines[j].direction, lines[i].point - lines[j].point) / det) * lines[i].direction;
+      }
+      projected.direction = normalized(lines[j].direction - lines[i].direction);
+      scratch.push_back(projected);
+    }
+    const Vec2 previous = result;
+    // Push as far as possible along line i's inward normal.
+    const Vec2 inward{-lines[i].direction.y, lines[i].direction.x};
+    if (linearProgram2(scratch, max_speed, inward, true, result) < scratch.size()) {
+      // Only rounding can make this fail (the previous result is feasible): keep it.
+      result = previous;
+    }
+    worst = violation(lines[i], result);
+  }
+}
+
+Vec2 orcaVelocity(const OrcaDisk& self, Vec2 preferred_velocity, const OrcaSettings& settings,
+                  const OrcaDisk* neighbours, std::size_t neighbour_count,
+                  const std::vector<OrcaObstacleVertex>& obstacle_vertices, const int* edges,
+                  std::size_t edge_count, OrcaScratch& scratch) {
+  scratch.lines.clear();
+  const std::size_t obstacle_lines =
+      edge_count > 0 ? orcaObstacleLines(self, obstacle_vertices, edges, edge_count,
+                                         settings.obstacle_time_horizon, scratch.lines)
+                     : 0;
+  for (std::size_t j = 0; j < neighbour_count; ++j)
+    scratch.lines.push_back(
+        orcaAgentLine(self, neighbours[j], settings.time_horizon, settings.time_step));
+
+  Vec2 result;
+  const std::size_t failed =
+      linearProgram2(scratch.lines, settings.max_speed, preferred_velocity, false, result);
+  if (failed < scratch.lines.size())
+    linearProgram3(scratch.lines, obstacle_lines, failed, settings.max_speed, result,
+                   scratch.projected);
+  return result;
+}
+
+Vec2 preferredVelocityToGoal(Vec2 position, Vec2 goal, double speed, double slowdown_distance) {
+  const Vec2 to_goal = goal - position;
+  const double dist = norm(to_goal);
+  if (!(dist > 1e-9) || !(speed > 0.0)) return Vec2{0.0, 0.0};
+  double s = speed;
+  if (slowdown_distance > 0.0 && dist < slowdown_distance) s *= dist / slowdown_distance;
+  return to_goal * (s / dist);
+}
+
+std::vector<ParamSpec> orcaParamSpecs() {
+  return {
+      {"orca.time_horizon", ParamKind::Real, 2.0, 0.1, 20.0, "s",
+       "ORCA time horizon tau for agent pairs", {}},
+      {"orca.obstacle_time_horizon", ParamKind::Real, 1.0, 0.1, 20.0, "s",
+       "ORCA time horizon for static obstacles", {}},
+      {"orca.neighbour_dist", ParamKind::Real, 10.0, 0.0, 100.0, "m",
+       "agents whose bounding-circle gap is within this distance are neighbours", {}},
+      {"orca.max_neighbours", ParamKind::Int, 10, 0, 100, "1",
+       "at most this many nearest agents constrain the velocity", {}},
+      {"orca.speed_factor", ParamKind::Real, 0.5, 0.0, 1.0, "1",
+       "preferred speed as a fraction of the type's v_max (when the agent sets none)", {}},
+      {"orca.slowdown_distance", ParamKind::Real, 2.0, 0.0, 50.0, "m",
+       "the preferred speed falls linearly to zero over this last distance to the goal", {}},
+  };
+}
+
+namespace {
+
+class OrcaMethod final : public Method {
+ public:
+  std::string name() const override { return "orca"; }
+
+  void prepare(const Snapshot& snap) override {
+    const ParamSet& p = *snap.params;
+    time_horizon_ = p.get("orca.time_horizon");
+    obstacle_time_horizon_ = p.get("orca.obstacle_time_horizon");
+    neighbour_dist_ = p.get("orca.neighbour_dist");
+    max_neighbours_ = p.getInt("orca.max_neighbours");
+    speed_factor_ = p.get("orca.speed_factor");
+    slowdown_distance_ = p.get("orca.slowdown_distance");
+    // Obstacles may change between steps (editor); rebuilding the chains is cheap.
+    vertices_.clear();
+    first_vertex_.clear();
+    vertex_count_.clear();
+    if (snap.obstacles != nullptr) {
+      for (const Polygon& poly : *snap.obstacles) {
+        const int before = static_cast<int>(vertices_.size());
+        const int first = appendObstacle(poly, vertices_);
+        first_vertex_.push_back(first);
+        vertex_count_.push_back(static_cast<int>(vertices_.size()) - before);
+      }
+    }
+  }
+
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
+    const std::vector<Agent>& agents = *snap.agents;
+    const Agent& a = agents[i];
+    const AgentType& type = snap.typeOf(a);
+
+    OrcaDisk self{footprintCentreOf(type, a.state), a.state.v * unitFromAngle(a.state.theta),
+                  type.bounding_radius};
+    OrcaSettings settings;
+    settings.time_horizon = time_horizon_;
+    settings.obstacle_time_horizon = obstacle_time_horizon_;
+    settings.time_step = snap.control_interval;
+    settings.max_speed = type.v_max;
+
+    // RVO2's obstacle range: what the agent can reach within the obstacle horizon. The
+    // neighbour search measures from the snapshot's bounding circle, so widen by its offset.
+    const double obstacle_range = obstacle_time_horizon_ * type.v_max + self.radius;
+    double search_range = obstacle_range;
+    if (snap.shapes != nullptr && i < snap.shapes->size()) {
+      const Circle& bound = (*snap.shapes)[i].bound;
+      search_range += norm(bound.c - self.position) - bound.r;
+    }
+
+    thread_local std::vector<Neighbour> found;
+    thread_local std::vector<OrcaDisk> disks;
+    thread_local std::vector<int> edges;
+    thread_local OrcaScratch scratch;
+    findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range),
+                   found);
+    disks.clear();
+    edges.clear();
+    for (const Neighbour& n : found) {
+      if (n.kind == Neighbour::Kind::Agent) {
+        const Agent& b = agents[n.index];
+        const AgentType& bt = snap.typeOf(b);
+        disks.push_back({footprintCentreOf(bt, b.state), b.state.v * unitFromAngle(b.state.theta),
+                         bt.bounding_radius});
+      } else if (first_vertex_[n.index] >= 0) {
+        collectObstacleEdges(self.position, obstacle_range, vertices_, first_vertex_[n.index],
+                             vertex_count_[n.index], edges);
+      }
+    }
+    // Edges of all polygons in one nearest-first order (RVO2 sorts obstacle neighbours).
+    const Vec2 pos = self.position;
+    std::sort(edges.begin(), edges.end(), [&](int ka, int kb) {
+      const double da = distSqPointSegment(vertices_[ka].point,
+                                           vertices_[vertices_[ka].next].point, pos);
+      const double db = distSqPointSegment(vertices_[kb].point,
+                                           vertices_[vertices_[kb].next].point, pos);
+      return da != db ? da < db : ka < kb;
+    });
+
+    const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
+                                                 : speed_factor_ * type.v_max;
+    const Vec2 v_pref = preferredVelocityToGoal(self.position, a.goal, speed, slowdown_distance_);
+
+    Decision d;
+    d.holonomic = true;
+    d.command.velocity = orcaVelocity(self, v_pref, settings, disks.data(), disks.size(),
+                                      vertices_, edges.data(), edges.size(), scratch);
+    d.behaviour = Behaviour::None;
+    return d;
+  }
+
+ private:
+  double time_horizon_ = 2.0;
+  double obstacle_time_horizon_ = 1.0;
+  double neighbour_dist_ = 10.0;
+  int max_neighbours_ = 10;
+  double speed_factor_ = 0.5;
+  double slowdown_distance_ = 2.0;
+  std::vector<OrcaObstacleVertex> vertices_;
+  std::vector<int> first_vertex_;  ///< per polygon, -1 if it has fewer than 2 vertices
+  std::vector<int> vertex_count_;
+};
+
+}  // namespace
+
+std::unique_ptr<Method> makeOrca() { return std::make_unique<OrcaMethod>(); }
+
+}  // namespace arvo

@@ -423,6 +423,8 @@ TEST_CASE("tupleSeparation matches the (s,t) brute force of spec 2.5") {
   CHECK(apart > 200);
   CHECK(overlapping > 200);
   CHECK(border < 5);
+  MESSAGE("tupleSeparation: " << apart << " apart, " << overlapping << " overlapping, " << border
+                              << " within 1e-7 of touching (not classified)");
   report("tupleSeparation vs (s,t) brute force", gap_err);
 
   SUBCASE("hand-computed") {

@@ -1,0 +1,308 @@
+#include "autorvo/cnd.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "autorvo/neighbours.hpp"
+#include "autorvo/orca.hpp"
+
+namespace arvo {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Signed distance of the point x to the union of the sum's pieces (negative inside).
+double pointSignedDistance(const MinkowskiSum& sum, Vec2 x) {
+  double best = kInf;
+  for (const auto& piece : sum.pieces)
+    best = std::min(best, hullOfDiscsSignedDistance(piece.data(), piece.size(), x));
+  return best;
+}
+
+double boundGap(const Circle& a, const Circle& b) { return norm(a.c - b.c) - a.r - b.r; }
+
+// The candidate with per-body times already folded in.
+struct Evaluated {
+  double min_ttc = kInf;
+  double urgency_ratio = kInf;  // min over bodies of TTC / horizon
+  bool safe = true;
+};
+
+}  // namespace
+
+void minkowskiSumInto(const PlacedShape& a, const PlacedShape& b, MinkowskiSum& out) {
+  out.pieces.clear();
+  for (const Tuple& p : a.tuples) {
+    for (const Tuple& q : b.tuples) {
+      out.pieces.push_back({Circle{q.a.c - p.a.c, q.a.r + p.a.r},
+                            Circle{q.b.c - p.a.c, q.b.r + p.a.r},
+                            Circle{q.a.c - p.b.c, q.a.r + p.b.r},
+                            Circle{q.b.c - p.b.c, q.b.r + p.b.r}});
+    }
+  }
+}
+
+double cndTimeToCollision(const MinkowskiSum& sum, Vec2 w) { return rayEntryTime(sum, w); }
+
+bool obstacleEdgesShape(const Polygon& poly, Vec2 centre, double range, PlacedShape& out) {
+  out.tuples.clear();
+  const std::size_t n = poly.vertices.size();
+  if (n < 2) return false;
+  Vec2 lo{kInf, kInf}, hi{-kInf, -kInf};
+  // A two-vertex polygon is one segment, not a doubled edge.
+  const std::size_t edges = n == 2 ? 1 : n;
+  for (std::size_t k = 0; k < edges; ++k) {
+    const Vec2 a = poly.vertices[k];
+    const Vec2 b = poly.vertices[(k + 1) % n];
+    if (pointSegmentDistance(centre, a, b) > range) continue;
+    out.tuples.push_back(Tuple{Circle{a, 0.0}, Circle{b, 0.0}});
+    lo = Vec2{std::min({lo.x, a.x, b.x}), std::min({lo.y, a.y, b.y})};
+    hi = Vec2{std::max({hi.x, a.x, b.x}), std::max({hi.y, a.y, b.y})};
+  }
+  if (out.tuples.empty()) return false;
+  out.bound.c = 0.5 * (lo + hi);
+  out.bound.r = 0.0;
+  for (const Tuple& t : out.tuples)
+    out.bound.r = std::max({out.bound.r, norm(t.a.c - out.bound.c), norm(t.b.c - out.bound.c)});
+  return true;
+}
+
+Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_velocity,
+                 Vec2 preferred_velocity, const CndSettings& settings, const CndBody* bodies,
+                 std::size_t body_count, CndScratch& scratch, CndTrace* trace) {
+  const double vmax = std::max(0.0, settings.max_speed);
+  Vec2 v_pref = preferred_velocity;
+  if (normSq(v_pref) > vmax * vmax) v_pref = normalized(v_pref) * vmax;
+  const bool has_pref = normSq(v_pref) > 1e-18;
+  const double base_angle = has_pref ? angleOf(v_pref) : pose.theta;
+  const int directions = std::max(1, settings.directions);
+  const int speeds = std::max(1, settings.speeds);
+
+  if (scratch.sums.size() < body_count) scratch.sums.resize(body_count);
+  scratch.origin_distance.resize(body_count);
+  scratch.bound_gap.resize(body_count);
+  scratch.overlapping_now.resize(body_count);
+  if (trace != nullptr) {
+    trace->candidates.clear();
+    trace->chosen = -1;
+    trace->fallback = false;
+  }
+
+  // Places the agent at a heading and builds its sums with every body.
+  double placed_heading = kInf;
+  const auto placeAt = [&](double heading) {
+    if (heading == placed_heading) return;
+    placed_heading = heading;
+    placeShapeInto(body_shape, Pose{pose.p, heading}, scratch.placed);
+    for (std::size_t n = 0; n < body_count; ++n) {
+      minkowskiSumInto(scratch.placed, *bodies[n].shape, scratch.sums[n]);
+      scratch.origin_distance[n] = originSignedDistance(scratch.sums[n]);
+      scratch.bound_gap[n] = std::max(0.0, boundGap(scratch.placed.bound, bodies[n].shape->bound));
+    }
+  };
+
+  const auto evaluate = [&](Vec2 v) {
+    Evaluated e;
+    for (std::size_t n = 0; n < body_count; ++n) {
+      const CndBody& body = bodies[n];
+      const double horizon = body.is_static ? settings.obstacle_time_horizon : settings.time_horizon;
+      Vec2 w = v;
+      if (!body.is_static)
+        w = settings.reciprocal ? 2.0 * v - current_velocity - body.velocity : v - body.velocity;
+      const double speed = norm(w);
+      double ttc;
+      if (scratch.origin_distance[n] <= 0.0 && !scratch.overlapping_now[n]) {
+        // Turning to this heading would create an overlap.
+        ttc = 0.0;
+      } else if (scratch.origin_distance[n] <= 0.0) {
+        // Already overlapping: acceptable only if the overlap shrinks over one step.
+        const double later = pointSignedDistance(scratch.sums[n], settings.time_step * w);
+        ttc = later > scratch.origin_distance[n] + 1e-9 ? kInf : 0.0;
+      } else if (speed * horizon < scratch.bound_gap[n]) {
+        // Bounding circles cannot meet within the horizon: gap / speed is a lower bound.
+        ttc = speed > 0.0 ? scratch.bound_gap[n] / speed : kInf;
+      } else {
+        ttc = rayEntryTime(scratch.sums[n], w);
+      }
+      e.min_ttc = std::min(e.min_ttc, ttc);
+      e.urgency_ratio = std::min(e.urgency_ratio, ttc / horizon);
+      if (!(ttc > horizon)) e.safe = false;
+    }
+    return e;
+  };
+
+  Vec2 best_safe, best_fallback;
+  double best_safe_cost = kInf, best_fallback_ratio = -1.0, best_fallback_cost = kInf;
+  bool any_safe = false;
+  int index = 0, chosen_safe = -1, chosen_fallback = -1;
+  const auto consider = [&](Vec2 v) {
+    const Evaluated e = evaluate(v);
+    const double cost = norm(v - v_pref) +
+                        (e.min_ttc > 0.0 ? settings.ttc_weight / e.min_ttc
+                                         : (settings.ttc_weight > 0.0 ? kInf : 0.0));
+    if (e.safe && (!any_safe || cost < best_safe_cost)) {
+      any_safe = true;
+      best_safe = v;
+      best_safe_cost = cost;
+      chosen_safe = index;
+    }
+    if (!any_safe) {
+      const double ratio = e.urgency_ratio;
+      if (ratio > best_fallback_ratio ||
+          (ratio == best_fallback_ratio && cost < best_fallback_cost)) {
+        best_fallback = v;
+        best_fallback_ratio = ratio;
+        best_fallback_cost = cost;
+        chosen_fallback = index;
+      }
+    }
+    if (trace != nullptr) trace->candidates.push_back({v, e.min_ttc, e.safe, cost});
+    ++index;
+  };
+
+  // Zero velocity keeps the current heading (the world does not turn a still agent); this
+  // placement also tells which overlaps exist already and may only be escaped from.
+  placeAt(pose.theta);
+  for (std::size_t n = 0; n < body_count; ++n)
+    scratch.overlapping_now[n] = scratch.origin_distance[n] <= 0.0 ? 1 : 0;
+  consider(Vec2{0.0, 0.0});
+
+  // Heading group 0 is the preferred direction: v_pref itself, then the grid speeds.
+  for (int k = 0; k < directions; ++k) {
+    const double heading = base_angle + kTwoPi * k / directions;
+    placeAt(heading);
+    const Vec2 dir = unitFromAngle(heading);
+    if (k == 0 && has_pref) consider(v_pref);
+    for (int m = 1; m <= speeds; ++m) consider(dir * (vmax * m / speeds));
+  }
+
+  if (trace != nullptr) {
+    trace->chosen = any_safe ? chosen_safe : chosen_fallback;
+    trace->fallback = !any_safe;
+  }
+  return any_safe ? best_safe : best_fallback;
+}
+
+std::vector<ParamSpec> cndParamSpecs() {
+  return {
+      {"cnd.time_horizon", ParamKind::Real, 2.0, 0.1, 20.0, "s",
+       "velocities colliding with an agent within this time are rejected", {}},
+      {"cnd.obstacle_time_horizon", ParamKind::Real, 1.0, 0.1, 20.0, "s",
+       "velocities hitting a static obstacle within this time are rejected", {}},
+      {"cnd.neighbour_dist", ParamKind::Real, 10.0, 0.0, 100.0, "m",
+       "agents whose bounding-circle gap is within this distance are neighbours", {}},
+      {"cnd.max_neighbours", ParamKind::Int, 10, 0, 100, "1",
+       "at most this many nearest agents are avoided", {}},
+      {"cnd.speed_factor", ParamKind::Real, 0.5, 0.0, 1.0, "1",
+       "preferred speed as a fraction of the type's v_max (when the agent sets none)", {}},
+      {"cnd.slowdown_distance", ParamKind::Real, 2.0, 0.0, 50.0, "m",
+       "the preferred speed falls linearly to zero over this last distance to the goal", {}},
+      {"cnd.directions", ParamKind::Int, 16, 1, 64, "1",
+       "sampled headings, evenly spaced starting at the preferred direction", {}},
+      {"cnd.speeds", ParamKind::Int, 6, 1, 20, "1",
+       "sampled speeds per heading, evenly spaced up to v_max", {}},
+      {"cnd.ttc_weight", ParamKind::Real, 1.0, 0.0, 20.0, "m",
+       "weight of 1/TTC in the candidate cost |v - v_pref| + weight / TTC", {}},
+      {"cnd.reciprocal", ParamKind::Bool, 1, 0, 1, "1",
+       "assume neighbours share the avoidance (RVO: test 2v - v_A - v_B)", {}},
+  };
+}
+
+namespace {
+
+class CndMethod final : public Method {
+ public:
+  std::string name() const override { return "cnd"; }
+
+  void prepare(const Snapshot& snap) override {
+    const ParamSet& p = *snap.params;
+    settings_.time_horizon = p.get("cnd.time_horizon");
+    settings_.obstacle_time_horizon = p.get("cnd.obstacle_time_horizon");
+    settings_.directions = p.getInt("cnd.directions");
+    settings_.speeds = p.getInt("cnd.speeds");
+    settings_.ttc_weight = p.get("cnd.ttc_weight");
+    settings_.reciprocal = p.getBool("cnd.reciprocal");
+    neighbour_dist_ = p.get("cnd.neighbour_dist");
+    max_neighbours_ = p.getInt("cnd.max_neighbours");
+    speed_factor_ = p.get("cnd.speed_factor");
+    slowdown_distance_ = p.get("cnd.slowdown_distance");
+  }
+
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
+    const std::vector<Agent>& agents = *snap.agents;
+    const Agent& a = agents[i];
+    const AgentType& type = snap.typeOf(a);
+
+    CndSettings settings = settings_;
+    settings.time_step = snap.control_interval;
+    settings.max_speed = type.v_max;
+
+    // Farthest shape point from the pose origin: bounds the shape at every heading.
+    double reach = 0.0;
+    for (const Circle& c : type.shape.circles) reach = std::max(reach, norm(c.c) + c.r);
+    const double obstacle_reach = settings.obstacle_time_horizon * type.v_max;
+
+    thread_local std::vector<Neighbour> found;
+    thread_local std::vector<CndBody> bodies;
+    thread_local std::vector<PlacedShape> obstacle_shapes;
+    thread_local CndScratch scratch;
+    // Obstacle gaps are measured from the current bounding circle; widen by its offset so a
+    // turned shape is still covered.
+    double search = obstacle_reach;
+    if (snap.shapes != nullptr && i < snap.shapes->size()) {
+      const Circle& bound = (*snap.shapes)[i].bound;
+      search += norm(bound.c - a.state.p) + reach - bound.r;
+    }
+    findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search), found);
+
+    std::size_t obstacle_count = 0;
+    for (const Neighbour& n : found)
+      if (n.kind == Neighbour::Kind::Obstacle) ++obstacle_count;
+    if (obstacle_shapes.size() < obstacle_count) obstacle_shapes.resize(obstacle_count);
+
+    bodies.clear();
+    std::size_t used_obstacles = 0;
+    for (const Neighbour& n : found) {
+      if (n.kind == Neighbour::Kind::Agent) {
+        const Agent& b = agents[n.index];
+        bodies.push_back({&(*snap.shapes)[n.index], b.state.v * unitFromAngle(b.state.theta),
+                          false});
+      } else {
+        PlacedShape& shape = obstacle_shapes[used_obstacles];
+        if (obstacleEdgesShape((*snap.obstacles)[n.index], a.state.p, obstacle_reach + reach,
+                               shape)) {
+          bodies.push_back({&shape, Vec2{0.0, 0.0}, true});
+          ++used_obstacles;
+        }
+      }
+    }
+
+    const Vec2 centre = footprintCentreOf(type, a.state);
+    const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
+                                                 : speed_factor_ * type.v_max;
+    const Vec2 v_pref = preferredVelocityToGoal(centre, a.goal, speed, slowdown_distance_);
+
+    Decision d;
+    d.holonomic = true;
+    d.command.velocity = cndVelocity(type.shape, poseOf(a.state),
+                                     a.state.v * unitFromAngle(a.state.theta), v_pref, settings,
+                                     bodies.data(), bodies.size(), scratch);
+    d.behaviour = Behaviour::None;
+    return d;
+  }
+
+ private:
+  CndSettings settings_;
+  double neighbour_dist_ = 10.0;
+  int max_neighbours_ = 10;
+  double speed_factor_ = 0.5;
+  double slowdown_distance_ = 2.0;
+};
+
+}  // namespace
+
+std::unique_ptr<Method> makeCnd() { return std::make_unique<CndMethod>(); }
+
+}  // namespace arvo

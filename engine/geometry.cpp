@@ -183,6 +183,8 @@ void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out)
   const auto place = [&](const Circle& c) { return Circle{pose.apply(c.c), c.r}; };
   std::size_t next = 0;
   for (const auto& e : shape.edges) {
+    assert(e.first >= 0 && e.first < static_cast<int>(shape.circles.size()));
+    assert(e.second >= 0 && e.second < static_cast<int>(shape.circles.size()));
     out.tuples[next++] = {place(shape.circles[e.first]), place(shape.circles[e.second])};
   }
   for (int i = 0; i < static_cast<int>(shape.circles.size()); ++i) {

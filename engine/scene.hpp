@@ -36,6 +36,7 @@ class InputErrors : public std::runtime_error {
 struct Scene {
   int schema_version = 1;
   std::string name;
+  std::string description;          ///< free text for people; the simulator ignores it
   std::string path;                 ///< file it was loaded from ("" if built in code)
   std::uint64_t seed = 1;
   double dt = 1.0 / 30.0;           ///< s

@@ -54,6 +54,7 @@ ParamSpec choiceSpec(const char* name, int def, std::vector<std::string> choices
 
 const std::vector<std::string> kSamplingRanges = {"current", "literal"};
 const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
+const std::vector<std::string> kFreeDistances = {"arc", "heading"};
 
 }  // namespace
 
@@ -75,6 +76,12 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a fan space is free when wider than sigma x the agent's width"),
       realSpec("autorvo.kappa", p.kappa, 0, 10, "s",
                "look-ahead of the wait / speed-up prediction"),
+      realSpec("autorvo.right_bias", p.right_bias, 0, 1, "rad",
+               "keep-right bias: a detour gap left of the goal must be this much nearer to win"),
+      boolSpec("autorvo.wait_brake", p.wait_brake,
+               "Wait brakes: only the lowest reachable speed is sampled (off: v° = 0 only)"),
+      choiceSpec("autorvo.free_distance", p.arc_free_distance ? 0 : 1, kFreeDistances,
+                 "free distance l of v_max2: along each steering's arc, or the current heading"),
       realSpec("autorvo.mu", p.mu, 0.05, 2, "1", "friction coefficient in v_max1 and v_max2"),
       realSpec("autorvo.reaction_time", p.reaction_time, 0, 5, "s",
                "t in v_max2: reaction / braking build-up time"),
@@ -156,6 +163,9 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.normalize_floor = get("autorvo.normalize_floor", p.normalize_floor);
   p.sigma = get("autorvo.sigma", p.sigma);
   p.kappa = get("autorvo.kappa", p.kappa);
+  p.right_bias = get("autorvo.right_bias", p.right_bias);
+  p.wait_brake = getBool("autorvo.wait_brake", p.wait_brake);
+  p.arc_free_distance = getInt("autorvo.free_distance", p.arc_free_distance ? 0 : 1) == 0;
   p.mu = get("autorvo.mu", p.mu);
   p.reaction_time = get("autorvo.reaction_time", p.reaction_time);
   p.gravity = get("autorvo.gravity", p.gravity);
@@ -430,7 +440,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                          static_cast<int>(k), S.occ);
   }
   buildFanGaps(fan, S.occ, free_width, S.gaps);
-  const PreferredDirection pd = choosePreferredDirection(fan, S.gaps, goal_rel, T.width);
+  const PreferredDirection pd =
+      choosePreferredDirection(fan, S.gaps, goal_rel, T.width, p.right_bias);
   const bool free_now = pd.goal_free;
   // An agent at its goal holds its heading.
   const double d_rel = A.reached_goal ? 0.0 : pd.rel;
@@ -468,8 +479,39 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     placeShapeInto(T.shape, Pose{s0.p, heading}, S.probe);
     return freeDistance(S.probe, unitFromAngle(heading));
   };
+  // Vehicles in "arc" mode: free length along the arc of steering phi (the rear axle travels s),
+  // by conservative advancement against the neighbours' current shapes. No body point moves
+  // farther than s (1 + |kappa| reach), so stepping by clearance / that factor never skips a
+  // contact; 2 cm steps at least (backing off if one lands in contact), 1 cm tolerance, and at
+  // most 48 steps (then the distance reached, which is conservative).
+  double body_reach = 0.0;
+  for (const Circle& c : T.shape.circles) body_reach = std::max(body_reach, norm(c.c) + c.r);
   const double l_now = freeDistance(my_shape, unitFromAngle(s0.theta));
-  const double l_pref = ped ? pedFreeDistance(theta_pref) : l_now;
+  auto arcFreeDistance = [&](double phi) {
+    if (!p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9) return l_now;
+    const double growth = 1.0 + std::abs(std::tan(phi)) / T.wheelbase * body_reach;
+    double s = 0.0, s_safe = 0.0;
+    for (int it = 0; it < 48; ++it) {
+      const AgentState st = integrateArc(s0, T.wheelbase, 1.0, phi, s);
+      placeShapeInto(T.shape, poseOf(st), S.probe);
+      double clear = range;
+      for (const Slot& sl : S.slots) {
+        const std::size_t k = static_cast<std::size_t>(sl.index);
+        const Circle& ob = sl.obstacle ? (*obounds)[k] : (*snap.shapes)[k].bound;
+        if (norm(S.probe.bound.c - ob.c) - S.probe.bound.r - ob.r >= clear) continue;
+        clear = std::min(clear, sl.obstacle
+                                    ? shapePolygonSignedDistance(S.probe, (*snap.obstacles)[k])
+                                    : shapeSeparation(S.probe, (*snap.shapes)[k]));
+      }
+      if (clear <= 0.0) return s_safe;  // a forced minimum step went in: back off
+      if (clear <= 0.01) return s;
+      s_safe = s;
+      s += std::max(clear / growth, 0.02);
+      if (s >= range) return range;
+    }
+    return s;
+  };
+  const double l_pref = ped ? pedFreeDistance(theta_pref) : arcFreeDistance(phi_pref);
   const double v_max1 =
       ped ? kInf : centripetalSpeedLimit(turningRadius(phi_pref, T.wheelbase), p.gravity, p.mu);
   const double v_max2 = brakingSpeedLimit(l_pref, p.reaction_time, p.gravity, p.mu);
@@ -509,7 +551,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   if (A.reached_goal) v_pref = 0.0;
 
   // ---- 6. Sampling box T x S, the grid, (v°, phi°) and (v_min, phi').
-  const Window speed_w = speedWindow(T, p.literal_window ? v_pref : s0.v, tau);
+  Window speed_w = speedWindow(T, p.literal_window ? v_pref : s0.v, tau);
+  // "It will choose to stop moving in the next state update" (paper 4.1.3).
+  if (waited && p.wait_brake) speed_w.hi = speed_w.lo;
   Window steer_w;
   if (ped) {
     steer_w = {theta_pref - p.ped_heading_span, theta_pref + p.ped_heading_span};
@@ -550,7 +594,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       lim = std::min(brakingSpeedLimit(l, p.reaction_time, p.gravity, p.mu), v_max3);
     } else {
       const double v1 = centripetalSpeedLimit(turningRadius(steer, T.wheelbase), p.gravity, p.mu);
-      lim = std::min({v1, brakingSpeedLimit(l_now, p.reaction_time, p.gravity, p.mu), v_max3});
+      const double l = col == nc ? l_pref : arcFreeDistance(steer);
+      lim = std::min({v1, brakingSpeedLimit(l, p.reaction_time, p.gravity, p.mu), v_max3});
     }
     S.column_limit[static_cast<std::size_t>(col)] = lim;
   }
@@ -777,6 +822,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.preferred_direction = d_abs;
     r.preferred_steer = ped ? theta_pref : phi_pref;
     r.free_distance = l_pref;
+    r.free_distance_heading = l_now;
     r.v_max1 = v_max1;
     r.v_max2 = v_max2;
     r.v_max3 = v_max3;

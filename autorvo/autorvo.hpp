@@ -61,11 +61,16 @@ struct AutoRvoParams {
   double sigma = 1.5;            ///< free-space width factor (x agent width)
   double kappa = 1.0;            ///< s, look-ahead of the wait / speed-up rule
   double ped_fan_span = kPi / 2; ///< rad, pedestrians' fan half-angle
+  double right_bias = 0.05;      ///< rad, a left detour gap must be this much nearer to win
+  bool wait_brake = true;        ///< Wait samples only the lowest reachable speed ("stop")
   // Speed bounds.
   double mu = 0.7;               ///< friction coefficient
   double reaction_time = 1.5;    ///< s, t in v_max2
   double gravity = 9.81;         ///< m/s^2
   double pref_speed_factor = 0.5;///< v° = factor * v_max(phi°)
+  /// free_distance "arc": l for steering phi is the free length along phi's arc (vehicles);
+  /// "heading": l along the current heading for every phi (the paper's literal wording).
+  bool arc_free_distance = true;
   double arrival_decel = 0.5;    ///< fraction of b_max used to stop at the goal
   SpeedupRule speedup = SpeedupRule::VMax;
   // Sampling.

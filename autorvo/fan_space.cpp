@@ -212,7 +212,8 @@ bool goalDirectionFree(const FanFrame& f, const std::vector<FanGap>& gaps, doubl
 }
 
 PreferredDirection choosePreferredDirection(const FanFrame& f, const std::vector<FanGap>& gaps,
-                                            double goal_rel, double agent_width) {
+                                            double goal_rel, double agent_width,
+                                            double right_bias) {
   PreferredDirection out;
   out.rel = goal_rel;
   const double goal_c = std::clamp(goal_rel, -f.span, f.span);
@@ -228,7 +229,8 @@ PreferredDirection choosePreferredDirection(const FanFrame& f, const std::vector
   double best_dist = 0.0;
   for (std::size_t k = 0; k < gaps.size(); ++k) {
     if (!gaps[k].free) continue;
-    const double d = goal_c < gaps[k].lo ? gaps[k].lo - goal_c
+    // Gaps to the left of the goal direction pay the keep-right bias.
+    const double d = goal_c < gaps[k].lo ? gaps[k].lo - goal_c + std::max(0.0, right_bias)
                                          : (goal_c > gaps[k].hi ? goal_c - gaps[k].hi : 0.0);
     if (best < 0 || d < best_dist - kTieAngle) {
       best = static_cast<int>(k);

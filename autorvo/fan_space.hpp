@@ -84,12 +84,14 @@ struct PreferredDirection {
 };
 
 /// d° = goal direction if it lies in a free gap or no free gap exists. Otherwise the free gap
-/// angularly nearest to the goal direction (ties: the right-hand gap, so that agents meeting
-/// head-on both keep right), entered from its side nearer the goal so that the side's boundary
-/// point t lies at distance agent_width/2 from the ray apex + s d°:
+/// angularly nearest to the goal direction, entered from its side nearer the goal so that the
+/// side's boundary point t lies at distance agent_width/2 from the ray apex + s d°:
 ///   rel = side angle -/+ asin((agent_width/2) / |t - apex|), never past the gap's bisector.
+/// Gaps left of the goal direction count as right_bias (rad, >= 0) farther, and exact ties go to
+/// the right-hand gap, so agents meeting head-on both keep right even with rounding noise.
 /// goal_rel may lie outside the fan; it is clamped to [-span, span] for the tests.
 PreferredDirection choosePreferredDirection(const FanFrame& f, const std::vector<FanGap>& gaps,
-                                            double goal_rel, double agent_width);
+                                            double goal_rel, double agent_width,
+                                            double right_bias = 0.0);
 
 }  // namespace arvo

@@ -69,7 +69,8 @@ struct Inspection {
   double preferred_steer = 0.0;  ///< phi° (rad) for vehicles, theta° (world, rad) for pedestrians
 
   // Step 4.
-  double free_distance = 0.0;  ///< l (m), capped at D_n
+  double free_distance = 0.0;  ///< l used for v° (m): along phi°'s arc, or theta° for pedestrians
+  double free_distance_heading = 0.0;  ///< l along the current heading (m), capped at D_n
   double v_max1 = 0.0;         ///< centripetal limit at phi° (m/s; +inf straight, unused for peds)
   double v_max2 = 0.0;         ///< braking limit from l (m/s)
   double v_max3 = 0.0;         ///< type cap (m/s)

@@ -1,0 +1,635 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "autorvo/autorvo.hpp"
+#include "autorvo/inspection.hpp"
+#include "autorvo/registry.hpp"
+#include "autorvo/speed_bounds.hpp"
+
+using namespace arvo;
+
+namespace {
+
+// The autorvo.* entries must be in the table for ParamSet::defaults(); the registry may or may
+// not add them yet, so add them only when missing (after registerAll, which would throw on a
+// duplicate otherwise).
+void ensureParams() {
+  registerAll();
+  if (ParamTable::instance().find("autorvo.a") == nullptr)
+    ParamTable::instance().add(autorvoParamSpecs());
+}
+
+// Spec 2.3 car template.
+AgentType carType() {
+  AgentType t;
+  t.name = "car";
+  t.motion = MotionModel::Car;
+  t.shape.circles = {{{0.10, 0}, 0.90},  {{2.80, 0}, 0.90},   {{3.50, 0.70}, 0.20},
+                     {{3.50, -0.70}, 0.20}, {{-0.60, 0.70}, 0.20}, {{-0.60, -0.70}, 0.20}};
+  t.shape.edges = {{0, 1}, {1, 2}, {1, 3}, {0, 4}, {0, 5}};
+  t.wheelbase = 2.7;
+  t.width = 1.8;
+  t.body_x_min = -0.8;
+  t.body_x_max = 3.7;
+  t.v_max = 13.9;
+  t.a_max = 2.5;
+  t.b_max = 6.0;
+  t.phi_max = 0.61;
+  t.phi_rate_max = 0.6;
+  t.type_code = 4;
+  return t;
+}
+
+// A round walker (one circle): easy to reason about as an obstacle or a crosser.
+AgentType pillarType(double r) {
+  AgentType t;
+  t.name = "pillar";
+  t.motion = MotionModel::Pedestrian;
+  t.shape.circles = {{{0, 0}, r}};
+  t.width = 2 * r;
+  t.body_x_min = -r;
+  t.body_x_max = r;
+  t.v_max = 2.5;
+  t.a_max = 2.0;
+  t.b_max = 2.0;
+  t.type_code = 1;
+  return t;
+}
+
+AgentType pedestrianType() {
+  AgentType t;
+  t.name = "pedestrian";
+  t.motion = MotionModel::Pedestrian;
+  t.shape.circles = {{{0, 0.10}, 0.15}, {{0, -0.10}, 0.15}};
+  t.shape.edges = {{0, 1}};
+  t.width = 0.5;
+  t.body_x_min = -0.15;
+  t.body_x_max = 0.15;
+  t.v_max = 2.5;
+  t.a_max = 2.0;
+  t.b_max = 2.0;
+  t.type_code = 1;
+  return t;
+}
+
+constexpr int kCar = 0, kPillar = 1, kPed = 2;
+
+// A hand-built snapshot (tau = 0.1 s, dt = 1/30 s).
+struct Fixture {
+  std::vector<AgentType> types;
+  std::vector<Agent> agents;
+  std::vector<PlacedShape> shapes;
+  std::vector<Polygon> obstacles;
+  SpatialIndex index;
+  ParamSet params;
+
+  Fixture() {
+    ensureParams();
+    params = ParamSet::defaults();
+    types = {carType(), pillarType(0.5), pedestrianType()};
+  }
+  // origin = rear axle (cars) or centre (walkers).
+  std::size_t add(int type, Vec2 origin, double theta, double v, Vec2 goal, double phi = 0.0) {
+    Agent a;
+    a.id = static_cast<AgentId>(agents.size());
+    a.type_index = type;
+    a.state.p = origin;
+    a.state.theta = theta;
+    a.state.v = v;
+    a.state.phi = phi;
+    a.goal = goal;
+    agents.push_back(a);
+    return agents.size() - 1;
+  }
+  void set(const std::string& name, double value) { REQUIRE_FALSE(params.set(name, value)); }
+  Snapshot snap() {
+    shapes.clear();
+    std::vector<Circle> bounds;
+    for (const Agent& a : agents) {
+      shapes.push_back(placeShape(types[a.type_index].shape, poseOf(a.state)));
+      bounds.push_back(shapes.back().bound);
+    }
+    index.build(bounds, 5.0);
+    Snapshot s;
+    s.dt = 1.0 / 30.0;
+    s.control_interval = 0.1;
+    s.types = &types;
+    s.agents = &agents;
+    s.shapes = &shapes;
+    s.obstacles = &obstacles;
+    s.index = &index;
+    s.params = &params;
+    return s;
+  }
+  Decision decide(std::size_t i, Inspection& ins) {
+    std::unique_ptr<Method> m = makeAutoRvo();
+    const Snapshot s = snap();
+    m->prepare(s);
+    return m->decide(s, i, &ins);
+  }
+};
+
+const InspectedCandidate& chosen(const Inspection& ins) {
+  REQUIRE(ins.chosen >= 0);
+  return ins.candidates[static_cast<std::size_t>(ins.chosen)];
+}
+
+}  // namespace
+
+TEST_CASE("parameter table: every entry is autorvo.*, unique, in range, and read back") {
+  const std::vector<ParamSpec> specs = autorvoParamSpecs();
+  std::set<std::string> names;
+  for (const ParamSpec& s : specs) {
+    CAPTURE(s.name);
+    CHECK(s.name.rfind("autorvo.", 0) == 0);
+    CHECK(names.insert(s.name).second);
+    CHECK_FALSE(s.doc.empty());
+    CHECK(s.default_value >= s.min);
+    CHECK(s.default_value <= s.max);
+    if (s.kind == ParamKind::Choice) CHECK(s.choices.size() == static_cast<std::size_t>(s.max) + 1);
+  }
+  for (const char* n : {"autorvo.a", "autorvo.b", "autorvo.c", "autorvo.d", "autorvo.e",
+                        "autorvo.normalize", "autorvo.sigma", "autorvo.kappa", "autorvo.mu",
+                        "autorvo.reaction_time", "autorvo.gravity", "autorvo.pref_speed_factor",
+                        "autorvo.grid_v", "autorvo.grid_phi", "autorvo.horizon",
+                        "autorvo.check_step", "autorvo.margin_vehicle", "autorvo.margin_other",
+                        "autorvo.k_max", "autorvo.d_cap_vehicle", "autorvo.d_cap_pedestrian",
+                        "autorvo.clamp_type_weight", "autorvo.sampling_range",
+                        "autorvo.steering_law", "autorvo.k_la", "autorvo.ped_heading_span",
+                        "autorvo.speedup_rule"})
+    CHECK(names.count(n) == 1);
+
+  ensureParams();
+  ParamSet ps = ParamSet::defaults();
+  CHECK(AutoRvoParams::from(&ps).sigma == 1.5);
+  CHECK(AutoRvoParams::from(&ps).c == 0.3);
+  REQUIRE_FALSE(ps.setFromString("autorvo.sampling_range", "literal"));
+  REQUIRE_FALSE(ps.setFromString("autorvo.steering_law", "proportional"));
+  REQUIRE_FALSE(ps.set("autorvo.sigma", 2.0));
+  const AutoRvoParams p = AutoRvoParams::from(&ps);
+  CHECK(p.literal_window);
+  CHECK(p.steering_law == 1);
+  CHECK(p.sigma == 2.0);
+  CHECK(AutoRvoParams::from(nullptr).grid_v == 10);
+}
+
+TEST_CASE("pure pursuit law: hand values, saturation and a target behind") {
+  SteeringQuery q;
+  q.alpha = -0.386;
+  q.wheelbase = 2.7;
+  q.v = 0.0;
+  q.lookahead_min = 5.4;
+  CHECK(purePursuitLaw(q) == doctest::Approx(std::atan(std::sin(-0.386))));
+  q.v = 10.0;  // l_d = 10 m
+  CHECK(purePursuitLaw(q) == doctest::Approx(std::atan2(5.4 * std::sin(-0.386), 10.0)));
+  q.alpha = 3.0;  // behind to the left: full lock left
+  q.v = 0.0;
+  CHECK(purePursuitLaw(q) == doctest::Approx(0.61));
+  CHECK(proportionalLaw(q) == doctest::Approx(0.61));
+  CHECK(steeringLaws().size() == 2);
+  CHECK(std::string(steeringLaws()[0].name) == "pure_pursuit");
+}
+
+TEST_CASE("obstacle agent dead ahead: d° rotates into the right-hand gap at the stated angle") {
+  Fixture f;
+  // Car with p_f at the origin, heading +x; a 1 m disc 5 m ahead; goal far ahead.
+  f.types[kPillar] = pillarType(1.0);
+  const std::size_t car = f.add(kCar, {-2.7, 0}, 0.0, 0.0, {100, 0});
+  f.add(kPillar, {5, 0}, 0.0, 0.0, {5, 0});
+  Inspection ins;
+  const Decision d = f.decide(car, ins);
+
+  CHECK(ins.neighbour_range == doctest::Approx(10.0));
+  REQUIRE(ins.neighbours.size() == 1);
+  CHECK(ins.fan.apex.x == doctest::Approx(0.0));
+  REQUIRE(ins.gaps.size() == 2);
+  CHECK_FALSE(ins.goal_free_now);
+  CHECK(ins.detour);
+  CHECK(ins.chosen_gap == 0);
+  const double expected = -std::asin(0.2) - std::asin(0.9 / std::sqrt(24.0));
+  CHECK(ins.preferred_direction == doctest::Approx(expected));
+  // phi° by pure pursuit with l_d = l_min = 2 L: atan(sin(alpha)).
+  CHECK(ins.preferred_steer == doctest::Approx(std::atan(std::sin(expected))));
+  CHECK(ins.behaviour == Behaviour::Right);
+  CHECK(d.behaviour == Behaviour::Right);
+  CHECK(d.controls.u_phi < 0.0);
+}
+
+TEST_CASE("goal direction free: d° = h; nothing free: d° = h") {
+  Fixture f;
+  f.types[kPillar] = pillarType(1.0);
+  const Vec2 goal = unitFromAngle(0.4) * 80.0;  // direction 0.4 rad from the apex (origin)
+  const std::size_t car = f.add(kCar, {-2.7, 0}, 0.0, 0.0, goal);
+  f.add(kPillar, {5, 0}, 0.0, 0.0, {5, 0});
+  Inspection ins;
+  f.decide(car, ins);
+  CHECK(ins.goal_free_now);
+  CHECK_FALSE(ins.detour);
+  CHECK(ins.preferred_direction == doctest::Approx(0.4));
+  CHECK(ins.behaviour == Behaviour::Left);
+
+  Fixture g;
+  g.types[kPillar] = pillarType(1.0);
+  g.set("autorvo.sigma", 10.0);  // 18 m needed: no gap is free
+  const std::size_t car2 = g.add(kCar, {-2.7, 0}, 0.0, 0.0, {100, 0});
+  g.add(kPillar, {5, 0}, 0.0, 0.0, {5, 0});
+  Inspection ins2;
+  g.decide(car2, ins2);
+  for (const FanGap& gap : ins2.gaps) CHECK_FALSE(gap.free);
+  CHECK_FALSE(ins2.detour);
+  CHECK(ins2.preferred_direction == doctest::Approx(0.0));
+  CHECK(ins2.behaviour == Behaviour::Ahead);
+}
+
+TEST_CASE("v_max2 from the free distance ahead; v° = v_max / 2") {
+  Fixture f;
+  f.set("autorvo.free_distance", 1);  // "heading": the paper's literal l
+  // The car's front reaches x = 3.7 (rear axle at 0); a 0.5 m disc whose near side is 5 m ahead.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  f.add(kPillar, {3.7 + 5.0 + 0.5, 0}, 0.0, 0.0, {0, 0});
+  Inspection ins;
+  f.decide(car, ins);
+  CHECK(ins.free_distance == doctest::Approx(5.0).epsilon(1e-6));
+  CHECK(std::abs(ins.v_max2 - 2.92) < 0.01);
+  CHECK(ins.v_max3 == 13.9);
+  const double v1 =
+      centripetalSpeedLimit(2.7 / std::abs(std::tan(ins.preferred_steer)), 9.81, 0.7);
+  CHECK(ins.v_max1 == doctest::Approx(v1));
+  CHECK(ins.v_max == doctest::Approx(std::min({v1, ins.v_max2, 13.9})));
+  CHECK(ins.preferred_speed == doctest::Approx(0.5 * ins.v_max));
+  CHECK(ins.free_distance_heading == doctest::Approx(5.0).epsilon(1e-6));
+
+  // Nothing ahead: l = D_n = 10 m, v_max2 = 5.30, straight so v_max1 = inf.
+  Fixture g;
+  const std::size_t lone = g.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  Inspection ins2;
+  g.decide(lone, ins2);
+  CHECK(ins2.free_distance == doctest::Approx(10.0));
+  CHECK(std::abs(ins2.v_max2 - 5.30) < 0.01);
+  CHECK(std::isinf(ins2.v_max1));
+  CHECK(ins2.preferred_speed == doctest::Approx(0.5 * ins2.v_max2));
+  // A per-agent preferred speed caps v°.
+  g.agents[lone].preferred_speed = 1.0;
+  g.decide(lone, ins2);
+  CHECK(ins2.preferred_speed == doctest::Approx(1.0));
+}
+
+TEST_CASE("arc free distance: conservative advancement matches a brute-force sweep") {
+  for (Vec2 pillar : {Vec2{6.0, 0.0}, Vec2{8.0, 0.3}, Vec2{5.0, -0.2}}) {
+    CAPTURE(pillar.x);
+    Fixture f;
+    const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+    f.add(kPillar, pillar, 0.0, 0.0, pillar);
+    Inspection ins;
+    f.decide(car, ins);
+    const double phi = ins.preferred_steer;
+    REQUIRE(std::abs(phi) > 0.05);  // a detour: the arc differs from the heading ray
+    // Sweep the rear axle along phi's arc in 1 mm steps until the shapes touch.
+    double brute = ins.neighbour_range;
+    for (double arc = 0.0; arc < ins.neighbour_range; arc += 1e-3) {
+      const AgentState st = integrateArc(f.agents[car].state, 2.7, 1.0, phi, arc);
+      if (shapeSeparation(placeShape(f.types[kCar].shape, poseOf(st)), f.shapes[1]) <= 0.0) {
+        brute = arc;
+        break;
+      }
+    }
+    CHECK(ins.free_distance <= brute + 1e-3);   // never optimistic beyond the sweep resolution
+    CHECK(ins.free_distance >= brute - 0.03);   // and within the 1 cm tolerance / 2 cm step
+    CHECK(ins.v_max2 == doctest::Approx(brakingSpeedLimit(ins.free_distance, 1.5, 9.81, 0.7)));
+  }
+}
+
+TEST_CASE("kappa rule: wait when h is blocked now but free after kappa") {
+  Fixture f;
+  // A walker crossing the car's path 8 m ahead at 2 m/s; after 1 s it has left the line.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  f.add(kPillar, {8, 0}, kPi / 2, 2.0, {8, 50});
+  Inspection ins;
+  const Decision d = f.decide(car, ins);
+  CHECK_FALSE(ins.goal_free_now);
+  CHECK(ins.goal_free_later);
+  CHECK(ins.waited);
+  CHECK_FALSE(ins.sped_up);
+  CHECK(ins.preferred_speed == 0.0);
+  CHECK(d.behaviour == Behaviour::Wait);
+  CHECK(chosen(ins).v == doctest::Approx(0.0));
+}
+
+TEST_CASE("kappa rule: speed up when h is free now but blocked after kappa") {
+  Fixture f;
+  // A walker 2.5 m right of the line, 8 m ahead, crossing at 2.5 m/s: on the line after 1 s.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  f.add(kPillar, {8, -2.5}, kPi / 2, 2.5, {8, 50});
+  Inspection ins;
+  f.decide(car, ins);
+  CHECK(ins.goal_free_now);
+  CHECK_FALSE(ins.goal_free_later);
+  CHECK(ins.sped_up);
+  CHECK_FALSE(ins.waited);
+  // Straight ahead, nothing on the ray: v° = v_max(0) = v_max2(10 m) = 5.30, not halved.
+  CHECK(std::abs(ins.preferred_speed - 5.30) < 0.01);
+  // The preferred sample is clipped into the window: the top, v' + a_max tau = 0.25.
+  const InspectedCandidate& pref = ins.candidates[ins.candidates.size() - 2];
+  CHECK(pref.v == doctest::Approx(0.25));
+
+  Fixture g;
+  g.set("autorvo.speedup_rule", 2);  // off
+  const std::size_t car2 = g.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  g.add(kPillar, {8, -2.5}, kPi / 2, 2.5, {8, 50});
+  Inspection ins2;
+  g.decide(car2, ins2);
+  CHECK_FALSE(ins2.sped_up);
+  CHECK(ins2.preferred_speed == doctest::Approx(0.5 * ins2.v_max));
+}
+
+TEST_CASE("sampling ranges at the limits: v' = 0, v' = v_max, phi' = +-phi_max") {
+  auto windows = [](double v, double phi, Inspection& ins) {
+    Fixture f;
+    const std::size_t car = f.add(kCar, {0, 0}, 0.0, v, {1000, 0}, phi);
+    f.decide(car, ins);
+  };
+  Inspection ins;
+  windows(0.0, 0.61, ins);
+  CHECK(ins.speed_window.lo == 0.0);
+  CHECK(ins.speed_window.hi == doctest::Approx(0.25));
+  CHECK(ins.steer_window.hi == doctest::Approx(0.61));
+  CHECK(ins.steer_window.lo == doctest::Approx(0.55));
+  REQUIRE(ins.candidates.size() == 102);
+  double vmin = 1e9, vmax = -1e9, smin = 1e9, smax = -1e9;
+  for (const InspectedCandidate& c : ins.candidates) {
+    vmin = std::min(vmin, c.v);
+    vmax = std::max(vmax, c.v);
+    smin = std::min(smin, c.steer);
+    smax = std::max(smax, c.steer);
+  }
+  CHECK(vmin == 0.0);
+  CHECK(vmax == doctest::Approx(0.25));
+  CHECK(smin == doctest::Approx(0.55));
+  CHECK(smax == doctest::Approx(0.61));
+  // The extra samples: (v°, phi°) clipped into the box, then (v_min, phi').
+  CHECK(ins.candidates[101].v == 0.0);
+  CHECK(ins.candidates[101].steer == doctest::Approx(0.61));
+
+  windows(13.9, -0.61, ins);
+  CHECK(ins.speed_window.lo == doctest::Approx(13.3));
+  CHECK(ins.speed_window.hi == doctest::Approx(13.9));
+  CHECK(ins.steer_window.lo == doctest::Approx(-0.61));
+  CHECK(ins.steer_window.hi == doctest::Approx(-0.55));
+
+  // Literal reading: T is centred on v° instead of v'.
+  Fixture f;
+  f.set("autorvo.sampling_range", 1);
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 10.0, {1000, 0});
+  f.decide(car, ins);
+  CHECK(ins.speed_window.lo == doctest::Approx(std::max(0.0, ins.preferred_speed - 0.6)));
+  CHECK(ins.speed_window.hi == doctest::Approx(ins.preferred_speed + 0.25));
+
+  // Pedestrians sample headings theta° +- pi/2.
+  Fixture g;
+  const std::size_t ped = g.add(kPed, {0, 0}, 0.0, 1.0, {0, 50});
+  const Decision d = g.decide(ped, ins);
+  CHECK(ins.preferred_steer == doctest::Approx(kPi / 2));
+  CHECK(ins.steer_window.lo == doctest::Approx(0.0));
+  CHECK(ins.steer_window.hi == doctest::Approx(kPi));
+  CHECK(d.controls.heading == doctest::Approx(wrapAngle(chosen(ins).steer)));
+}
+
+TEST_CASE("filter rejects a known-colliding sample and keeps a known-safe one") {
+  Fixture f;
+  // Car at 5 m/s; a walker 2 m right of the line crosses at 2.5 m/s. Its near side is 2.4 m ahead
+  // of the car's front. Full throttle then braking covers about 2.8 m (hits); full braking from
+  // now covers about 2.1 m (stops short). The walker is off the heading ray: v_max2 does not act.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 5.0, {100, 0});
+  f.add(kPillar, {3.7 + 2.4 + 0.5, -2.0}, kPi / 2, 2.5, {6.6, 50});
+  Inspection ins;
+  f.decide(car, ins);
+  REQUIRE(ins.candidates.size() == 102);
+  // Grid index = iv * 10 + ic; iv = 9 is the top speed 5.25, iv = 0 the bottom 4.4.
+  const InspectedCandidate& fast = ins.candidates[9 * 10 + 5];
+  const InspectedCandidate& slow = ins.candidates[0 * 10 + 5];
+  CHECK(fast.v == doctest::Approx(5.25));
+  CHECK(slow.v == doctest::Approx(4.4));
+  CHECK(fast.v_limit > 5.25);  // the speed filter lets it through
+  CHECK_FALSE(fast.feasible);
+  CHECK(fast.reason == RejectReason::Collision);
+  CHECK(fast.min_clearance <= 0.0);
+  CHECK(slow.feasible);
+  CHECK(slow.reason == RejectReason::None);
+  CHECK(slow.min_clearance > 0.0);
+  CHECK_FALSE(ins.fallback);
+  CHECK(chosen(ins).feasible);
+
+  // Without braking after tau, the slow sample keeps going and collides too.
+  Fixture g;
+  g.set("autorvo.brake_after_tau", 0);
+  const std::size_t car2 = g.add(kCar, {0, 0}, 0.0, 5.0, {100, 0});
+  g.add(kPillar, {3.7 + 2.4 + 0.5, -2.0}, kPi / 2, 2.5, {6.6, 50});
+  Inspection ins2;
+  g.decide(car2, ins2);
+  CHECK(ins2.candidates[5].reason == RejectReason::Collision);
+}
+
+TEST_CASE("speed filter drops v > v_max(phi) but keeps the strongest braking") {
+  Fixture f;
+  f.set("autorvo.free_distance", 1);  // "heading"
+  // Car at 5 m/s with a disc 1 m ahead of its front: v_max2 = 0.65, below the whole window.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 5.0, {100, 0});
+  f.add(kPillar, {3.7 + 1.0 + 0.5, 0}, 0.0, 0.0, {0, 0});
+  Inspection ins;
+  const Decision d = f.decide(car, ins);
+  CHECK(std::abs(ins.v_max2 - 0.65) < 0.01);
+  for (const InspectedCandidate& c : ins.candidates) {
+    if (c.v > ins.speed_window.lo + 1e-9) CHECK(c.reason == RejectReason::SpeedLimit);
+  }
+  // Braking from 5 m/s needs ~2.4 m: nothing is safe, so the fallback takes the safest
+  // candidate, at the lowest speed.
+  CHECK(ins.fallback);
+  CHECK(chosen(ins).v == doctest::Approx(ins.speed_window.lo));
+  CHECK(d.controls.u_t == doctest::Approx(-1.0));
+}
+
+TEST_CASE("cost terms on a tiny case: f1..f5 by hand, normalisation, argmin") {
+  Fixture f;
+  // Car at 2 m/s, goal straight ahead; a disc beside the path 2.4 m left of the axis.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 2.0, {100, 0});
+  f.add(kPillar, {1.5, 2.4}, 0.0, 0.0, {1.5, 2.4});
+  Inspection ins;
+  f.decide(car, ins);
+  REQUIRE(ins.feasible_count == 102);
+  CHECK(ins.preferred_steer == doctest::Approx(0.0));
+  const double v_pref = ins.preferred_speed;
+  const double centre_x = 1.45;  // footprint centre of the car at the start
+
+  // The preferred sample (v° clipped to the top 2.25, phi° = 0) drives straight, accelerating
+  // at a_max: x moves by (2 + 2.25)/2 * 0.1 = 0.2125 m.
+  const InspectedCandidate& pref = ins.candidates[100];
+  CHECK(pref.v == doctest::Approx(2.25));
+  CHECK(pref.steer == 0.0);
+  CHECK(pref.position_tau.x == doctest::Approx(centre_x + 0.2125));
+  CHECK(pref.position_tau.y == doctest::Approx(0.0).epsilon(1e-12));
+  CHECK(pref.f[0] == doctest::Approx((2.25 - v_pref) * (2.25 - v_pref)));
+  CHECK(pref.f[1] == doctest::Approx(0.25));
+  // f3: weight 1 + C_car - C_pillar = 4 times the centre distance.
+  const Vec2 p = pref.position_tau;
+  CHECK(pref.f[2] == doctest::Approx(-4.0 * norm(p - Vec2{1.5, 2.4})));
+  // f4: the car's flat side (y = 0.9) is 2.4 - 0.5 - 0.9 = 1.0 m from the disc (< D_cap = 2).
+  CHECK(pref.f[3] == doctest::Approx(-1.0));
+  CHECK(pref.f[4] == doctest::Approx(100.0 - p.x));
+
+  // Every candidate: f1, f2 by formula; F = sum of weights times normalised terms; argmin.
+  const double w[5] = {1.0, 0.5, 0.3, 0.5, 1.0};
+  double lo[5], hi[5];
+  for (int t = 0; t < 5; ++t) {
+    lo[t] = 1e300;
+    hi[t] = -1e300;
+    for (const InspectedCandidate& c : ins.candidates) {
+      lo[t] = std::min(lo[t], c.f[t]);
+      hi[t] = std::max(hi[t], c.f[t]);
+    }
+  }
+  double best = 1e300;
+  int best_k = -1;
+  for (std::size_t k = 0; k < ins.candidates.size(); ++k) {
+    const InspectedCandidate& c = ins.candidates[k];
+    CHECK(c.f[0] == doctest::Approx((c.v - v_pref) * (c.v - v_pref) + c.steer * c.steer));
+    CHECK(c.f[1] == doctest::Approx(std::abs(c.v - 2.0) + std::abs(c.steer)));
+    double F = 0.0;
+    for (int t = 0; t < 5; ++t)
+      F += w[t] * (c.f[t] - lo[t]) / std::max(hi[t] - lo[t], 1e-3);
+    CHECK(c.cost == doctest::Approx(F));
+    if (F < best) {
+      best = F;
+      best_k = static_cast<int>(k);
+    }
+  }
+  CHECK(ins.chosen == best_k);
+
+  // f4 is capped at D_cap = 2 m once the disc is far enough.
+  Fixture g;
+  const std::size_t car2 = g.add(kCar, {0, 0}, 0.0, 2.0, {100, 0});
+  g.add(kPillar, {1.5, 4.0}, 0.0, 0.0, {1.5, 4.0});
+  g.decide(car2, ins);
+  CHECK(ins.candidates[100].f[3] == doctest::Approx(-2.0));
+  // An unclamped type weight would be negative for a walker next to a car.
+  Fixture h;
+  h.set("autorvo.clamp_type_weight", 0);
+  h.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  const std::size_t walker = h.add(kPillar, {1.5, 4.0}, 0.0, 0.0, {1.5, 40});
+  h.decide(walker, ins);
+  REQUIRE(ins.neighbours.size() == 1);
+  CHECK(ins.neighbours[0].type_weight == doctest::Approx(-2.0));
+}
+
+TEST_CASE("decide is deterministic and matches the world's integration of its controls") {
+  Fixture f;
+  const std::size_t car = f.add(kCar, {0, 0}, 0.3, 4.0, {50, 20}, 0.1);
+  f.add(kPillar, {9, 4}, 3.0, 1.0, {-10, 4});
+  f.add(kPed, {6, -3}, 1.0, 1.2, {6, 30});
+  Inspection a, b;
+  const Decision d1 = f.decide(car, a);
+  const Decision d2 = f.decide(car, b);
+  CHECK(d1.controls.u_t == d2.controls.u_t);
+  CHECK(d1.controls.u_phi == d2.controls.u_phi);
+  CHECK(a.chosen == b.chosen);
+  // The predicted footprint centre at tau is what three world steps produce.
+  AgentState s = f.agents[car].state;
+  for (int k = 0; k < 3; ++k) s = stepAgent(f.types[kCar], s, d1.controls, 1.0 / 30.0);
+  const Vec2 c = footprintCentreOf(f.types[kCar], s);
+  CHECK(norm(c - chosen(a).position_tau) < 1e-12);
+  // Without an inspection record the decision is the same.
+  std::unique_ptr<Method> m = makeAutoRvo();
+  const Snapshot snap = f.snap();
+  m->prepare(snap);
+  const Decision d3 = m->decide(snap, car, nullptr);
+  CHECK(d3.controls.u_t == d1.controls.u_t);
+  CHECK(d3.controls.u_phi == d1.controls.u_phi);
+}
+
+namespace {
+
+double minPairSeparation(const World& w) {
+  double best = std::numeric_limits<double>::infinity();
+  const auto& shapes = w.shapes();
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    for (std::size_t j = i + 1; j < shapes.size(); ++j)
+      best = std::min(best, shapeSeparation(shapes[i], shapes[j]));
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("head-on cars both keep right, pass without contact and reach their goals") {
+  ensureParams();
+  WorldConfig cfg;
+  World w(cfg, {carType()}, ParamSet::defaults());
+  AgentDef a;
+  a.type = "car";
+  a.position = {0, 0};
+  a.heading = 0.0;
+  a.speed = 4.0;
+  a.goal = {40, 0};
+  AgentDef b = a;
+  b.position = {40, 0};
+  b.heading = kPi;
+  b.goal = {0, 0};
+  w.addAgent(a);
+  w.addAgent(b);
+  w.setMethod(makeAutoRvo());
+  double min_sep = std::numeric_limits<double>::infinity();
+  bool a_went_right = false, b_went_right = false;
+  for (int k = 0; k < 30 * 40; ++k) {
+    w.step();
+    min_sep = std::min(min_sep, minPairSeparation(w));
+    const Agent& A = w.agents()[0];
+    const Agent& B = w.agents()[1];
+    if (A.state.p.y < -0.3) a_went_right = true;  // A heads +x: right is -y
+    if (B.state.p.y > 0.3) b_went_right = true;   // B heads -x: right is +y
+  }
+  CHECK(min_sep > 0.0);
+  CHECK(a_went_right);
+  CHECK(b_went_right);
+  CHECK(w.agents()[0].reached_goal);
+  CHECK(w.agents()[1].reached_goal);
+}
+
+TEST_CASE("mixed crossing: cars, a walker and a pillar obstacle stay collision-free") {
+  ensureParams();
+  WorldConfig cfg;
+  World w(cfg, {carType(), pedestrianType(), pillarType(0.5)}, ParamSet::defaults());
+  auto add = [&](const char* type, Vec2 pos, double heading, double speed, Vec2 goal) {
+    AgentDef d;
+    d.type = type;
+    d.position = pos;
+    d.heading = heading;
+    d.speed = speed;
+    d.goal = goal;
+    w.addAgent(d);
+  };
+  add("car", {-20, 0}, 0.0, 3.0, {20, 0});
+  add("car", {0, -20}, kPi / 2, 3.0, {0, 20});
+  add("car", {20, 1.0}, kPi, 3.0, {-20, 1.0});
+  add("pedestrian", {-3, 8}, -kPi / 2, 1.0, {-3, -10});
+  Polygon box;
+  box.vertices = {{6, -6}, {8, -6}, {8, -4}, {6, -4}};
+  w.addObstacle(box);
+  w.setMethod(makeAutoRvo());
+  double min_sep = std::numeric_limits<double>::infinity();
+  double min_obstacle = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 30 * 30; ++k) {
+    w.step();
+    min_sep = std::min(min_sep, minPairSeparation(w));
+    for (const PlacedShape& s : w.shapes())
+      min_obstacle = std::min(min_obstacle, shapePolygonSignedDistance(s, box));
+  }
+  CHECK(min_sep > 0.0);
+  CHECK(min_obstacle > 0.0);
+  int arrived = 0;
+  for (const Agent& a : w.agents()) arrived += a.reached_goal ? 1 : 0;
+  CHECK(arrived >= 3);
+}

@@ -70,7 +70,12 @@ std::string expectation(const ParamSpec& s) {
 std::string unknownMessage(const std::string& name) {
   std::string msg = "unknown parameter '" + name + "'";
   const std::string near = ParamTable::instance().nearest(name);
-  if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+  // Suggest only plausible typos; an unrelated name would mislead.
+  const std::size_t longer = std::max(name.size(), near.size());
+  if (!near.empty() && editDistance(name, near) <= std::max<std::size_t>(2, longer / 3))
+    msg += " (did you mean '" + near + "'?)";
+  else
+    msg += " (list them with: autorvo list-params)";
   return msg;
 }
 

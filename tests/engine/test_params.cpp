@@ -144,6 +144,10 @@ TEST_CASE("unknown parameter names get the nearest registered name") {
   CHECK(contains(err, "unknown parameter 'metrics.colision_depth'"));
   CHECK(contains(err, "did you mean 'metrics.collision_depth'"));
   CHECK(contains(p.setFromString("test.rael", "1"), "did you mean 'test.real'"));
+  // No suggestion for a name that is nothing like any entry.
+  const auto far = p.set("completely.different", 1.0);
+  CHECK(contains(far, "list-params"));
+  CHECK_FALSE(contains(far, "did you mean"));
   CHECK(ParamTable::instance().nearest("world.neighbor_cell") == "world.neighbour_cell");
   CHECK(ParamTable::instance().nearest("test.real") == "test.real");
   CHECK_THROWS_AS(p.get("no.such.param"), std::out_of_range);

@@ -108,13 +108,20 @@ Aabb tupleAabb(const Tuple& t) {
   return b;
 }
 
-/// One tuple-level result before reduction to agent (or agent-obstacle) pairs.
+/// A tuple-level pair awaiting the narrow phase: agents (or agent and obstacle) a, b, the
+/// slots / triangle involved and a cheap lower bound of their signed separation.
 struct Candidate {
   int a;
   int b;
-  double separation;
-  bool deep;
-  bool operator<(const Candidate& o) const { return a != o.a ? a < o.a : b < o.b; }
+  double lower_bound;
+  int first;   ///< slot of agent a
+  int second;  ///< slot of agent b, or triangle index
+  bool operator<(const Candidate& o) const {
+    if (a != o.a) return a < o.a;
+    if (b != o.b) return b < o.b;
+    if (lower_bound != o.lower_bound) return lower_bound < o.lower_bound;
+    return second != o.second ? second < o.second : first < o.first;
+  }
 };
 
 /// Whole agent inside the polygon: every tuple has its first centre inside and touches no edge.
@@ -231,12 +238,14 @@ struct ContactChecker::Impl {
     int obstacle;
     Vec2 anchor;
     Aabb box;
+    Circle bound;  ///< encloses the triangle: centroid, farthest vertex
     b2Fixture* fixture;
   };
   /// One agent tuple in the flattened per-step array.
   struct Slot {
     int agent;
     Vec2 mid;
+    double reach;  ///< the tuple lies in the disc (mid, reach)
     double rmin;
     int cloud_begin;
     int cloud_count;
@@ -267,7 +276,10 @@ struct ContactChecker::Impl {
 
   b2DynamicTree tree;
   std::vector<int32> proxies;  ///< one per slot, reused across checks
+  std::vector<b2Vec2> proxy_centres;  ///< tight-AABB centre at the last check, per proxy
   std::vector<Slot> slots;
+  std::vector<int> agent_first_slot;  ///< slots of agent i: [first[i], first[i + 1])
+  std::vector<Aabb> agent_boxes;
   std::vector<b2Vec2> cloud;
   std::vector<Candidate> pair_cands;
   std::vector<Candidate> obstacle_cands;
@@ -331,6 +343,9 @@ void ContactChecker::Impl::build(const std::vector<Polygon>& polys) {
       tri.box.lo_y = std::min({a.y, b.y, c.y});
       tri.box.hi_x = std::max({a.x, b.x, c.x});
       tri.box.hi_y = std::max({a.y, b.y, c.y});
+      tri.bound.c = (a + b + c) / 3.0;
+      tri.bound.r = std::sqrt(std::max({normSq(a - tri.bound.c), normSq(b - tri.bound.c),
+                                        normSq(c - tri.bound.c)}));
       tri.fixture = body->CreateFixture(&fd);
       obstacle_triangles[o].push_back(static_cast<int>(triangles.size()));
       triangles.push_back(tri);
@@ -341,39 +356,57 @@ void ContactChecker::Impl::build(const std::vector<Polygon>& polys) {
 void ContactChecker::Impl::fillSlots(const std::vector<PlacedShape>& shapes) {
   slots.clear();
   cloud.clear();
+  agent_first_slot.clear();
+  agent_boxes.clear();
   for (std::size_t i = 0; i < shapes.size(); ++i) {
+    agent_first_slot.push_back(static_cast<int>(slots.size()));
+    Aabb agent_box{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity()};
     for (const Tuple& t : shapes[i].tuples) {
       Slot s;
       s.agent = static_cast<int>(i);
       s.active = finiteTuple(t);
       s.mid = s.active ? tupleMid(t) : Vec2{};
+      s.reach = s.active ? 0.5 * std::sqrt(normSq(t.b.c - t.a.c)) + std::max(t.a.r, t.b.r) : 0.0;
       s.cloud_begin = static_cast<int>(cloud.size());
       s.rmin = s.active ? appendTupleCloud(t, s.mid, cloud) : 0.0;
       s.cloud_count = static_cast<int>(cloud.size()) - s.cloud_begin;
       if (s.active) {
         s.box = tupleAabb(t);
+        agent_box.lo_x = std::min(agent_box.lo_x, s.box.lo_x);
+        agent_box.lo_y = std::min(agent_box.lo_y, s.box.lo_y);
+        agent_box.hi_x = std::max(agent_box.hi_x, s.box.hi_x);
+        agent_box.hi_y = std::max(agent_box.hi_y, s.box.hi_y);
       } else {
         // Parked far away so Box2D never sees NaN (its asserts are live in Debian's build).
         s.box = {-1e7, -1e7, -1e7 + 1.0, -1e7 + 1.0};
       }
       slots.push_back(s);
     }
+    agent_boxes.push_back(agent_box);
   }
+  agent_first_slot.push_back(static_cast<int>(slots.size()));
 }
 
 void ContactChecker::Impl::syncTree() {
   while (proxies.size() > slots.size()) {
     tree.DestroyProxy(proxies.back());
     proxies.pop_back();
+    proxy_centres.pop_back();
   }
   for (std::size_t k = 0; k < slots.size(); ++k) {
     const b2AABB box = slots[k].box.toB2(0.0);
+    const b2Vec2 centre = box.GetCenter();
     if (k < proxies.size()) {
-      const b2AABB& old = tree.GetFatAABB(proxies[k]);
-      tree.MoveProxy(proxies[k], box, box.GetCenter() - old.GetCenter());
+      // The true per-step motion: Box2D stretches the fat AABB by 4x this displacement, so a
+      // displacement measured from the (already stretched) fat box would grow without bound.
+      tree.MoveProxy(proxies[k], box, centre - proxy_centres[k]);
+      proxy_centres[k] = centre;
     } else {
       void* user = reinterpret_cast<void*>(static_cast<std::intptr_t>(k));
       proxies.push_back(tree.CreateProxy(box, user));
+      proxy_centres.push_back(centre);
     }
   }
 }
@@ -406,36 +439,48 @@ void ContactChecker::check(const std::vector<PlacedShape>& shapes, ContactReport
   auto idOf = [&](int i) -> std::int64_t {
     return ids && static_cast<std::size_t>(i) < ids->size() ? (*ids)[i] : -1;
   };
+  const int n_agents = static_cast<int>(shapes.size());
 
-  // Agent-agent: tuple pairs of different agents whose AABBs come within the margin.
+  // Broad phase, agent-agent: one tree query per agent (its tuples' box + margin); tuple pairs
+  // of different agents whose AABBs come within the margin become candidates.
   m.pair_cands.clear();
   Impl::TreeCollector tc;
   tc.out = &m.tree_hits;
   tc.tree = &m.tree;
-  for (std::size_t k = 0; k < m.slots.size(); ++k) {
-    const Impl::Slot& s = m.slots[k];
-    if (!s.active) continue;
+  for (int i = 0; i < n_agents; ++i) {
+    const int s_begin = m.agent_first_slot[i], s_end = m.agent_first_slot[i + 1];
+    if (!(m.agent_boxes[i].lo_x <= m.agent_boxes[i].hi_x)) continue;  // no finite tuple
     m.tree_hits.clear();
-    m.tree.Query(&tc, s.box.toB2(margin_));
-    const b2DistanceProxy pa = m.proxyOf(s);
+    m.tree.Query(&tc, m.agent_boxes[i].toB2(margin_));
     for (int j : m.tree_hits) {
       const Impl::Slot& t = m.slots[j];
-      // The tree's fat AABBs depend on history; the exact filter keeps results history-free.
-      if (!t.active || t.agent <= s.agent || !s.box.overlaps(t.box, margin_)) continue;
-      const float d = coreDistance(pa, m.proxyOf(t), t.mid - s.mid);
-      const bool deep = d < kDeepCore;
-      const double sep = deep ? -(s.rmin + t.rmin) : static_cast<double>(d) - s.rmin - t.rmin;
-      m.pair_cands.push_back({s.agent, t.agent, sep, deep});
+      if (!t.active || t.agent <= i) continue;
+      for (int k = s_begin; k < s_end; ++k) {
+        const Impl::Slot& s = m.slots[k];
+        // Tree boxes are fat and history-dependent; the exact filter keeps results history-free.
+        if (!s.active || !s.box.overlaps(t.box, margin_)) continue;
+        m.pair_cands.push_back({i, t.agent, std::sqrt(normSq(t.mid - s.mid)) - s.reach - t.reach, k, j});
+      }
     }
   }
+  // Narrow phase per agent pair, tuple pairs by increasing lower bound: a pair whose bound is
+  // positive and not below the best separation found cannot lower it (pairs whose bounding
+  // discs overlap are always evaluated, so `deep` sees every core overlap).
   std::sort(m.pair_cands.begin(), m.pair_cands.end());
   for (std::size_t i = 0; i < m.pair_cands.size();) {
     const int a = m.pair_cands[i].a, b = m.pair_cands[i].b;
-    double sep = m.pair_cands[i].separation;
+    double sep = std::numeric_limits<double>::infinity();
     bool deep = false;
     for (; i < m.pair_cands.size() && m.pair_cands[i].a == a && m.pair_cands[i].b == b; ++i) {
-      sep = std::min(sep, m.pair_cands[i].separation);
-      deep = deep || m.pair_cands[i].deep;
+      const Candidate& c = m.pair_cands[i];
+      if (c.lower_bound >= sep && c.lower_bound > 0.0) continue;
+      const Impl::Slot& s = m.slots[c.first];
+      const Impl::Slot& t = m.slots[c.second];
+      const float d = coreDistance(m.proxyOf(s), m.proxyOf(t), t.mid - s.mid);
+      const bool core_overlap = d < kDeepCore;
+      deep = deep || core_overlap;
+      sep = std::min(sep, core_overlap ? -(s.rmin + t.rmin)
+                                       : static_cast<double>(d) - s.rmin - t.rmin);
     }
     ++out.candidate_pairs;
     double depth = 0.0;
@@ -462,34 +507,41 @@ void ContactChecker::check(const std::vector<PlacedShape>& shapes, ContactReport
     }
   }
 
-  // Agent-obstacle: the b2World's broadphase finds triangle fixtures near each tuple.
+  // Agent-obstacle: the b2World's broadphase finds triangle fixtures near each agent.
   m.obstacle_cands.clear();
   if (!m.triangles.empty()) {
     Impl::FixtureCollector fc;
     fc.out = &m.fixture_hits;
-    for (const Impl::Slot& s : m.slots) {
-      if (!s.active) continue;
+    for (int i = 0; i < n_agents; ++i) {
+      if (!(m.agent_boxes[i].lo_x <= m.agent_boxes[i].hi_x)) continue;
       m.fixture_hits.clear();
-      m.world->QueryAABB(&fc, s.box.toB2(margin_));
-      const b2DistanceProxy pa = m.proxyOf(s);
+      m.world->QueryAABB(&fc, m.agent_boxes[i].toB2(margin_));
       for (b2Fixture* f : m.fixture_hits) {
-        const Impl::Triangle& tri = m.triangles[f->GetUserData().pointer];
-        if (!s.box.overlaps(tri.box, margin_)) continue;
-        bool deep = false;
-        const double sep = m.triangleSeparation(pa, s.mid, s.rmin, tri, &deep);
-        m.obstacle_cands.push_back({s.agent, tri.obstacle, sep, deep});
+        const int ti = static_cast<int>(f->GetUserData().pointer);
+        const Impl::Triangle& tri = m.triangles[ti];
+        for (int k = m.agent_first_slot[i]; k < m.agent_first_slot[i + 1]; ++k) {
+          const Impl::Slot& s = m.slots[k];
+          if (!s.active || !s.box.overlaps(tri.box, margin_)) continue;
+          m.obstacle_cands.push_back(
+              {i, tri.obstacle, std::sqrt(normSq(tri.bound.c - s.mid)) - s.reach - tri.bound.r, k, ti});
+        }
       }
     }
   }
   std::sort(m.obstacle_cands.begin(), m.obstacle_cands.end());
   for (std::size_t i = 0; i < m.obstacle_cands.size();) {
     const int a = m.obstacle_cands[i].a, o = m.obstacle_cands[i].b;
-    double sep = m.obstacle_cands[i].separation;
+    double sep = std::numeric_limits<double>::infinity();
     bool deep = false;
     for (; i < m.obstacle_cands.size() && m.obstacle_cands[i].a == a && m.obstacle_cands[i].b == o;
          ++i) {
-      sep = std::min(sep, m.obstacle_cands[i].separation);
-      deep = deep || m.obstacle_cands[i].deep;
+      const Candidate& c = m.obstacle_cands[i];
+      if (c.lower_bound >= sep && c.lower_bound > 0.0) continue;
+      const Impl::Slot& s = m.slots[c.first];
+      bool core_overlap = false;
+      sep = std::min(sep, m.triangleSeparation(m.proxyOf(s), s.mid, s.rmin, m.triangles[c.second],
+                                               &core_overlap));
+      deep = deep || core_overlap;
     }
     double depth = 0.0;
     double signed_sep = sep;

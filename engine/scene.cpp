@@ -695,53 +695,72 @@ std::optional<AgentType> parseTypeObject(Reader& rd, const Json& root, const std
   return t;
 }
 
-/// Parses JSON text; a syntax error is recorded with line:column and nullopt returned.
-/// Duplicate keys are recorded as errors too (JSON parsers silently keep the last one).
-std::optional<Json> parseJson(Reader& rd, const std::string& text) {
+/// Finds duplicate keys (JSON parsers silently keep the last value) with their pointers.
+/// A SAX pass: nlohmann's parser callback is quadratic on large arrays.
+class DuplicateKeyFinder : public nlohmann::json_sax<Json> {
+ public:
+  std::vector<std::string> duplicates;
+
+  bool null() override { return elementDone(); }
+  bool boolean(bool) override { return elementDone(); }
+  bool number_integer(number_integer_t) override { return elementDone(); }
+  bool number_unsigned(number_unsigned_t) override { return elementDone(); }
+  bool number_float(number_float_t, const string_t&) override { return elementDone(); }
+  bool string(string_t&) override { return elementDone(); }
+  bool binary(binary_t&) override { return elementDone(); }
+  bool start_object(std::size_t) override {
+    stack_.emplace_back();
+    return true;
+  }
+  bool key(string_t& k) override {
+    Frame& f = stack_.back();
+    f.key = k;
+    if (!f.keys.insert(k).second) {
+      std::string p;
+      for (const Frame& g : stack_) p = g.array ? join(p, g.index) : join(p, g.key);
+      duplicates.push_back(p);
+    }
+    return true;
+  }
+  bool end_object() override {
+    stack_.pop_back();
+    return elementDone();
+  }
+  bool start_array(std::size_t) override {
+    stack_.emplace_back();
+    stack_.back().array = true;
+    return true;
+  }
+  bool end_array() override {
+    stack_.pop_back();
+    return elementDone();
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
+  }
+
+ private:
   struct Frame {
     bool array = false;
     std::size_t index = 0;
     std::string key;
     std::set<std::string> keys;
   };
-  std::vector<Frame> stack;
-  std::vector<std::string> duplicates;
-  auto pointerOfParent = [&stack]() {
-    std::string p;
-    for (std::size_t i = 0; i + 1 < stack.size(); ++i)
-      p = stack[i].array ? join(p, stack[i].index) : join(p, stack[i].key);
-    return p;
-  };
-  auto elementDone = [&stack]() {
-    if (!stack.empty() && stack.back().array) ++stack.back().index;
-  };
-  Json::parser_callback_t callback = [&](int, Json::parse_event_t event, Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start: stack.push_back(Frame{}); break;
-      case Json::parse_event_t::array_start: {
-        Frame f;
-        f.array = true;
-        stack.push_back(std::move(f));
-        break;
-      }
-      case Json::parse_event_t::key: {
-        Frame& f = stack.back();
-        f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second) duplicates.push_back(join(pointerOfParent(), f.key));
-        break;
-      }
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end:
-        stack.pop_back();
-        elementDone();
-        break;
-      case Json::parse_event_t::value: elementDone(); break;
-    }
+  bool elementDone() {
+    if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
     return true;
-  };
+  }
+  std::vector<Frame> stack_;
+};
+
+/// Parses JSON text; a syntax error is recorded with line:column and nullopt returned.
+/// Duplicate keys are recorded as errors too.
+std::optional<Json> parseJson(Reader& rd, const std::string& text) {
   try {
-    Json j = Json::parse(text, callback);
-    for (const std::string& d : duplicates)
+    Json j = Json::parse(text);
+    DuplicateKeyFinder finder;
+    Json::sax_parse(text, &finder);
+    for (const std::string& d : finder.duplicates)
       rd.error(d, "duplicate key (only one value per key is allowed)");
     return j;
   } catch (const Json::parse_error& e) {

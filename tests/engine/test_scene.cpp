@@ -399,6 +399,17 @@ TEST_CASE("syntax errors report line and column") {
   CHECK(big[0].message.find("1e400") != std::string::npos);
 }
 
+TEST_CASE("duplicate keys are reported with their pointer") {
+  const auto errors = parseErrors(R"({"schema_version": 1, "agents": [
+      {"position": [0, 0], "goal": [1, 1]},
+      {"position": [0, 3], "goal": [1, 1], "goal": [2, 2]}],
+    "bounds": {"min": [-5, -5], "max": [5, 5], "min": [-6, -6]}})");
+  INFO(listErrors(errors));
+  CHECK(errors.size() == 2);
+  CHECK(hasPointer(errors, "/agents/1/goal", "duplicate key"));
+  CHECK(hasPointer(errors, "/bounds/min", "duplicate key"));
+}
+
 TEST_CASE("all errors are reported in one pass") {
   const auto errors = parseErrors(R"({
     "schema_version": 1,

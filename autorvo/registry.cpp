@@ -2,7 +2,10 @@
 
 #include <mutex>
 
+#include "autorvo/autorvo.hpp"
+#include "autorvo/cnd.hpp"
 #include "autorvo/direct.hpp"
+#include "autorvo/orca.hpp"
 
 namespace arvo {
 
@@ -13,6 +16,12 @@ void registerAll() {
     ParamTable& table = ParamTable::instance();
     MethodRegistry& methods = MethodRegistry::instance();
     table.add(directParamSpecs());
+    table.add(autorvoParamSpecs());
+    table.add(cndParamSpecs());
+    table.add(orcaParamSpecs());
+    methods.add({"autorvo", "AutoRVO: CTMAT shapes, car-like dynamics, sampled (v, phi), cost a-e", &makeAutoRvo});
+    methods.add({"cnd", "CND: CTMAT shapes and Minkowski-sum checks, no dynamics (holonomic)", &makeCnd});
+    methods.add({"orca", "ORCA with bounding disks (holonomic, heading = velocity)", &makeOrca});
     methods.add({"direct", "pure pursuit to the goal, no avoidance (sanity baseline)", &makeDirect});
   });
 }

@@ -283,7 +283,8 @@ TEST_CASE("a minimal scene gets the documented defaults") {
 TEST_CASE("scene types override built-in fields and define new types from a base") {
   const Scene s = parseOk(kRichScene);
   const AgentType* car = findType(s.types, "car");
-  const AgentType* builtin_car = findType(builtinTypes(), "car");
+  const std::vector<AgentType> builtins = builtinTypes();
+  const AgentType* builtin_car = findType(builtins, "car");
   REQUIRE(car);
   REQUIRE(builtin_car);
   CHECK(car->v_max == 12.0);

@@ -1,0 +1,166 @@
+// World: stable ids, two-phase step, determinism (golden hash and thread-count invariance).
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "autorvo/registry.hpp"
+#include "engine/scene.hpp"
+#include "engine/world.hpp"
+
+using namespace arvo;
+
+namespace {
+
+World denseMixWorld(const std::string& method, int threads) {
+  registerAll();
+  const Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-mix.json",
+                                builtinTypes());
+  World w = makeWorld(scene, threads);
+  w.setMethod(makeMethod(method));
+  return w;
+}
+
+/// Accelerates an agent only while its lower-id neighbour is still slow: a sequential in-place
+/// update would let agent 1 see agent 0's new speed within the same step.
+class ReadsNeighbourSpeed final : public Method {
+ public:
+  std::string name() const override { return "reads-neighbour"; }
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
+    Decision d;
+    const auto& agents = *snap.agents;
+    const double other = agents[i == 0 ? 1 : 0].state.v;
+    d.controls.u_t = other < 1e-9 ? 1.0 : -1.0;
+    return d;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("ids stay valid when other agents are removed") {
+  registerAll();
+  World w(WorldConfig{}, builtinTypes(), ParamSet::defaults());
+  AgentDef def;
+  def.type = "pedestrian";
+  const AgentId a = w.addAgent(def);
+  def.position = {5, 0};
+  const AgentId b = w.addAgent(def);
+  def.position = {10, 0};
+  const AgentId c = w.addAgent(def);
+  CHECK(a != b);
+  CHECK(b != c);
+  REQUIRE(w.removeAgent(b));
+  CHECK_FALSE(w.removeAgent(b));
+  REQUIRE(w.find(a) != nullptr);
+  REQUIRE(w.find(c) != nullptr);
+  CHECK(w.find(b) == nullptr);
+  CHECK(w.find(c)->state.p.x == doctest::Approx(10.0));
+  // A new agent never reuses a removed id.
+  def.position = {15, 0};
+  const AgentId d = w.addAgent(def);
+  CHECK(d > c);
+  CHECK(w.agents().size() == 3);
+}
+
+TEST_CASE("addAgent rejects unknown types and duplicate ids") {
+  registerAll();
+  World w(WorldConfig{}, builtinTypes(), ParamSet::defaults());
+  AgentDef def;
+  def.id = 7;
+  def.type = "car";
+  w.addAgent(def);
+  CHECK_THROWS_AS(w.addAgent(def), std::invalid_argument);
+  def.id = 8;
+  def.type = "hovercraft";
+  CHECK_THROWS_AS(w.addAgent(def), std::invalid_argument);
+}
+
+TEST_CASE("positions are footprint centres; the state holds the rear axle") {
+  registerAll();
+  World w(WorldConfig{}, builtinTypes(), ParamSet::defaults());
+  AgentDef def;
+  def.type = "car";
+  def.position = {10, 5};
+  def.heading = kPi / 2;
+  const AgentId id = w.addAgent(def);
+  const Agent* a = w.find(id);
+  const AgentType& car = w.types()[a->type_index];
+  const Vec2 centre = footprintCentreOf(car, a->state);
+  CHECK(centre.x == doctest::Approx(10.0));
+  CHECK(centre.y == doctest::Approx(5.0));
+  // The car's body spans [-0.8, 3.7] about the rear axle, so the axle sits 1.45 m behind.
+  CHECK(a->state.p.y == doctest::Approx(5.0 - 1.45));
+}
+
+TEST_CASE("all agents decide from one snapshot before any integrates") {
+  registerAll();
+  World w(WorldConfig{}, builtinTypes(), ParamSet::defaults());
+  AgentDef def;
+  def.type = "pedestrian";
+  w.addAgent(def);
+  def.position = {5, 0};
+  w.addAgent(def);
+  w.setMethod(std::make_unique<ReadsNeighbourSpeed>());
+  w.step();
+  // Both saw the other at rest, so both accelerated (sequential updating would brake agent 1).
+  CHECK(w.agents()[0].state.v > 0.0);
+  CHECK(w.agents()[1].state.v > 0.0);
+  CHECK(w.agents()[0].state.v == w.agents()[1].state.v);
+}
+
+TEST_CASE("controls are held for the control interval") {
+  registerAll();
+  WorldConfig cfg;
+  cfg.dt = 0.02;
+  cfg.control_interval = 0.1;
+  World w(cfg, builtinTypes(), ParamSet::defaults());
+  AgentDef def;
+  def.type = "pedestrian";
+  w.addAgent(def);
+  def.position = {5, 0};
+  w.addAgent(def);
+  w.setMethod(std::make_unique<ReadsNeighbourSpeed>());
+  for (int k = 0; k < 5; ++k) w.step();
+  // Five steps of 0.02 s at full acceleration (2 m/s^2) before the next decision.
+  CHECK(w.agents()[0].state.v == doctest::Approx(0.2));
+  w.step();  // new decision: the neighbour moves now, so brake
+  CHECK(w.agents()[0].state.v < 0.2);
+}
+
+TEST_CASE("control_interval must be a whole multiple of dt") {
+  WorldConfig cfg;
+  cfg.dt = 0.03;
+  cfg.control_interval = 0.1;
+  CHECK_THROWS_AS(World(cfg, {}, ParamSet::defaults()), std::invalid_argument);
+}
+
+TEST_CASE("golden hash: 300 steps of the dense mixed scene with direct") {
+  World w = denseMixWorld("direct", 1);
+  for (int k = 0; k < 300; ++k) w.step();
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(w.stateHash()));
+  // Changes only when the kinematics, the direct method or the scene change on purpose; then
+  // update this value and say why in the commit.
+  CHECK(std::string(hex) == "aa174f8214e1715d");
+}
+
+TEST_CASE("results do not depend on the thread count (autorvo, 1/2/4 threads)") {
+  std::uint64_t hashes[3];
+  const int threads[3] = {1, 2, 4};
+  for (int t = 0; t < 3; ++t) {
+    World w = denseMixWorld("autorvo", threads[t]);
+    for (int k = 0; k < 30; ++k) w.step();
+    hashes[t] = w.stateHash();
+  }
+  CHECK(hashes[0] == hashes[1]);
+  CHECK(hashes[0] == hashes[2]);
+}
+
+TEST_CASE("two runs give the same hash") {
+  World a = denseMixWorld("direct", 2), b = denseMixWorld("direct", 2);
+  for (int k = 0; k < 100; ++k) {
+    a.step();
+    b.step();
+  }
+  CHECK(a.stateHash() == b.stateHash());
+}

@@ -27,7 +27,7 @@ struct KinematicViolationCounts {
 /// Collects metrics over a run: begin() once, afterStep() after every World::step() with that
 /// step's ContactReport (indices into now.shapes()), then result().
 ///
-/// Definitions (also in docs/metrics.md):
+/// Definitions:
 /// * collision_pairs / obstacle_collisions: distinct agent-agent id pairs / agent-obstacle pairs
 ///   whose exact CTMAT depth ever exceeded metrics.collision_depth (m).
 /// * max_penetration_m: largest exact agent-agent depth seen (0 if none); the obstacle figure is

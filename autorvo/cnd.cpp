@@ -12,6 +12,8 @@ namespace arvo {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Creeping speed of turn-limited agents, as a fraction of their max speed.
+constexpr double kCreepFraction = 0.01;
 
 // Signed distance of the point x to the union of the sum's pieces (negative inside).
 double pointSignedDistance(const MinkowskiSum& sum, Vec2 x) {
@@ -162,6 +164,12 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
     ++index;
   };
 
+  // Quadratic spacing: fine steps at low speed, where creeping while turning matters.
+  const auto gridSpeed = [&](int m) {
+    const double f = static_cast<double>(m) / speeds;
+    return vmax * f * f;
+  };
+
   // Zero velocity keeps the current heading (the world does not turn a still agent); this
   // placement also tells which overlaps exist already and may only be escaped from.
   placeAt(pose.theta);
@@ -169,13 +177,34 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
     scratch.overlapping_now[n] = scratch.origin_distance[n] <= 0.0 ? 1 : 0;
   consider(Vec2{0.0, 0.0});
 
-  // Heading group 0 is the preferred direction: v_pref itself, then the grid speeds.
-  for (int k = 0; k < directions; ++k) {
-    const double heading = base_angle + kTwoPi * k / directions;
-    placeAt(heading);
-    const Vec2 dir = unitFromAngle(heading);
-    if (k == 0 && has_pref) consider(v_pref);
-    for (int m = 1; m <= speeds; ++m) consider(dir * (vmax * m / speeds));
+  const bool limited = settings.max_turn >= 0.0 && settings.max_turn < kPi;
+  if (!limited) {
+    // Heading group 0 is the preferred direction: v_pref itself, then the grid speeds.
+    for (int k = 0; k < directions; ++k) {
+      const double heading = base_angle + kTwoPi * k / directions;
+      placeAt(heading);
+      const Vec2 dir = unitFromAngle(heading);
+      if (k == 0 && has_pref) consider(v_pref);
+      for (int m = 1; m <= speeds; ++m) consider(dir * gridSpeed(m));
+    }
+  } else {
+    if (has_pref) {
+      const double turn =
+          std::clamp(wrapAngle(base_angle - pose.theta), -settings.max_turn, settings.max_turn);
+      placeAt(pose.theta + turn);
+      consider(unitFromAngle(pose.theta + turn) * norm(v_pref));
+    }
+    for (int k = 0; k < directions; ++k) {
+      const double offset =
+          directions == 1 ? 0.0 : settings.max_turn * (2.0 * k / (directions - 1) - 1.0);
+      const double heading = pose.theta + offset;
+      placeAt(heading);
+      const Vec2 dir = unitFromAngle(heading);
+      // A creeping speed lets a turn-limited agent turn almost in place when every real speed
+      // is unsafe (otherwise a head-on pair that has stopped can never turn away).
+      consider(dir * (kCreepFraction * vmax));
+      for (int m = 1; m <= speeds; ++m) consider(dir * gridSpeed(m));
+    }
   }
 
   if (trace != nullptr) {
@@ -203,10 +232,12 @@ std::vector<ParamSpec> cndParamSpecs() {
        "sampled headings, evenly spaced starting at the preferred direction", {}},
       {"cnd.speeds", ParamKind::Int, 6, 1, 20, "1",
        "sampled speeds per heading, evenly spaced up to v_max", {}},
-      {"cnd.ttc_weight", ParamKind::Real, 1.0, 0.0, 20.0, "m",
+      {"cnd.ttc_weight", ParamKind::Real, 0.1, 0.0, 20.0, "m",
        "weight of 1/TTC in the candidate cost |v - v_pref| + weight / TTC", {}},
       {"cnd.reciprocal", ParamKind::Bool, 1, 0, 1, "1",
        "assume neighbours share the avoidance (RVO: test 2v - v_A - v_B)", {}},
+      {"cnd.vehicle_turn_rate", ParamKind::Real, 1.0, 0.0, 20.0, "rad/s",
+       "vehicles turn their velocity (and heading) at most this fast; 0 = instantly", {}},
   };
 }
 
@@ -228,6 +259,7 @@ class CndMethod final : public Method {
     max_neighbours_ = p.getInt("cnd.max_neighbours");
     speed_factor_ = p.get("cnd.speed_factor");
     slowdown_distance_ = p.get("cnd.slowdown_distance");
+    vehicle_turn_rate_ = p.get("cnd.vehicle_turn_rate");
   }
 
   Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
@@ -238,6 +270,10 @@ class CndMethod final : public Method {
     CndSettings settings = settings_;
     settings.time_step = snap.control_interval;
     settings.max_speed = type.v_max;
+    // Pedestrians turn instantly (spec 2.6); vehicles at most vehicle_turn_rate.
+    settings.max_turn = type.motion == MotionModel::Car && vehicle_turn_rate_ > 0.0
+                            ? vehicle_turn_rate_ * snap.control_interval
+                            : -1.0;
 
     // Farthest shape point from the pose origin: bounds the shape at every heading.
     double reach = 0.0;
@@ -282,7 +318,10 @@ class CndMethod final : public Method {
     const Vec2 centre = footprintCentreOf(type, a.state);
     const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
                                                  : speed_factor_ * type.v_max;
-    const Vec2 v_pref = preferredVelocityToGoal(centre, a.goal, speed, slowdown_distance_);
+    // Within the goal tolerance the agent has arrived and stops.
+    const Vec2 v_pref = norm(a.goal - centre) <= a.goal_tolerance
+                            ? Vec2{0.0, 0.0}
+                            : preferredVelocityToGoal(centre, a.goal, speed, slowdown_distance_);
 
     Decision d;
     d.holonomic = true;
@@ -299,6 +338,7 @@ class CndMethod final : public Method {
   int max_neighbours_ = 10;
   double speed_factor_ = 0.5;
   double slowdown_distance_ = 2.0;
+  double vehicle_turn_rate_ = 1.0;
 };
 
 }  // namespace

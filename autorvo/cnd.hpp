@@ -19,9 +19,13 @@ struct CndSettings {
   double time_step = 0.1;              ///< time a velocity is held (s), > 0 (overlap escape test)
   double max_speed = 2.0;              ///< largest sampled speed (m/s), >= 0
   int directions = 16;                 ///< headings sampled, >= 1, evenly spaced from v_pref's
-  int speeds = 6;                      ///< speeds per heading, >= 1: max_speed * k / speeds
-  double ttc_weight = 1.0;             ///< m: cost = |v - v_pref| + ttc_weight / TTC_min
+  int speeds = 6;                      ///< speeds per heading, >= 1: max_speed (k / speeds)^2
+  double ttc_weight = 0.1;             ///< m: cost = |v - v_pref| + ttc_weight / TTC_min
   bool reciprocal = true;              ///< agents: test 2v - v_A - v_B (RVO) instead of v - v_B
+  /// Largest heading change per decision (rad); < 0 or >= pi: any heading. The world turns a
+  /// holonomic agent to face its velocity at once, so this limits the sampled directions to
+  /// [theta - max_turn, theta + max_turn] (spec 2.6's "rotate at most omega_max dt").
+  double max_turn = -1.0;
 };
 
 /// Another body the agent must avoid: an agent's placed CTMAT moving at constant velocity, or a
@@ -70,7 +74,10 @@ double cndTimeToCollision(const MinkowskiSum& sum, Vec2 w);
 /// its velocity; the zero candidate keeps the current heading. A heading that would create an
 /// overlap is rejected; an overlap present now only accepts velocities that shrink it within
 /// time_step. Candidates: zero, v_pref (if non-zero, clipped to max_speed), then
-/// `directions` x `speeds` (heading k = angle(v_pref) + 2 pi k / directions). Among safe candidates the
+/// `directions` x `speeds` (heading k = angle(v_pref) + 2 pi k / directions). With a turn
+/// limit, v_pref's direction is clamped into the window, the directions span the window
+/// evenly, ends included, and each heading also gets a creeping speed (1 % of max_speed) first
+/// so a stopped agent can still turn away. Among safe candidates the
 /// cheapest wins (first on ties); if none is safe, the one with the largest
 /// min over bodies of TTC / horizon (ties: the cheapest).
 Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_velocity,

@@ -490,7 +490,11 @@ class OrcaMethod final : public Method {
 
     const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
                                                  : speed_factor_ * type.v_max;
-    const Vec2 v_pref = preferredVelocityToGoal(self.position, a.goal, speed, slowdown_distance_);
+    // Within the goal tolerance the agent has arrived and stops.
+    const Vec2 v_pref =
+        norm(a.goal - self.position) <= a.goal_tolerance
+            ? Vec2{0.0, 0.0}
+            : preferredVelocityToGoal(self.position, a.goal, speed, slowdown_distance_);
 
     Decision d;
     d.holonomic = true;

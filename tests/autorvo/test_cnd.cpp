@@ -184,15 +184,16 @@ TEST_CASE("cndVelocity: a wall ahead rejects velocities into it, keeps parallel 
   // Straight into the wall at 2 m/s: the capsule's front (x = 1) meets x = 3 after 1 s.
   CHECK(trace.candidates[1].min_ttc == Approx(1.0));
   CHECK_FALSE(trace.candidates[1].safe);
-  // At 1 m/s the same gap takes 2 s > 1.5 s: kept.
-  const CndCandidate& slow = trace.candidates[2 + 1];  // heading 0, speed 2 * 2/4
-  CHECK(slow.velocity == Vec2{1, 0});
-  CHECK(slow.min_ttc == Approx(2.0));
+  // Grid speeds are quadratic: 2 * (m/4)^2 = 0.125, 0.5, 1.125, 2 m/s. At 1.125 m/s the same
+  // 2 m gap takes 1.78 s > 1.5 s: kept.
+  const CndCandidate& slow = trace.candidates[2 + 2];  // heading 0, third speed
+  CHECK(slow.velocity == Vec2{1.125, 0});
+  CHECK(slow.min_ttc == Approx(2.0 / 1.125));
   CHECK(slow.safe);
   // Parallel to the wall: never hits.
   const CndCandidate& along = trace.candidates[2 + 4 * 4 + 3];
   CHECK(along.safe);
-  CHECK(chosen == Vec2{1, 0});  // the safe candidate closest to (2, 0)
+  CHECK(chosen == Vec2{1.125, 0});  // the safe candidate closest to (2, 0)
 }
 
 TEST_CASE("cndVelocity: an existing overlap only accepts velocities that shrink it") {
@@ -224,6 +225,33 @@ TEST_CASE("cndVelocity: an existing overlap only accepts velocities that shrink 
   REQUIRE(trace.chosen >= 0);
   CHECK(trace.candidates[trace.chosen].safe);
   CHECK(chosen.x <= 0.0);
+}
+
+TEST_CASE("cndVelocity: a turn limit keeps every candidate within the heading window") {
+  CndSettings settings;
+  settings.max_speed = 2.0;
+  settings.directions = 3;
+  settings.speeds = 2;
+  settings.max_turn = 0.1;
+  CndScratch scratch;
+  CndTrace trace;
+  // The goal lies straight to the left; the agent faces +x.
+  const Vec2 v = cndVelocity(capsule(), Pose{{0, 0}, 0.0}, Vec2{1, 0}, Vec2{0, 1}, settings,
+                             nullptr, 0, scratch, &trace);
+  // zero, clamped v_pref, then 3 headings x (creep + 2 speeds).
+  REQUIRE(trace.candidates.size() == 2 + 3 * 3);
+  const Vec2 clamped = trace.candidates[1].velocity;
+  CHECK(norm(clamped) == Approx(1.0));
+  CHECK(angleOf(clamped) == Approx(0.1));
+  for (std::size_t k = 1; k < trace.candidates.size(); ++k)
+    CHECK(std::fabs(angleOf(trace.candidates[k].velocity)) <= 0.1 + 1e-12);
+  CHECK(norm(trace.candidates[2].velocity) == Approx(0.02));  // creep: 1 % of max speed
+  CHECK(trace.candidates[2].velocity.y < 0.0);               // first heading: theta - 0.1
+  // Nothing in the way, yet |v - (0, 1)| is smallest for the slowest speed at the left end of
+  // the window: the agent creeps while turning towards its goal.
+  CHECK(v == trace.candidates[2 + 2 * 3].velocity);
+  CHECK(angleOf(v) == Approx(0.1));
+  CHECK(norm(v) == Approx(0.02));
 }
 
 TEST_CASE("cndVelocity: no bodies -> v_pref, clipped to max speed") {

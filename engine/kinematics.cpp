@@ -103,7 +103,9 @@ double steerFor(const AgentType& type, double phi_target) {
 AgentState stepAgent(const AgentType& type, const AgentState& s, const Controls& u, double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt) || !finiteState(s) || !std::isfinite(u.u_t)) return s;
 
-  const RampResult speed = speedRamp(type, s.v, u.u_t, dt);
+  RampResult speed = speedRamp(type, s.v, u.u_t, dt);
+  // Speeds this small are rest: snapping avoids denormals (slow, and noise in outputs).
+  if (speed.end < 1e-9) speed.end = 0.0;
   if (type.motion == MotionModel::Pedestrian) {
     if (!std::isfinite(u.heading)) return s;
     AgentState out = s;

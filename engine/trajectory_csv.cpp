@@ -132,7 +132,9 @@ std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std
       char* end = nullptr;
       errno = 0;
       const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) {
+      // ERANGE on underflow still yields a usable tiny value; only overflow is an error.
+      const bool overflow = errno == ERANGE && std::fabs(v) > 1.0;
+      if (s.empty() || end != s.c_str() + s.size() || overflow || !std::isfinite(v)) {
         fail(lineno, std::string("column '") + kColumns[col] + "': expected a finite number, got '" +
                          s + "'");
         row_ok = false;

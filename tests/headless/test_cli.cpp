@@ -1,0 +1,205 @@
+// The `autorvo` binary as a user runs it: exit codes, messages and the files it writes.
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "engine/io.hpp"
+#include "engine/trajectory_csv.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliResult {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path tempDir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("autorvo-cli-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+CliResult runCli(const std::string& args) {
+  static int counter = 0;
+  const fs::path dir = tempDir("io" + std::to_string(counter++));
+  const std::string cmd = std::string(AUTORVO_CLI) + " " + args + " >" + (dir / "out").string() +
+                          " 2>" + (dir / "err").string() + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(dir / "out");
+  r.err = slurp(dir / "err");
+  fs::remove_all(dir);
+  return r;
+}
+
+std::string scene(const std::string& name) {
+  return std::string(AUTORVO_SOURCE_DIR) + "/scenes/" + name;
+}
+
+}  // namespace
+
+TEST_CASE("run: direct on the head-on scene collides and keeps the dynamic limits") {
+  const fs::path out = tempDir("headon");
+  const CliResult r = runCli("run " + scene("head-on.json") + " --method direct --out " +
+                             out.string() + " --quiet");
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto metrics = nlohmann::json::parse(slurp(out / "metrics.json"));
+  for (const char* key : {"agents", "steps", "sim_time_s", "wall_s", "collision_pairs",
+                          "obstacle_collisions", "max_penetration_m", "min_separation_m",
+                          "reached_goal", "kinematic_violations", "mean_update_us"})
+    CHECK_MESSAGE(metrics.contains(key), key);
+  CHECK(metrics["collision_pairs"].get<int>() >= 1);
+  CHECK(metrics["kinematic_violations"].get<int>() == 0);
+  CHECK(metrics["agents"].get<int>() == 2);
+  CHECK(metrics["max_penetration_m"].get<double>() > 0.5);
+
+  const auto run = nlohmann::json::parse(slurp(out / "run.json"));
+  CHECK(run["method"] == "direct");
+  CHECK(run["scene_sha256"] == arvo::sha256Hex(slurp(scene("head-on.json"))));
+  CHECK(run["params"].contains("autorvo.a"));
+  CHECK(run["steps"].get<int>() == metrics["steps"].get<int>());
+
+  const auto rows = arvo::loadTrajectoryCsv((out / "trajectories.csv").string());
+  // frame 0 plus every step, two agents each.
+  CHECK(rows.size() == 2u * (metrics["steps"].get<std::size_t>() + 1));
+  CHECK(rows.front().type == "car");
+  CHECK(rows.front().x == doctest::Approx(-20.0));
+  fs::remove_all(out);
+}
+
+TEST_CASE("run: --set changes the resolved parameters and --steps the length") {
+  const fs::path out = tempDir("set");
+  const CliResult r = runCli("run " + scene("head-on.json") +
+                             " --method autorvo --set autorvo.a=2.5 --steps 30 --seed 9 --out " +
+                             out.string() + " --quiet");
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto run = nlohmann::json::parse(slurp(out / "run.json"));
+  CHECK(run["params"]["autorvo.a"].get<double>() == doctest::Approx(2.5));
+  CHECK(run["seed"].get<int>() == 9);
+  CHECK(run["steps"].get<int>() == 30);
+  fs::remove_all(out);
+}
+
+TEST_CASE("run: invalid input exits 3, names the problem and writes nothing") {
+  const fs::path out = tempDir("bad");
+  fs::remove_all(out);
+  SUBCASE("unknown parameter") {
+    const CliResult r = runCli("run " + scene("head-on.json") + " --set autorvo.aa=1 --out " +
+                               out.string());
+    CHECK(r.rc == 3);
+    CHECK(r.err.find("autorvo.aa") != std::string::npos);
+    CHECK(r.err.find("autorvo.a") != std::string::npos);
+  }
+  SUBCASE("parameter out of range") {
+    const CliResult r = runCli("run " + scene("head-on.json") + " --set autorvo.sigma=-4 --out " +
+                               out.string());
+    CHECK(r.rc == 3);
+    CHECK(r.err.find("autorvo.sigma") != std::string::npos);
+  }
+  SUBCASE("NaN parameter") {
+    const CliResult r = runCli("run " + scene("head-on.json") + " --set autorvo.kappa=nan --out " +
+                               out.string());
+    CHECK(r.rc == 3);
+  }
+  SUBCASE("unknown method") {
+    const CliResult r = runCli("run " + scene("head-on.json") + " --method rvo9 --out " +
+                               out.string());
+    CHECK(r.rc == 3);
+    CHECK(r.err.find("rvo9") != std::string::npos);
+    CHECK(r.err.find("autorvo") != std::string::npos);
+  }
+  SUBCASE("missing scene file") {
+    const CliResult r = runCli("run /nonexistent/scene.json --out " + out.string());
+    CHECK(r.rc == 3);
+    CHECK(r.err.find("/nonexistent/scene.json") != std::string::npos);
+  }
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("validate: every malformed scene in the corpus exits 3 with its pointer") {
+  const fs::path dir = fs::path(AUTORVO_SOURCE_DIR) / "tests/data/bad_scenes";
+  std::ifstream manifest(dir / "expected.txt");
+  REQUIRE(manifest.good());
+  std::string line;
+  int checked = 0;
+  while (std::getline(manifest, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    // <file> <JSON pointer or location> <text the message contains>
+    std::string file, where, text;
+    ls >> file >> where;
+    std::getline(ls >> std::ws, text);
+    const CliResult r = runCli("validate " + (dir / file).string());
+    CHECK_MESSAGE(r.rc == 3, file);
+    const std::string context = file + ": expected '" + where + "' and '" + text + "' in: " + r.err;
+    CHECK_MESSAGE(r.err.find(where) != std::string::npos, context);
+    CHECK_MESSAGE(r.err.find(text) != std::string::npos, context);
+    ++checked;
+  }
+  CHECK(checked >= 25);
+}
+
+TEST_CASE("validate: every committed scene is valid") {
+  for (const auto& entry : fs::directory_iterator(fs::path(AUTORVO_SOURCE_DIR) / "scenes")) {
+    if (entry.path().extension() != ".json") continue;
+    const CliResult r = runCli("validate " + entry.path().string());
+    const std::string what = entry.path().string() + ": " + r.err;
+    CHECK_MESSAGE(r.rc == 0, what);
+  }
+}
+
+TEST_CASE("usage errors exit 2; --help lists the flags") {
+  CHECK(runCli("").rc == 2);
+  CHECK(runCli("frobnicate").rc == 2);
+  CHECK(runCli("run").rc == 2);
+  CHECK(runCli("run " + scene("head-on.json") + " --set novalue").rc == 2);
+  const CliResult help = runCli("run --help");
+  CHECK(help.rc == 0);
+  for (const char* flag : {"--method", "--duration", "--steps", "--seed", "--set", "--out"})
+    CHECK_MESSAGE(help.out.find(flag) != std::string::npos, flag);
+}
+
+TEST_CASE("list-methods and list-params print the registry and the table") {
+  const CliResult m = runCli("list-methods");
+  CHECK(m.rc == 0);
+  for (const char* name : {"autorvo", "cnd", "orca", "direct"})
+    CHECK(m.out.find(name) != std::string::npos);
+  const CliResult p = runCli("list-params --json");
+  REQUIRE(p.rc == 0);
+  const auto table = nlohmann::json::parse(p.out);
+  bool found = false;
+  for (const auto& e : table)
+    if (e["name"] == "autorvo.sigma") {
+      found = true;
+      CHECK(e["default"] == "1.5");
+      CHECK(e.contains("doc"));
+      CHECK(e.contains("units"));
+    }
+  CHECK(found);
+}
+
+TEST_CASE("schema: the printed schema is the committed docs/scene.schema.json") {
+  const CliResult r = runCli("schema");
+  REQUIRE(r.rc == 0);
+  const auto printed = nlohmann::json::parse(r.out);
+  const auto committed =
+      nlohmann::json::parse(slurp(fs::path(AUTORVO_SOURCE_DIR) / "docs/scene.schema.json"));
+  CHECK(printed == committed);
+}

@@ -96,7 +96,8 @@ void MetricsRecorder::observe(const World& world, bool advance) {
       ++speed_samples_;
     }
     const double goal_dist = norm(footprintCentreOf(type, a.state) - a.goal);
-    if (a.reached_goal || goal_dist <= a.goal_tolerance) track.reached = true;
+    track.at_goal = goal_dist <= a.goal_tolerance;
+    if (a.reached_goal || track.at_goal) track.reached = true;
     if (advance) {
       if (a.state.v < kStillSpeed && !track.reached) {
         ++track.still_steps;
@@ -147,10 +148,11 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
 }
 
 nlohmann::json MetricsRecorder::result() const {
-  std::int64_t reached = 0, gridlocked = 0;
+  std::int64_t reached = 0, at_goal = 0, gridlocked = 0;
   for (const auto& [id, track] : tracks_) {
     (void)id;
     reached += track.reached ? 1 : 0;
+    at_goal += track.at_goal ? 1 : 0;
     gridlocked += track.gridlocked ? 1 : 0;
   }
   nlohmann::json j;
@@ -165,7 +167,8 @@ nlohmann::json MetricsRecorder::result() const {
   // JSON has no infinity: null means no pair ever came within the broad-phase margin.
   j["min_separation_m"] =
       std::isfinite(min_separation_) ? nlohmann::json(min_separation_) : nlohmann::json();
-  j["reached_goal"] = reached;
+  j["reached_goal"] = at_goal;
+  j["reached_goal_ever"] = reached;
   j["kinematic_violations"] = violating_agent_steps_;
   j["kinematic_violations_by_kind"] = {
       {"speed", by_kind_.speed},           {"accel", by_kind_.accel},

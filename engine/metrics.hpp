@@ -34,9 +34,10 @@ struct KinematicViolationCounts {
 ///   the extra max_obstacle_penetration_m.
 /// * min_separation_m: smallest ContactReport::min_separation (null when no pair was ever within
 ///   the broad-phase margin).
-/// * reached_goal: distinct agents that were ever at their goal, i.e. World's latched
-///   Agent::reached_goal OR the footprint centre within goal_tolerance in some recorded state
-///   (including the initial and final ones). Agents removed later still count.
+/// * reached_goal: agents whose footprint centre is within goal_tolerance at the end of the run.
+/// * reached_goal_ever: distinct agents that were ever at their goal, i.e. World's latched
+///   Agent::reached_goal OR within goal_tolerance in some recorded state (including the initial
+///   and final ones). Agents removed later still count.
 /// * kinematic_violations: agent-steps breaking a limit by more than
 ///   metrics.kinematic_tolerance (relative, and absolute below 1). Rates use consecutive recorded
 ///   states and the world's dt. Curvature is 2 sin(|dtheta|/2) / chord, exact for an arc.
@@ -67,6 +68,7 @@ class MetricsRecorder {
     bool has_prev = false;
     std::uint64_t still_steps = 0;
     bool reached = false;
+    bool at_goal = false;  ///< within tolerance in the latest observed state
     bool gridlocked = false;
   };
   /// Returns true when the agent-step broke any limit.

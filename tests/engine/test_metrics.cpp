@@ -106,7 +106,7 @@ TEST_CASE("metrics: result has exactly the documented keys") {
       "agents", "steps", "sim_time_s", "wall_s", "collision_pairs", "obstacle_collisions",
       "max_penetration_m", "min_separation_m", "reached_goal", "kinematic_violations",
       "mean_update_us", "gridlocked", "mean_speed_mps", "kinematic_violations_by_kind",
-      "max_obstacle_penetration_m"};
+      "max_obstacle_penetration_m", "reached_goal_ever"};
   CHECK(keys == expected);
   std::set<std::string> kinds;
   for (auto it = m["kinematic_violations_by_kind"].begin();
@@ -156,6 +156,29 @@ TEST_CASE("metrics: an agent overlapping an obstacle counts once per obstacle") 
   CHECK(m["obstacle_collisions"] == 1);
   CHECK(m["collision_pairs"] == 0);
   CHECK(m["max_obstacle_penetration_m"].get<double>() == doctest::Approx(0.25).epsilon(1e-2));
+}
+
+TEST_CASE("metrics: reached_goal counts agents at their goal at the end, reached_goal_ever any time") {
+  World w = makeTestWorld();
+  // A pedestrian that starts inside its goal tolerance and walks out of it.
+  AgentDef d = def("pedestrian", {0, 0}, 0.0, {0.2, 0});
+  d.speed = 2.0;
+  d.goal_tolerance = 0.5;
+  w.addAgent(d);
+  class Walk final : public Method {
+   public:
+    std::string name() const override { return "walk"; }
+    Decision decide(const Snapshot&, std::size_t, Inspection*) const override {
+      Decision dec;
+      dec.controls.u_t = 1.0;
+      dec.controls.heading = 0.0;
+      return dec;
+    }
+  };
+  w.setMethod(std::make_unique<Walk>());
+  const nlohmann::json m = run(w, 60);
+  CHECK(m["reached_goal"] == 0);
+  CHECK(m["reached_goal_ever"] == 1);
 }
 
 TEST_CASE("metrics: an agent at its goal is counted in reached_goal") {

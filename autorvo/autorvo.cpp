@@ -112,7 +112,11 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "separation required between two vehicles"),
       realSpec("autorvo.margin_other", p.margin_other, 0, 2, "m",
                "separation required when a pedestrian or an obstacle is involved"),
+      realSpec("autorvo.prediction_buffer", p.prediction_buffer, 0, 2, "1",
+               "scale of the extra separation covering a neighbour's possible re-plan within tau"),
       intSpec("autorvo.k_max", p.k_max, 0, 64, "nearest neighbouring agents considered"),
+      boolSpec("autorvo.range_approach", p.range_approach,
+               "extend the neighbour range by an approaching agent's travel over reaction_time"),
       realSpec("autorvo.range_pedestrian", p.range_pedestrian, 0.5, 100, "m",
                "base neighbour range D_type of pedestrians"),
       realSpec("autorvo.range_bicycle", p.range_bicycle, 0.5, 100, "m",
@@ -183,7 +187,9 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
   p.margin_vehicle = get("autorvo.margin_vehicle", p.margin_vehicle);
   p.margin_other = get("autorvo.margin_other", p.margin_other);
+  p.prediction_buffer = get("autorvo.prediction_buffer", p.prediction_buffer);
   p.k_max = std::max(0, getInt("autorvo.k_max", p.k_max));
+  p.range_approach = getBool("autorvo.range_approach", p.range_approach);
   p.range_pedestrian = get("autorvo.range_pedestrian", p.range_pedestrian);
   p.range_bicycle = get("autorvo.range_bicycle", p.range_bicycle);
   p.range_tricycle = get("autorvo.range_tricycle", p.range_tricycle);
@@ -236,6 +242,8 @@ struct Slot {
   AgentState state;                // agents only
   double gap = 0.0;                // bounding-circle gap from findNeighbours (m)
   double margin = 0.0;             // required separation (m)
+  double buffer_now = 0.0;         // prediction buffer from the first check on (m)
+  double buffer_tau = 0.0;         // further buffer reached linearly at t = tau (m)
   double weight = 1.0;             // f3 type weight
 };
 
@@ -323,6 +331,82 @@ double rayDistance(const PlacedShape& me, const PlacedShape& other, Vec2 dir, do
   return rayEntryTime(mink, dir);
 }
 
+Circle tupleBoundOf(const Tuple& t) {
+  return {(t.a.c + t.b.c) * 0.5, 0.5 * norm(t.b.c - t.a.c) + std::max(t.a.r, t.b.r)};
+}
+
+// Separation of two placed shapes where only values up to `need` (m) matter: exact whenever the
+// separation is <= need, otherwise some value > need (a tuple-bound lower bound). Tuple pairs
+// whose bounds are farther apart than `need` are never evaluated exactly, which is what makes the
+// rollout cheap when shapes pass close by but not dangerously close.
+double boundedSeparation(const PlacedShape& a, const PlacedShape& b, double need) {
+  double best = kInf;
+  for (const Tuple& p : a.tuples) {
+    const Circle bp = tupleBoundOf(p);
+    const double lower_p = norm(bp.c - b.bound.c) - bp.r - b.bound.r;
+    if (lower_p > need) {
+      best = std::min(best, lower_p);
+      continue;
+    }
+    for (const Tuple& q : b.tuples) {
+      const Circle bq = tupleBoundOf(q);
+      const double lower = norm(bp.c - bq.c) - bp.r - bq.r;
+      if (lower > need) {
+        best = std::min(best, lower);
+        continue;
+      }
+      if (lower >= best) continue;
+      best = std::min(best, tupleSeparation(p, q));
+    }
+  }
+  return best;
+}
+
+
+// How far a walker's boundary can move when it turns on the spot (m). A rotated hull of discs
+// stays within max_k |R c_k - c_k| <= 2 offset of itself; a centrally symmetric one (like the
+// two-shoulder walker) is the same after a half turn, so no turn needs more than 90 degrees:
+// sqrt(2) offset. Vehicles do not turn on the spot: 0.
+double turnSweep(const AgentType& t) {
+  if (t.motion != MotionModel::Pedestrian) return 0.0;
+  double offset = 0.0;
+  bool symmetric = true;
+  for (const Circle& c : t.shape.circles) {
+    offset = std::max(offset, norm(c.c));
+    bool found = false;
+    for (const Circle& d : t.shape.circles)
+      found = found || (norm(d.c + c.c) < 1e-9 && std::abs(d.r - c.r) < 1e-9);
+    symmetric = symmetric && found;
+  }
+  return (symmetric ? std::sqrt(2.0) : 2.0) * offset;
+}
+
+// How far neighbour B can end up from its constant-control prediction within one control
+// interval tau if it picks any other admissible control (it re-plans at the same instant).
+// Walkers: turning around (2 v tau), speeding up or braking (max(a, b) tau^2 / 2), and the
+// instant rotation of a non-round shape (turnSweep, from the first step on). Vehicles: the speed
+// change, plus the heading error of a steering change at the rate limit swinging the body (reach
+// from the rear axle).
+void predictionBuffer(const AgentType& t, const AgentState& s, double tau, double& now,
+                      double& at_tau) {
+  const double dv = 0.5 * std::max(t.a_max, t.b_max) * tau * tau;
+  double reach = 0.0;
+  for (const Circle& c : t.shape.circles) reach = std::max(reach, norm(c.c) + c.r);
+  if (t.motion == MotionModel::Pedestrian) {
+    now = turnSweep(t);
+    at_tau = 2.0 * std::max(0.0, s.v) * tau + dv;
+    return;
+  }
+  const double phi = std::clamp(s.phi, -t.phi_max, t.phi_max);
+  const double step = t.phi_rate_max * tau;
+  const double up = std::tan(std::min(t.phi_max, phi + step)) - std::tan(phi);
+  const double down = std::tan(phi) - std::tan(std::max(-t.phi_max, phi - step));
+  const double dkappa = std::max(std::abs(up), std::abs(down)) / t.wheelbase;
+  const double dtheta = 0.5 * s.v * tau * dkappa;
+  now = 0.0;
+  at_tau = dv + dtheta * (0.5 * s.v * tau + reach);
+}
+
 double neighbourRangeFor(const AutoRvoParams& p, const AgentType& t) {
   if (t.motion == MotionModel::Pedestrian) return p.range_pedestrian;
   if (t.type_code <= 2) return p.range_bicycle;
@@ -343,6 +427,9 @@ class AutoRvoMethod final : public Method {
 
   void prepare(const Snapshot& snap) override {
     p_ = AutoRvoParams::from(snap.params);
+    max_speed_ = 0.0;
+    if (snap.agents != nullptr)
+      for (const Agent& a : *snap.agents) max_speed_ = std::max(max_speed_, a.state.v);
     const std::size_t n = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
     obstacle_bounds_.resize(n);
     obstacle_edges_.resize(n);
@@ -358,6 +445,7 @@ class AutoRvoMethod final : public Method {
   AutoRvoParams p_;
   std::vector<Circle> obstacle_bounds_;
   std::vector<PlacedShape> obstacle_edges_;
+  double max_speed_ = 0.0;  // fastest agent in the snapshot (m/s), bounds the approach range
 };
 
 Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* ins) const {
@@ -395,13 +483,37 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   const double range =
       std::max(neighbourRangeFor(p, T),
                stoppingDistance(s0.v, p.reaction_time, p.gravity, p.mu) + T.length());
-  findNeighbours(snap, i, range, p.k_max, range, S.found);
+  // Neighbours approaching the agent count from farther away: their own approach over the
+  // reaction time is added to the range (head-on traffic closes at the sum of the speeds).
+  const double approach_cap = p.range_approach ? p.reaction_time * max_speed_ : 0.0;
+  findNeighbours(snap, i, range + approach_cap, -1, range, S.found);
+  {
+    std::size_t kept = 0, agents_kept = 0;
+    for (std::size_t k = 0; k < S.found.size(); ++k) {
+      const Neighbour& n = S.found[k];
+      if (n.kind == Neighbour::Kind::Agent) {
+        if (agents_kept >= static_cast<std::size_t>(p.k_max)) continue;
+        if (n.gap > range) {
+          const Agent& B = (*snap.agents)[static_cast<std::size_t>(n.index)];
+          const Vec2 away = normalized(footprintCentreOf(snap.typeOf(B), B.state) - centre);
+          const double closing = std::max(0.0, -B.state.v * dot(unitFromAngle(B.state.theta), away));
+          if (n.gap > range + p.reaction_time * closing) continue;
+        }
+        ++agents_kept;
+      }
+      S.found[kept++] = n;
+    }
+    S.found.resize(kept);
+  }
+  // A walker keeps room to turn on the spot (part of the soft buffer).
+  const double own_room = p.prediction_buffer * turnSweep(T);
   S.slots.clear();
   for (const Neighbour& n : S.found) {
     Slot s;
     s.obstacle = n.kind == Neighbour::Kind::Obstacle;
     s.index = n.index;
     s.gap = n.gap;
+    s.buffer_now = own_room;
     if (s.obstacle) {
       s.margin = p.margin_other;
       s.weight = 1.0;
@@ -411,6 +523,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       s.state = B.state;
       const bool vehicles = !ped && s.type->motion == MotionModel::Car;
       s.margin = vehicles ? p.margin_vehicle : p.margin_other;
+      double now = 0.0, at_tau = 0.0;
+      predictionBuffer(*s.type, s.state, tau, now, at_tau);
+      s.buffer_now += p.prediction_buffer * now;
+      s.buffer_tau = p.prediction_buffer * at_tau;
       s.weight = 1.0 + T.type_code - s.type->type_code;
       if (p.clamp_type_weight) s.weight = std::max(0.0, s.weight);
     }
@@ -473,11 +589,11 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
     return best;
   };
-  // Pedestrians turn on the spot, so their free distance is taken along each sampled heading
-  // with the shape turned that way; vehicles use the current heading (paper 4.1.2).
+  // Pedestrians turn on the spot, so their free distance is taken along each sampled heading.
+  // The shape is translated as it stands: turning it first could touch a neighbour it is merely
+  // brushing and zero the limit of every heading; the filter checks the turned shape anyway.
   auto pedFreeDistance = [&](double heading) {
-    placeShapeInto(T.shape, Pose{s0.p, heading}, S.probe);
-    return freeDistance(S.probe, unitFromAngle(heading));
+    return freeDistance(my_shape, unitFromAngle(heading));
   };
   // Vehicles in "arc" mode: free length along the arc of steering phi (the rear axle travels s),
   // by conservative advancement against the neighbours' current shapes. No body point moves
@@ -499,9 +615,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         const std::size_t k = static_cast<std::size_t>(sl.index);
         const Circle& ob = sl.obstacle ? (*obounds)[k] : (*snap.shapes)[k].bound;
         if (norm(S.probe.bound.c - ob.c) - S.probe.bound.r - ob.r >= clear) continue;
+        // A lower bound beyond 1 m only shortens the step: still conservative.
         clear = std::min(clear, sl.obstacle
                                     ? shapePolygonSignedDistance(S.probe, (*snap.obstacles)[k])
-                                    : shapeSeparation(S.probe, (*snap.shapes)[k]));
+                                    : boundedSeparation(S.probe, (*snap.shapes)[k], 1.0));
       }
       if (clear <= 0.0) return s_safe;  // a forced minimum step went in: back off
       if (clear <= 0.01) return s;
@@ -530,12 +647,20 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                            static_cast<int>(k), S.occ_later);
       continue;
     }
-    const AgentState st = integrateArc(s.state, s.type->wheelbase, s.state.v, s.state.phi, p.kappa);
+    // The agent stands still, so a neighbour heading into it stops at contact instead of
+    // passing through (otherwise oncoming traffic always looks "gone after kappa").
+    double travel = std::max(0.0, s.state.v) * p.kappa;
+    if (travel > 0.0) {
+      const PlacedShape& now_shape = (*snap.shapes)[static_cast<std::size_t>(s.index)];
+      travel = std::min(travel, rayDistance(now_shape, my_shape, unitFromAngle(s.state.theta),
+                                            travel, S.mink));
+    }
+    const AgentState st = integrateArc(s.state, s.type->wheelbase, 1.0, s.state.phi, travel);
     placeShapeInto(s.type->shape, poseOf(st), S.later[k]);
     addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_later);
   }
   buildFanGaps(fan, S.occ_later, free_width, S.gaps_later);
-  const bool free_later = goalDirectionFree(fan, S.gaps_later, goal_rel);
+  const bool free_later = goalDirectionFree(fan, S.gaps_later, goal_rel, T.width);
   const bool waited = !A.reached_goal && !free_now && free_later;
   const bool sped_up = !A.reached_goal && free_now && !free_later && p.speedup != SpeedupRule::Off;
   if (waited) {
@@ -627,6 +752,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
   }
   const double d_cap = ped ? p.d_cap_pedestrian : p.d_cap_vehicle;
+  const bool exact_clearance = ins != nullptr;
 
   auto controlsFor = [&](const Candidate& c) {
     Controls u;
@@ -644,7 +770,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // along the arc reached (or holding it, brake_after_tau off). Returns true when every check
   // keeps separation > margin; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
   // the first violation (min_clearance is then partial).
-  auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum) {
+  auto rollout = [&](Candidate& c, bool early_exit, bool use_buffer, double& f4_sum) {
     const Controls u = controlsFor(c);
     AgentState s = s0;
     AgentState s_tau = s0;
@@ -669,23 +795,28 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         }
       }
       placeShapeInto(T.shape, poseOf(st), S.me);
+      const double ramp = std::min(1.0, S.times[k] / tau);
       for (std::size_t n = 0; n < n_slots; ++n) {
         const Slot& sl = S.slots[n];
+        const double required =
+            sl.margin + (use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0);
         const Circle& ob = sl.obstacle ? (*obounds)[static_cast<std::size_t>(sl.index)]
                                        : S.future[n * nt + k].bound;
         const double lower = norm(S.me.bound.c - ob.c) - S.me.bound.r - ob.r;
-        // Exact only when the bound could be violated (or f4 needs the value at tau).
-        const bool exact = lower <= sl.margin || (k == k_tau && lower < d_cap);
+        // Values above `need` only have to be known as "above": the margin for the filter, the
+        // cap at tau for f4 (an inspection asks for exact clearances everywhere).
+        const double need = exact_clearance ? kInf : (k == k_tau ? std::max(d_cap, required)
+                                                                 : required);
         double sep = lower;
-        if (exact) {
+        if (lower <= need) {
           sep = sl.obstacle
                     ? shapePolygonSignedDistance(S.me,
                                                  (*snap.obstacles)[static_cast<std::size_t>(sl.index)])
-                    : shapeSeparation(S.me, S.future[n * nt + k]);
+                    : boundedSeparation(S.me, S.future[n * nt + k], need);
         }
         if (k == k_tau) f4_sum += std::min(sep, d_cap);
-        min_clear = std::min(min_clear, sep - sl.margin);
-        if (sep <= sl.margin) {
+        min_clear = std::min(min_clear, sep - required);
+        if (sep <= required) {
           ok = false;
           if (early_exit) {
             c.min_clearance = min_clear;
@@ -699,39 +830,56 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     return ok;
   };
 
-  int feasible_count = 0;
-  for (Candidate& c : S.cands) {
-    c.v_limit = S.column_limit[static_cast<std::size_t>(c.column)];
-    // The strongest braking available is always allowed: it is the only way down to v_max.
-    if (c.v > c.v_limit + 1e-9 && c.v > speed_w.lo + 1e-12) {
-      c.reason = RejectReason::SpeedLimit;
-      continue;
+  // Filters every candidate and scores the survivors; returns how many survived.
+  auto filterAndScore = [&](bool use_buffer) {
+    int count = 0;
+    for (Candidate& c : S.cands) {
+      c.feasible = false;
+      c.reason = RejectReason::None;
+      c.min_clearance = kNaN;
+      c.v_limit = S.column_limit[static_cast<std::size_t>(c.column)];
+      // The strongest braking available is always allowed: it is the only way down to v_max.
+      if (c.v > c.v_limit + 1e-9 && c.v > speed_w.lo + 1e-12) {
+        c.reason = RejectReason::SpeedLimit;
+        continue;
+      }
+      double f4_sum = 0.0;
+      if (!rollout(c, true, use_buffer, f4_sum)) {
+        c.reason = RejectReason::Collision;
+        continue;
+      }
+      c.feasible = true;
+      ++count;
+      // ---- 8. Cost terms at t = tau.
+      const double dsteer = ped ? wrapAngle(c.steer - theta_pref) : c.steer - phi_pref;
+      const double dchange = ped ? wrapAngle(c.steer - s0.theta) : c.steer - s0.phi;
+      c.f[0] = (c.v - v_pref) * (c.v - v_pref) + dsteer * dsteer;
+      c.f[1] = std::abs(c.v - s0.v) + std::abs(dchange);
+      double f3 = 0.0;
+      for (std::size_t n = 0; n < n_slots; ++n) {
+        const Slot& sl = S.slots[n];
+        double dist =
+            sl.obstacle
+                ? polygonSignedDistance((*snap.obstacles)[static_cast<std::size_t>(sl.index)],
+                                        c.pos_tau)
+                : norm(c.pos_tau - S.centre_tau[n]);
+        if (p.cap_f3) dist = std::min(dist, d_cap);
+        f3 -= sl.weight * dist;
+      }
+      c.f[2] = f3;
+      c.f[3] = -f4_sum;
+      c.f[4] = norm(c.pos_tau - A.goal);
     }
-    double f4_sum = 0.0;
-    if (!rollout(c, true, f4_sum)) {
-      c.reason = RejectReason::Collision;
-      continue;
-    }
-    c.feasible = true;
-    ++feasible_count;
-    // ---- 8. Cost terms at t = tau.
-    const double dsteer = ped ? wrapAngle(c.steer - theta_pref) : c.steer - phi_pref;
-    const double dchange = ped ? wrapAngle(c.steer - s0.theta) : c.steer - s0.phi;
-    c.f[0] = (c.v - v_pref) * (c.v - v_pref) + dsteer * dsteer;
-    c.f[1] = std::abs(c.v - s0.v) + std::abs(dchange);
-    double f3 = 0.0;
-    for (std::size_t n = 0; n < n_slots; ++n) {
-      const Slot& sl = S.slots[n];
-      double dist = sl.obstacle
-                        ? polygonSignedDistance((*snap.obstacles)[static_cast<std::size_t>(sl.index)],
-                                                c.pos_tau)
-                        : norm(c.pos_tau - S.centre_tau[n]);
-      if (p.cap_f3) dist = std::min(dist, d_cap);
-      f3 -= sl.weight * dist;
-    }
-    c.f[2] = f3;
-    c.f[3] = -f4_sum;
-    c.f[4] = norm(c.pos_tau - A.goal);
+    return count;
+  };
+
+  // Level 1: margin plus prediction buffer. Level 2 (relaxed): the margin only, so the buffer
+  // stays a soft requirement. Level 3 (fallback): nothing keeps the margin.
+  bool relaxed = false;
+  int feasible_count = filterAndScore(true);
+  if (feasible_count == 0 && p.prediction_buffer > 0.0) {
+    relaxed = true;
+    feasible_count = filterAndScore(false);
   }
 
   int chosen = -1;
@@ -765,18 +913,19 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       }
     }
   } else {
-    // Nothing is safe: take the candidate that keeps the largest minimum clearance over the
-    // whole horizon; within 1 mm of the best, the slowest (hardest braking), then lowest index.
+    // Nothing keeps the margin: take the candidate with the largest minimum clearance (margin
+    // only) over the whole horizon; within 1 cm of the best, the slowest (hardest braking), then
+    // the lowest index.
     fallback = true;
     double best = -kInf;
     for (Candidate& c : S.cands) {
       double unused = 0.0;
-      rollout(c, false, unused);
+      rollout(c, false, false, unused);
       best = std::max(best, c.min_clearance);
     }
     for (std::size_t k = 0; k < S.cands.size(); ++k) {
       const Candidate& c = S.cands[k];
-      if (c.min_clearance < best - 1e-3) continue;
+      if (c.min_clearance < best - 0.01) continue;
       if (chosen < 0 || c.v < S.cands[static_cast<std::size_t>(chosen)].v) chosen = static_cast<int>(k);
     }
   }
@@ -808,6 +957,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       n.id = s.obstacle ? -1 : (*snap.agents)[static_cast<std::size_t>(s.index)].id;
       n.gap = s.gap;
       n.margin = s.margin;
+      n.buffer = s.buffer_now + s.buffer_tau;
       n.type_weight = s.weight;
       r.neighbours.push_back(n);
     }
@@ -855,6 +1005,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.feasible_count = feasible_count;
     r.chosen = chosen;
     r.fallback = fallback;
+    r.relaxed = relaxed;
     r.controls = out.controls;
     r.behaviour = out.behaviour;
   }

@@ -84,8 +84,11 @@ struct AutoRvoParams {
   bool brake_after_tau = true;   ///< roll out "sample for tau, then brake at b_max"
   double margin_vehicle = 0.05;  ///< m, required separation between two vehicles
   double margin_other = 0.0;     ///< m, any pair involving a pedestrian or an obstacle
+  /// Scale of the per-neighbour buffer covering its possible re-plan within tau (0 disables).
+  double prediction_buffer = 1.0;
   // Neighbours.
   int k_max = 10;                ///< nearest agents considered
+  bool range_approach = true;    ///< add an approaching agent's travel over t to the range
   double range_pedestrian = 4.0, range_bicycle = 6.0, range_tricycle = 8.0, range_car = 10.0;
   // Cost details.
   double d_cap_vehicle = 2.0;    ///< m, per-neighbour cap in f4 (and f3 with cap_f3)

@@ -206,9 +206,38 @@ int gapContaining(const std::vector<FanGap>& gaps, double rel) {
   return -1;
 }
 
-bool goalDirectionFree(const FanFrame& f, const std::vector<FanGap>& gaps, double goal_rel) {
-  const int g = gapContaining(gaps, std::clamp(goal_rel, -f.span, f.span));
-  return g >= 0 && gaps[static_cast<std::size_t>(g)].free;
+namespace {
+
+// Perpendicular distance from the ray apex + s dir(rel) to a side's boundary point, seen at
+// angular offset `delta` (>= 0) from the ray; beyond a right angle the point is behind the apex
+// side of the ray, so the distance to the apex itself counts.
+double sideClearance(const FanFrame& f, Vec2 point, double delta) {
+  const double dist = norm(point - f.apex);
+  return delta >= 0.5 * kPi ? dist : dist * std::sin(std::max(0.0, delta));
+}
+
+// Rotation away from a side that puts its boundary point at half_width from the ray.
+double entryTurn(const FanFrame& f, Vec2 point, double half_width) {
+  const double dist = norm(point - f.apex);
+  return dist > half_width ? std::asin(half_width / dist) : 0.5 * kPi;
+}
+
+}  // namespace
+
+bool fitsInGap(const FanFrame& f, const FanGap& g, double rel, double agent_width) {
+  const double half = 0.5 * agent_width;
+  const bool lo_ok = g.lo_limit || sideClearance(f, g.lo_point, rel - g.lo) >= half;
+  const bool hi_ok = g.hi_limit || sideClearance(f, g.hi_point, g.hi - rel) >= half;
+  return lo_ok && hi_ok;
+}
+
+bool goalDirectionFree(const FanFrame& f, const std::vector<FanGap>& gaps, double goal_rel,
+                       double agent_width) {
+  const double goal_c = std::clamp(goal_rel, -f.span, f.span);
+  const int g = gapContaining(gaps, goal_c);
+  if (g < 0) return false;
+  const FanGap& gap = gaps[static_cast<std::size_t>(g)];
+  return gap.free && fitsInGap(f, gap, goal_c, agent_width);
 }
 
 PreferredDirection choosePreferredDirection(const FanFrame& f, const std::vector<FanGap>& gaps,
@@ -218,7 +247,7 @@ PreferredDirection choosePreferredDirection(const FanFrame& f, const std::vector
   out.rel = goal_rel;
   const double goal_c = std::clamp(goal_rel, -f.span, f.span);
   const int containing = gapContaining(gaps, goal_c);
-  if (containing >= 0 && gaps[static_cast<std::size_t>(containing)].free) {
+  if (goalDirectionFree(f, gaps, goal_rel, agent_width)) {
     out.goal_free = true;
     out.gap = containing;
     return out;
@@ -242,15 +271,22 @@ PreferredDirection choosePreferredDirection(const FanFrame& f, const std::vector
   const FanGap& g = gaps[static_cast<std::size_t>(best)];
   const double mid = 0.5 * (g.lo + g.hi);
   const double half_width = 0.5 * agent_width;
-  if (g.hi <= goal_c) {
+  if (best == containing) {
+    // The goal's own gap is free but too tight at the goal direction: move off the side(s) it
+    // is too close to, by the least rotation that fits (the bisector if both are too close).
+    const bool lo_tight = !g.lo_limit && sideClearance(f, g.lo_point, goal_c - g.lo) < half_width;
+    const bool hi_tight = !g.hi_limit && sideClearance(f, g.hi_point, g.hi - goal_c) < half_width;
+    if (lo_tight && hi_tight)
+      out.rel = mid;
+    else if (lo_tight)
+      out.rel = std::min(g.lo + entryTurn(f, g.lo_point, half_width), mid);
+    else
+      out.rel = std::max(g.hi - entryTurn(f, g.hi_point, half_width), mid);
+  } else if (g.hi <= goal_c) {
     // Gap to the right of the goal direction: enter past its left side, rotating clockwise.
-    const double dist = norm(g.hi_point - f.apex);
-    const double turn = dist > half_width ? std::asin(half_width / dist) : 0.5 * kPi;
-    out.rel = std::max(g.hi - turn, mid);
+    out.rel = std::max(g.hi - entryTurn(f, g.hi_point, half_width), mid);
   } else {
-    const double dist = norm(g.lo_point - f.apex);
-    const double turn = dist > half_width ? std::asin(half_width / dist) : 0.5 * kPi;
-    out.rel = std::min(g.lo + turn, mid);
+    out.rel = std::min(g.lo + entryTurn(f, g.lo_point, half_width), mid);
   }
   out.detour = true;
   out.gap = best;

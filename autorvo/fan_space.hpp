@@ -72,8 +72,15 @@ void buildFanGaps(const FanFrame& f, std::vector<Occlusion>& occ, double free_wi
 /// Index of the gap containing the relative angle (ends included), -1 if occluded.
 int gapContaining(const std::vector<FanGap>& gaps, double rel);
 
-/// True when the goal direction (relative angle, clamped into the fan) lies in a free gap.
-bool goalDirectionFree(const FanFrame& f, const std::vector<FanGap>& gaps, double goal_rel);
+/// True when the agent fits along the relative direction `rel` inside gap g: every side that is
+/// an occluder's boundary point t (not a steering limit) lies at least agent_width/2 from the ray
+/// apex + s dir(rel).
+bool fitsInGap(const FanFrame& f, const FanGap& g, double rel, double agent_width);
+
+/// True when the goal direction (relative angle, clamped into the fan) lies in a free gap with
+/// room for the agent (fitsInGap).
+bool goalDirectionFree(const FanFrame& f, const std::vector<FanGap>& gaps, double goal_rel,
+                       double agent_width);
 
 /// The preferred direction d° (spec 3.6 step 2).
 struct PreferredDirection {
@@ -83,9 +90,11 @@ struct PreferredDirection {
   int gap = -1;            ///< gap d° lies in (-1: goal direction taken with no free gap)
 };
 
-/// d° = goal direction if it lies in a free gap or no free gap exists. Otherwise the free gap
-/// angularly nearest to the goal direction, entered from its side nearer the goal so that the
-/// side's boundary point t lies at distance agent_width/2 from the ray apex + s d°:
+/// d° = goal direction if it lies in a free gap with room for the agent (goalDirectionFree), or
+/// if no free gap exists. Otherwise the free gap angularly nearest to the goal direction (the
+/// goal's own gap, at distance 0, when it is free but too tight at the goal direction), entered
+/// from its side nearer the goal so that the side's boundary point t lies at distance
+/// agent_width/2 from the ray apex + s d°:
 ///   rel = side angle -/+ asin((agent_width/2) / |t - apex|), never past the gap's bisector.
 /// Gaps left of the goal direction count as right_bias (rad, >= 0) farther, and exact ties go to
 /// the right-hand gap, so agents meeting head-on both keep right even with rounding noise.

@@ -26,7 +26,8 @@ struct InspectedNeighbour {
   int index = -1;
   AgentId id = -1;        ///< agent id, -1 for obstacles
   double gap = 0.0;       ///< bounding-circle gap used to select it (m)
-  double margin = 0.0;    ///< separation the filter requires (m)
+  double margin = 0.0;    ///< separation the filter requires (m), before the buffer
+  double buffer = 0.0;    ///< prediction buffer added from t = tau on (m)
   double type_weight = 1.0;  ///< f3 weight (1 + C_A - C_n), clamped when clamp_type_weight
 };
 
@@ -37,8 +38,9 @@ struct InspectedCandidate {
   double v_limit = 0.0;     ///< v_max(phi) (m/s) the speed filter used
   bool feasible = false;    ///< survived the filter
   RejectReason reason = RejectReason::None;
-  /// Smallest (separation - margin) over the rollout's check times and neighbours (m);
-  /// +infinity with no neighbours; NaN when the rollout was not run (speed-limit reject).
+  /// Smallest (separation - margin) over the rollout's check times and neighbours (m), exact;
+  /// +infinity with no neighbours; NaN when the rollout was not run (speed-limit reject); for a
+  /// collision reject, the value up to the first violating check.
   double min_clearance = 0.0;
   Vec2 position_tau;        ///< predicted footprint centre at t = tau (m)
   std::array<double, 5> f{};       ///< raw cost terms f1..f5 (NaN when not feasible)
@@ -93,7 +95,8 @@ struct Inspection {
   std::vector<InspectedCandidate> candidates;  ///< grid first, then (v°, phi°), then (v_min, phi')
   int feasible_count = 0;
   int chosen = -1;        ///< index into candidates
-  bool fallback = false;  ///< nothing survived: the safest candidate was taken
+  bool relaxed = false;   ///< nothing kept margin + buffer: filtered again with the margin only
+  bool fallback = false;  ///< nothing kept even the margin: the safest candidate was taken
 
   // Step 9.
   Controls controls;

@@ -77,7 +77,30 @@ TEST_CASE("goal direction inside a free gap: d° = h") {
   const PreferredDirection behind = choosePreferredDirection(f, gaps, 2.5, 1.8);
   CHECK(behind.goal_free);
   CHECK(behind.rel == 2.5);
-  CHECK(goalDirectionFree(f, gaps, -2.5));
+  CHECK(goalDirectionFree(f, gaps, -2.5, 1.8));
+}
+
+TEST_CASE("goal direction in a free gap but too close to its side: detour within that gap") {
+  const FanFrame f = carFan();
+  std::vector<Occlusion> occ;
+  addCircleOcclusion(f, Circle{{5, 0}, 1.0}, 0, occ);
+  std::vector<FanGap> gaps;
+  buildFanGaps(f, occ, 2.7, gaps);
+  const double beta = std::asin(0.2), tangent = std::sqrt(24.0);
+  // 0.05 rad past the tangent ray the tangent point is only 0.24 m from the ray: no room for
+  // half of a 1.8 m body.
+  const double goal = beta + 0.05;
+  CHECK(gapContaining(gaps, goal) == 1);
+  CHECK_FALSE(fitsInGap(f, gaps[1], goal, 1.8));
+  CHECK_FALSE(goalDirectionFree(f, gaps, goal, 1.8));
+  CHECK(goalDirectionFree(f, gaps, goal, 0.4));  // a narrow agent fits
+  const PreferredDirection pd = choosePreferredDirection(f, gaps, goal, 1.8);
+  CHECK(pd.detour);
+  CHECK(pd.gap == 1);
+  CHECK(pd.rel == doctest::Approx(beta + std::asin(0.9 / tangent)));
+  CHECK(fitsInGap(f, gaps[1], pd.rel + 1e-9, 1.8));
+  // Next to a steering limit no room is needed: the limit is not an obstacle.
+  CHECK(fitsInGap(f, gaps[1], 0.61, 1.8));
 }
 
 TEST_CASE("no free gap: d° = h") {

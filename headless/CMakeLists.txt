@@ -4,3 +4,11 @@ add_executable(autorvo ${CLI_SOURCES})
 target_link_libraries(autorvo PRIVATE arvo_methods arvo_engine)
 target_compile_definitions(autorvo PRIVATE AUTORVO_VERSION="${AUTORVO_GIT_DESCRIBE}"
   AUTORVO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+
+# Off-screen frames: the renderer's gl* calls resolve to libOSMesa. Never add OpenGL::GL or glfw
+# here: a libGL/libOpenGL ahead of libOSMesa turns every gl* call into a no-op (build-stack.md P2).
+if(TARGET arvo_render)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  target_link_libraries(autorvo PRIVATE arvo_render PkgConfig::OSMESA PkgConfig::STB Threads::Threads)
+  target_compile_definitions(autorvo PRIVATE AUTORVO_HAVE_RENDERER=1)
+endif()

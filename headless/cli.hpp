@@ -7,6 +7,10 @@
 
 #include "engine/scene.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace arvo::cli {
 
 /// Exit codes of every subcommand.
@@ -24,8 +28,21 @@ struct SceneOptions {
   int threads = 0;                    ///< 0 = all cores
 };
 
+/// Rendering options of `run` and `render` (validated in headless/frames.cpp).
+struct FrameOptions {
+  std::string frames_dir;             ///< "" = no PNG frames
+  std::string video;                  ///< "" = no video (needs ffmpeg)
+  int frame_every = 1;                ///< render every K-th step
+  std::string size = "1280x720";      ///< WxH pixels
+  std::string view;                   ///< "" = fit agents and goals, "scene", or x0,y0,x1,y1 (m)
+  double trails = 0.0;                ///< s of past positions drawn; 0 = none
+  std::string overlay;                ///< comma list: disks,links,ids,fans,samples
+  bool enabled() const { return !frames_dir.empty() || !video.empty(); }
+};
+
 struct RunOptions {
   SceneOptions scene;
+  FrameOptions frames;
   std::string out_dir;                ///< "" = out/<scene stem>-<method>
   int record_every = 1;               ///< write every K-th step to trajectories.csv
   bool quiet = false;
@@ -44,6 +61,32 @@ int validateCommand(const SceneOptions& opt);
 int listMethodsCommand();
 int listParamsCommand(bool json);
 int schemaCommand();
+
+/// Adds --frames, --frame-every, --size, --view, --trails, --video, --overlay to a subcommand.
+void addFrameOptions(CLI::App* cmd, FrameOptions& o);
+
+/// The rendering subcommands `render`, `bench-render` and `gl-info` (headless/render_command.cpp).
+struct RenderCommands {
+  struct Render {
+    std::string run_dir;
+    FrameOptions frames;
+    bool quiet = false;
+  } render;
+  struct Bench {
+    std::vector<int> agents{100, 1000};
+    int frames = 120;
+    std::string size = "1280x720";
+    double trails = 2.0;
+    std::string out_dir;              ///< "" = a temporary folder, removed afterwards
+    bool no_png = false;
+  } bench;
+  CLI::App* render_cmd = nullptr;
+  CLI::App* bench_cmd = nullptr;
+  CLI::App* info_cmd = nullptr;
+  void add(CLI::App& app);
+  /// Runs the parsed subcommand; returns -1 when none of these was given.
+  int dispatch() const;
+};
 
 /// Prints every error of an InputErrors to stderr, one per line.
 void printInputErrors(const InputErrors& e);

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--record-every", run.record_every, "write every K-th step to trajectories.csv")
       ->capture_default_str()->check(CLI::PositiveNumber);
   run_cmd->add_flag("--quiet,-q", run.quiet, "print nothing but errors");
+  cli::addFrameOptions(run_cmd, run.frames);
 
   cli::SceneOptions validate;
   CLI::App* validate_cmd = app.add_subcommand("validate", "check a scene and report every error (exit 3 if any)");
@@ -55,6 +56,8 @@ int main(int argc, char** argv) {
   CLI::App* params_cmd = app.add_subcommand("list-params", "print the parameter table");
   params_cmd->add_flag("--json", params_json, "as JSON");
   CLI::App* schema_cmd = app.add_subcommand("schema", "print the JSON schema of scene files");
+  cli::RenderCommands render_cmds;
+  render_cmds.add(app);
 
   try {
     app.parse(argc, argv);
@@ -71,6 +74,7 @@ int main(int argc, char** argv) {
     if (*methods_cmd) return cli::listMethodsCommand();
     if (*params_cmd) return cli::listParamsCommand(params_json);
     if (*schema_cmd) return cli::schemaCommand();
+    if (const int rc = render_cmds.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);
     return cli::kInvalidInput;

@@ -14,6 +14,7 @@
 #include "engine/metrics.hpp"
 #include "engine/trajectory_csv.hpp"
 #include "headless/cli.hpp"
+#include "headless/frames.hpp"
 
 namespace fs = std::filesystem;
 
@@ -73,6 +74,12 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
 
   std::string csv = trajectoryCsvHeader(true) + "\n";
   appendTrajectoryRows(world, 0, true, csv);
+  // Frames only when asked for: a run without --frames/--video never creates a GL context.
+  std::unique_ptr<RunFrames> frames;
+  if (opt.frames.enabled()) {
+    frames = std::make_unique<RunFrames>(opt.frames, world, scene, steps, false);
+    frames->onStep(world, 0, true);
+  }
 
   const bool progress = !opt.quiet && isatty(STDERR_FILENO);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -86,11 +93,13 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
       finite = false;
       break;
     }
+    if (frames) frames->onStep(world, k, k % opt.record_every == 0 || k == steps);
     if (progress && (k % 30 == 0 || k == steps)) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr, "\rstep %lld/%lld  sim %.1f s  wall %.1f s  ETA %.1f s ",
+      std::fprintf(stderr, "\rstep %lld/%lld  sim %.1f s  wall %.1f s  ETA %.1f s%s ",
                    static_cast<long long>(k), static_cast<long long>(steps), world.time(), el,
-                   el / static_cast<double>(k) * static_cast<double>(steps - k));
+                   el / static_cast<double>(k) * static_cast<double>(steps - k),
+                   frames ? frames->progressText().c_str() : "");
     }
   }
   if (progress) std::fprintf(stderr, "\n");
@@ -137,6 +146,7 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
                 m.value("min_separation_m", nlohmann::json()).dump().c_str());
     std::printf("  outputs: %s/{trajectories.csv,run.json,metrics.json}\n", out_dir.c_str());
   }
+  if (frames) frames->finish(opt.quiet);
   if (!finite) {
     std::fprintf(stderr, "autorvo: a state became non-finite at t = %.3f s; outputs kept\n",
                  world.time());

@@ -5,6 +5,11 @@ target_link_libraries(test_cli PRIVATE arvo_test_main arvo_engine doctest::docte
 target_compile_definitions(test_cli PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AUTORVO_CLI="$<TARGET_FILE:autorvo>")
 add_dependencies(test_cli autorvo)
+# test_render.cpp decodes the rendered PNGs with stb_image (libstb).
+if(TARGET arvo_render)
+  target_link_libraries(test_cli PRIVATE PkgConfig::STB)
+  target_compile_definitions(test_cli PRIVATE AUTORVO_HAVE_RENDERER=1)
+endif()
 doctest_discover_tests(test_cli TEST_PREFIX "cli/")
 
 # Every scene in scenes/ is a smoke test.

@@ -86,6 +86,7 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
   scratch.origin_distance.resize(body_count);
   scratch.bound_gap.resize(body_count);
   scratch.overlapping_now.resize(body_count);
+  scratch.distance_now.resize(body_count);
   if (trace != nullptr) {
     trace->candidates.clear();
     trace->chosen = -1;
@@ -119,9 +120,10 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
         // Turning to this heading would create an overlap.
         ttc = 0.0;
       } else if (scratch.origin_distance[n] <= 0.0) {
-        // Already overlapping: acceptable only if the overlap shrinks over one step.
+        // Already overlapping: acceptable only if, after turning and one step, the overlap is
+        // shallower than it is now.
         const double later = pointSignedDistance(scratch.sums[n], settings.time_step * w);
-        ttc = later > scratch.origin_distance[n] + 1e-9 ? kInf : 0.0;
+        ttc = later > scratch.distance_now[n] + 1e-9 ? kInf : 0.0;
       } else if (speed * horizon < scratch.bound_gap[n]) {
         // Bounding circles cannot meet within the horizon: gap / speed is a lower bound.
         ttc = speed > 0.0 ? scratch.bound_gap[n] / speed : kInf;
@@ -173,8 +175,10 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
   // Zero velocity keeps the current heading (the world does not turn a still agent); this
   // placement also tells which overlaps exist already and may only be escaped from.
   placeAt(pose.theta);
-  for (std::size_t n = 0; n < body_count; ++n)
+  for (std::size_t n = 0; n < body_count; ++n) {
     scratch.overlapping_now[n] = scratch.origin_distance[n] <= 0.0 ? 1 : 0;
+    scratch.distance_now[n] = scratch.origin_distance[n];
+  }
   consider(Vec2{0.0, 0.0});
 
   const bool limited = settings.max_turn >= 0.0 && settings.max_turn < kPi;

@@ -60,6 +60,7 @@ struct CndScratch {
   std::vector<double> origin_distance;
   std::vector<double> bound_gap;
   std::vector<unsigned char> overlapping_now;  ///< per body: overlapping at the current heading
+  std::vector<double> distance_now;            ///< per body: signed distance at that heading (m)
 };
 
 /// The Minkowski sum B (+) (-A) exactly as minkowskiSum() builds it, into reused storage.

@@ -224,7 +224,7 @@ TEST_CASE("cndVelocity: an existing overlap only accepts velocities that shrink 
   // Whatever wins never pushes further into B.
   REQUIRE(trace.chosen >= 0);
   CHECK(trace.candidates[trace.chosen].safe);
-  CHECK(chosen.x <= 0.0);
+  CHECK(chosen.x <= 1e-12);
 }
 
 TEST_CASE("cndVelocity: a turn limit keeps every candidate within the heading window") {

@@ -406,6 +406,10 @@ std::vector<ParamSpec> orcaParamSpecs() {
        "preferred speed as a fraction of the type's v_max (when the agent sets none)", {}},
       {"orca.slowdown_distance", ParamKind::Real, 2.0, 0.0, 50.0, "m",
        "the preferred speed falls linearly to zero over this last distance to the goal", {}},
+      {"orca.disk_centre", ParamKind::Choice, 0, 0, 1, "",
+       "footprint: type bounding disk about the footprint centre (spec 3.3); pivot: disk about "
+       "the pose origin covering the shape at every heading",
+       {"footprint", "pivot"}},
   };
 }
 
@@ -423,6 +427,7 @@ class OrcaMethod final : public Method {
     max_neighbours_ = p.getInt("orca.max_neighbours");
     speed_factor_ = p.get("orca.speed_factor");
     slowdown_distance_ = p.get("orca.slowdown_distance");
+    pivot_disks_ = p.getChoice("orca.disk_centre") == "pivot";
     // Obstacles may change between steps (editor); rebuilding the chains is cheap.
     vertices_.clear();
     first_vertex_.clear();
@@ -442,8 +447,8 @@ class OrcaMethod final : public Method {
     const Agent& a = agents[i];
     const AgentType& type = snap.typeOf(a);
 
-    OrcaDisk self{footprintCentreOf(type, a.state), a.state.v * unitFromAngle(a.state.theta),
-                  type.bounding_radius};
+    const OrcaDisk self = diskOf(a, type);
+    const Vec2 centre = footprintCentreOf(type, a.state);
     OrcaSettings settings;
     settings.time_horizon = time_horizon_;
     settings.obstacle_time_horizon = obstacle_time_horizon_;
@@ -470,9 +475,7 @@ class OrcaMethod final : public Method {
     for (const Neighbour& n : found) {
       if (n.kind == Neighbour::Kind::Agent) {
         const Agent& b = agents[n.index];
-        const AgentType& bt = snap.typeOf(b);
-        disks.push_back({footprintCentreOf(bt, b.state), b.state.v * unitFromAngle(b.state.theta),
-                         bt.bounding_radius});
+        disks.push_back(diskOf(b, snap.typeOf(b)));
       } else if (first_vertex_[n.index] >= 0) {
         collectObstacleEdges(self.position, obstacle_range, vertices_, first_vertex_[n.index],
                              vertex_count_[n.index], edges);
@@ -492,9 +495,9 @@ class OrcaMethod final : public Method {
                                                  : speed_factor_ * type.v_max;
     // Within the goal tolerance the agent has arrived and stops.
     const Vec2 v_pref =
-        norm(a.goal - self.position) <= a.goal_tolerance
+        norm(a.goal - centre) <= a.goal_tolerance
             ? Vec2{0.0, 0.0}
-            : preferredVelocityToGoal(self.position, a.goal, speed, slowdown_distance_);
+            : preferredVelocityToGoal(centre, a.goal, speed, slowdown_distance_);
 
     Decision d;
     d.holonomic = true;
@@ -505,6 +508,17 @@ class OrcaMethod final : public Method {
   }
 
  private:
+  // The world turns a holonomic agent about its pose origin (the rear axle of a car) to face
+  // its velocity; a disk about that origin stays put when it turns.
+  OrcaDisk diskOf(const Agent& agent, const AgentType& type) const {
+    const Vec2 velocity = agent.state.v * unitFromAngle(agent.state.theta);
+    if (!pivot_disks_) return {footprintCentreOf(type, agent.state), velocity, type.bounding_radius};
+    double reach = 0.0;
+    for (const Circle& c : type.shape.circles) reach = std::max(reach, norm(c.c) + c.r);
+    return {agent.state.p, velocity, reach};
+  }
+
+  bool pivot_disks_ = false;
   double time_horizon_ = 2.0;
   double obstacle_time_horizon_ = 1.0;
   double neighbour_dist_ = 10.0;

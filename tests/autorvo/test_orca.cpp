@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "autorvo/orca.hpp"
+#include "autorvo/registry.hpp"
 
 using namespace arvo;
 using doctest::Approx;
@@ -438,4 +439,60 @@ TEST_CASE("orcaVelocity: a ring of touching disks jams (ORCA equilibrium)") {
   CHECK(run.mean_final_speed < 1e-3);
   CHECK(run.mean_final_radius == Approx(100 * 3.0 / kTwoPi).epsilon(0.01));
   CHECK(run.min_gap > -0.05);
+}
+
+namespace {
+
+AgentType carType() {
+  AgentType t;
+  t.name = "car";
+  t.motion = MotionModel::Car;
+  t.shape.circles = {Circle{{0.10, 0}, 0.90},   Circle{{2.80, 0}, 0.90},
+                     Circle{{3.50, 0.70}, 0.20}, Circle{{3.50, -0.70}, 0.20},
+                     Circle{{-0.60, 0.70}, 0.20}, Circle{{-0.60, -0.70}, 0.20}};
+  t.shape.edges = {{0, 1}, {1, 2}, {1, 3}, {0, 4}, {0, 5}};
+  t.bounding_radius = 2.42;
+  t.v_max = 13.9;
+  return t;
+}
+
+// Two cars swap places head-on (slightly offset) under "orca" with the given disk centre.
+// Returns the smallest shape separation seen and whether both arrived.
+std::pair<double, bool> carsHeadOn(const char* disk_centre) {
+  registerAll();
+  ParamTable& table = ParamTable::instance();
+  if (table.find("orca.time_horizon") == nullptr) table.add(orcaParamSpecs());
+  ParamSet params = ParamSet::defaults();
+  REQUIRE_FALSE(params.setFromString("orca.disk_centre", disk_centre).has_value());
+  World world(WorldConfig{}, {carType()}, params);
+  world.setMethod(makeOrca());
+  AgentDef a;
+  a.type = "car";
+  a.position = {-25, 0};
+  a.goal = {25, 0};
+  AgentDef b = a;
+  b.position = {25, 0.3};
+  b.heading = kPi;
+  b.goal = {-25, 0.3};
+  world.addAgent(a);
+  world.addAgent(b);
+  double min_sep = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < 30 * 40; ++step) {
+    world.step();
+    min_sep = std::min(min_sep, shapeSeparation(world.shapes()[0], world.shapes()[1]));
+  }
+  return {min_sep, world.agents()[0].reached_goal && world.agents()[1].reached_goal};
+}
+
+}  // namespace
+
+TEST_CASE("orca method: cars head-on, footprint and pivot disks") {
+  const auto [pivot_sep, pivot_arrived] = carsHeadOn("pivot");
+  CHECK(pivot_arrived);
+  // A disk about the pose origin covers the car at every heading the world may turn it to.
+  CHECK(pivot_sep > 0.0);
+  const auto [footprint_sep, footprint_arrived] = carsHeadOn("footprint");
+  CHECK(footprint_arrived);
+  MESSAGE("head-on cars: min separation " << footprint_sep << " m (footprint disks), "
+                                          << pivot_sep << " m (pivot disks)");
 }

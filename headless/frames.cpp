@@ -283,6 +283,9 @@ FrameSettings parseFrameOptions(const FrameOptions& opt) {
     throw UsageError("--trails expects a number of seconds >= 0");
   s.trails = opt.trails;
   if (std::string e = s.overlays.parse(opt.overlay); !e.empty()) throw UsageError("--overlay: " + e);
+  if (s.overlays.fans || s.overlays.samples)
+    std::cerr << "autorvo: note: --overlay fans/samples are hooks that draw nothing yet (the "
+                 "method inspector does not feed the renderer so far)\n";
   return s;
 }
 

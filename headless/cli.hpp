@@ -88,6 +88,42 @@ struct RenderCommands {
   int dispatch() const;
 };
 
+/// The dataset subcommands `import` and `scene-from-tracks` (headless/import_command.cpp).
+struct ImportCommands {
+  struct Import {
+    std::string dataset;              ///< sdd, citr, dut
+    std::string src;
+    std::string out;
+    std::string clip;
+    double scale = 0.0;               ///< m/px; 0 = from estimated_scales.yaml
+    bool raw = false;
+    double smooth = 0.2;              ///< s
+    bool quiet = false;
+  } import;
+  struct Window {
+    std::string tracks;
+    std::string out;
+    std::string meta;                 ///< "" = <tracks>.meta.json if present
+    std::int64_t start = 0;
+    int frames = 50;
+    int goal_after = 100;
+    double margin = 5.0;              ///< m
+    double goal_tolerance = 1.0;      ///< m
+    double min_scale = 0.5;
+    double fps = 0.0;                 ///< 0 = sidecar, else inferred
+    bool velocity_from_positions = false;
+    double smooth = 0.2;              ///< s
+    std::string method = "autorvo";
+    std::string name;
+    bool quiet = false;
+  } window;
+  CLI::App* import_cmd = nullptr;
+  CLI::App* window_cmd = nullptr;
+  void add(CLI::App& app);
+  /// Runs the parsed subcommand; returns -1 when none of these was given.
+  int dispatch() const;
+};
+
 /// Prints every error of an InputErrors to stderr, one per line.
 void printInputErrors(const InputErrors& e);
 

@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
   CLI::App* schema_cmd = app.add_subcommand("schema", "print the JSON schema of scene files");
   cli::RenderCommands render_cmds;
   render_cmds.add(app);
+  cli::ImportCommands import_cmds;
+  import_cmds.add(app);
 
   try {
     app.parse(argc, argv);
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
     if (*params_cmd) return cli::listParamsCommand(params_json);
     if (*schema_cmd) return cli::schemaCommand();
     if (const int rc = render_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = import_cmds.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);
     return cli::kInvalidInput;

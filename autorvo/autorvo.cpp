@@ -232,6 +232,159 @@ const std::vector<SteeringLaw>& steeringLaws() {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
+// [SECTION] fast CTMAT kernels
+// The rollout evaluates thousands of tuple pairs per decision, so it uses its own copy of the
+// spec 2.5 closed forms with the per-tuple constants (axis, length, taper angle) computed once per
+// agent type and only rotated when a shape is placed, and sqrt instead of the slower hypot.
+
+struct FastTuple {
+  Vec2 a, b;            // end-circle centres; b == a for a disc (one circle holds the other)
+  double ra = 0.0, rb = 0.0;
+  Vec2 u{1.0, 0.0};     // unit axis a -> b
+  double len = 0.0;     // |b - a|
+  double sinb = 0.0, cosb = 1.0;  // taper: sin = (ra - rb) / len
+  bool disc = false;
+  Vec2 mid;             // centre of the tuple's bounding disc
+  double bound_r = 0.0; // its radius
+};
+
+struct FastShape {
+  std::vector<FastTuple> t;
+  Circle bound;  // whole-shape bounding disc (the engine's PlacedShape::bound)
+};
+
+FastTuple makeFastTuple(const Circle& c1, const Circle& c2) {
+  FastTuple f;
+  const double len = norm(c2.c - c1.c);
+  if (len <= std::abs(c1.r - c2.r)) {
+    const Circle& big = c1.r >= c2.r ? c1 : c2;
+    f.a = f.b = f.mid = big.c;
+    f.ra = f.rb = f.bound_r = big.r;
+    f.disc = true;
+    return f;
+  }
+  f.a = c1.c;
+  f.b = c2.c;
+  f.ra = c1.r;
+  f.rb = c2.r;
+  f.len = len;
+  f.u = (c2.c - c1.c) / len;
+  f.sinb = (c1.r - c2.r) / len;
+  f.cosb = std::sqrt(std::max(0.0, 1.0 - f.sinb * f.sinb));
+  f.mid = (c1.c + c2.c) * 0.5;
+  f.bound_r = 0.5 * len + std::max(c1.r, c2.r);
+  return f;
+}
+
+// A type's shape in its body frame, ready to be placed.
+FastShape makeTemplate(const CtmatShape& shape) {
+  FastShape out;
+  for (const Tuple& t : shape.tuples()) out.t.push_back(makeFastTuple(t.a, t.b));
+  out.bound = shape.boundingCircle();
+  return out;
+}
+
+// Polygon edges as zero-radius tuples.
+FastShape makeEdges(const Polygon& poly) {
+  FastShape out;
+  const std::size_t n = poly.vertices.size();
+  const std::size_t edges = n >= 3 ? n : (n == 2 ? 1 : 0);
+  Vec2 lo = n ? poly.vertices[0] : Vec2{}, hi = lo;
+  for (std::size_t k = 0; k < edges; ++k)
+    out.t.push_back(makeFastTuple({poly.vertices[k], 0.0}, {poly.vertices[(k + 1) % n], 0.0}));
+  for (const Vec2& v : poly.vertices) {
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  }
+  out.bound.c = (lo + hi) * 0.5;
+  for (const Vec2& v : poly.vertices) out.bound.r = std::max(out.bound.r, norm(v - out.bound.c));
+  return out;
+}
+
+// Rigid placement of a template (no allocation once `out` has the capacity).
+void placeFast(const FastShape& body, const Pose& pose, FastShape& out) {
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const auto rot = [c, s](Vec2 v) { return Vec2{c * v.x - s * v.y, s * v.x + c * v.y}; };
+  out.t.resize(body.t.size());
+  for (std::size_t k = 0; k < body.t.size(); ++k) {
+    const FastTuple& f = body.t[k];
+    FastTuple& g = out.t[k];
+    g = f;
+    g.a = pose.p + rot(f.a);
+    g.b = pose.p + rot(f.b);
+    g.u = rot(f.u);
+    g.mid = pose.p + rot(f.mid);
+  }
+  out.bound = {pose.p + rot(body.bound.c), body.bound.r};
+}
+
+// |v| via sqrt: std::hypot (Vec2 norm) guards against overflow and is several times slower.
+inline double fastNorm(Vec2 v) { return std::sqrt(v.x * v.x + v.y * v.y); }
+
+// Signed distance from x to the tuple (spec 2.5 tapered-capsule form).
+double fastSd(const FastTuple& t, Vec2 x) {
+  const Vec2 rel = x - t.a;
+  if (t.disc) return std::sqrt(normSq(rel)) - t.ra;
+  const double a = dot(rel, t.u);
+  const double b = std::abs(cross(t.u, rel));
+  const double k = a * t.cosb - b * t.sinb;
+  if (k < 0.0) return std::sqrt(a * a + b * b) - t.ra;
+  if (k > t.len * t.cosb) {
+    const double d = a - t.len;
+    return std::sqrt(d * d + b * b) - t.rb;
+  }
+  return a * t.sinb + b * t.cosb - t.ra;
+}
+
+// Tuple-tuple separation: exact gap when apart, <= 0 when overlapping (engine semantics).
+double fastTupleSep(const FastTuple& p, const FastTuple& q) {
+  const double d = std::min(std::min(fastSd(p, q.a) - q.ra, fastSd(p, q.b) - q.rb),
+                            std::min(fastSd(q, p.a) - p.ra, fastSd(q, p.b) - p.rb));
+  if (!segmentsIntersect(p.a, p.b, q.a, q.b)) return d;
+  const Vec2 dp = p.b - p.a, dq = q.b - q.a;
+  const double den = cross(dp, dq);
+  if (den == 0.0) return std::min(d, 0.0);
+  const Vec2 r = q.a - p.a;
+  const double sp = std::clamp(cross(r, dq) / den, 0.0, 1.0);
+  const double tq = std::clamp(cross(r, dp) / den, 0.0, 1.0);
+  return std::min(d, -(p.ra + sp * (p.rb - p.ra)) - (q.ra + tq * (q.rb - q.ra)));
+}
+
+// Shape separation where only values up to `need` (m) matter: exact whenever the separation is
+// <= need, otherwise some value > need (a tuple-bound lower bound). Tuple pairs whose bounds are
+// farther apart than `need` are never evaluated exactly.
+double fastSeparation(const FastShape& a, const FastShape& b, double need) {
+  double best = kInf;
+  for (const FastTuple& p : a.t) {
+    const double lower_p = fastNorm(p.mid - b.bound.c) - p.bound_r - b.bound.r;
+    if (lower_p > need) {
+      best = std::min(best, lower_p);
+      continue;
+    }
+    for (const FastTuple& q : b.t) {
+      const double lower = fastNorm(p.mid - q.mid) - p.bound_r - q.bound_r;
+      if (lower > need) {
+        best = std::min(best, lower);
+        continue;
+      }
+      if (lower >= best) continue;
+      best = std::min(best, fastTupleSep(p, q));
+    }
+  }
+  return best;
+}
+
+// Shape-polygon separation with the same contract; a shape wholly inside the polygon is
+// reported as overlapping (negative).
+double fastPolygonSeparation(const FastShape& a, const FastShape& edges, const Polygon& poly,
+                             double need) {
+  const double sep = fastSeparation(a, edges, need);
+  if (sep > 0.0 && !a.t.empty() && poly.vertices.size() >= 3 && pointInPolygon(poly, a.t[0].a))
+    return -sep;
+  return sep;
+}
+
+// ---------------------------------------------------------------------------------------------
 // [SECTION] scratch
 
 // A neighbour as the rollout sees it.
@@ -241,6 +394,7 @@ struct Slot {
   const AgentType* type = nullptr; // agents only
   AgentState state;                // agents only
   double gap = 0.0;                // bounding-circle gap from findNeighbours (m)
+  bool neighbour = true;           // one of the K neighbours (fan, cost); else filter only
   double margin = 0.0;             // required separation (m)
   double buffer_now = 0.0;         // prediction buffer from the first check on (m)
   double buffer_tau = 0.0;         // further buffer reached linearly at t = tau (m)
@@ -255,6 +409,7 @@ struct Candidate {
   bool feasible = false;
   RejectReason reason = RejectReason::None;
   double min_clearance = kNaN;
+  double min_clearance_obstacles = kNaN;  // the same over obstacles only
   Vec2 pos_tau;
   double f[5] = {0, 0, 0, 0, 0};
   double f_norm[5] = {0, 0, 0, 0, 0};
@@ -268,14 +423,15 @@ struct Scratch {
   std::vector<FanGap> gaps, gaps_later;
   std::vector<PlacedShape> later;   // agent slots at kappa
   std::vector<double> times;        // check times (s)
-  std::vector<PlacedShape> future;  // [slot * times.size() + k]
   std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
   std::vector<double> column_limit; // v_max per steering column
   std::vector<Candidate> cands;
-  std::vector<Circle> obstacle_bounds;        // used only without prepare()
   std::vector<PlacedShape> obstacle_edges;    // used only without prepare()
-  PlacedShape me;
-  PlacedShape probe;
+  std::vector<FastShape> obstacle_fast;       // used only without prepare()
+  std::vector<FastShape> templates;           // used only without prepare()
+  std::vector<FastShape> future_fast;         // [slot * times.size() + k]
+  FastShape me;
+  FastShape probe;
   MinkowskiSum mink;
 };
 
@@ -330,38 +486,6 @@ double rayDistance(const PlacedShape& me, const PlacedShape& other, Vec2 dir, do
                              Circle{q.b.c - p.b.c, q.b.r + p.b.r}});
   return rayEntryTime(mink, dir);
 }
-
-Circle tupleBoundOf(const Tuple& t) {
-  return {(t.a.c + t.b.c) * 0.5, 0.5 * norm(t.b.c - t.a.c) + std::max(t.a.r, t.b.r)};
-}
-
-// Separation of two placed shapes where only values up to `need` (m) matter: exact whenever the
-// separation is <= need, otherwise some value > need (a tuple-bound lower bound). Tuple pairs
-// whose bounds are farther apart than `need` are never evaluated exactly, which is what makes the
-// rollout cheap when shapes pass close by but not dangerously close.
-double boundedSeparation(const PlacedShape& a, const PlacedShape& b, double need) {
-  double best = kInf;
-  for (const Tuple& p : a.tuples) {
-    const Circle bp = tupleBoundOf(p);
-    const double lower_p = norm(bp.c - b.bound.c) - bp.r - b.bound.r;
-    if (lower_p > need) {
-      best = std::min(best, lower_p);
-      continue;
-    }
-    for (const Tuple& q : b.tuples) {
-      const Circle bq = tupleBoundOf(q);
-      const double lower = norm(bp.c - bq.c) - bp.r - bq.r;
-      if (lower > need) {
-        best = std::min(best, lower);
-        continue;
-      }
-      if (lower >= best) continue;
-      best = std::min(best, tupleSeparation(p, q));
-    }
-  }
-  return best;
-}
-
 
 // How far a walker's boundary can move when it turns on the spot (m). A rotated hull of discs
 // stays within max_k |R c_k - c_k| <= 2 offset of itself; a centrally symmetric one (like the
@@ -427,15 +551,18 @@ class AutoRvoMethod final : public Method {
 
   void prepare(const Snapshot& snap) override {
     p_ = AutoRvoParams::from(snap.params);
+    templates_.clear();
+    if (snap.types != nullptr)
+      for (const AgentType& t : *snap.types) templates_.push_back(makeTemplate(t.shape));
     max_speed_ = 0.0;
     if (snap.agents != nullptr)
       for (const Agent& a : *snap.agents) max_speed_ = std::max(max_speed_, a.state.v);
     const std::size_t n = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
-    obstacle_bounds_.resize(n);
     obstacle_edges_.resize(n);
+    obstacle_fast_.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       polygonEdgesInto((*snap.obstacles)[k], obstacle_edges_[k]);
-      obstacle_bounds_[k] = obstacle_edges_[k].bound;
+      obstacle_fast_[k] = makeEdges((*snap.obstacles)[k]);
     }
   }
 
@@ -443,8 +570,9 @@ class AutoRvoMethod final : public Method {
 
  private:
   AutoRvoParams p_;
-  std::vector<Circle> obstacle_bounds_;
-  std::vector<PlacedShape> obstacle_edges_;
+  std::vector<FastShape> templates_;       // per agent type, body frame
+  std::vector<PlacedShape> obstacle_edges_; // polygon edges for ray entries
+  std::vector<FastShape> obstacle_fast_;    // the same for the separation kernels
   double max_speed_ = 0.0;  // fastest agent in the snapshot (m/s), bounds the approach range
 };
 
@@ -464,20 +592,27 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   const Vec2 apex = referencePointOf(T, s0);
   const Vec2 centre = footprintCentreOf(T, s0);
 
-  // Obstacle caches: built by prepare(); rebuilt per thread if prepare() did not see them.
+  // Caches built by prepare(); rebuilt per thread (slow path) if prepare() did not see them.
   const std::size_t n_obst = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
-  const std::vector<Circle>* obounds = &obstacle_bounds_;
   const std::vector<PlacedShape>* oedges = &obstacle_edges_;
-  if (obstacle_bounds_.size() != n_obst) {
-    S.obstacle_bounds.resize(n_obst);
+  const std::vector<FastShape>* ofast = &obstacle_fast_;
+  const std::vector<FastShape>* templates = &templates_;
+  if (obstacle_fast_.size() != n_obst) {
     ensureShapes(S.obstacle_edges, n_obst);
+    S.obstacle_fast.resize(n_obst);
     for (std::size_t k = 0; k < n_obst; ++k) {
       polygonEdgesInto((*snap.obstacles)[k], S.obstacle_edges[k]);
-      S.obstacle_bounds[k] = S.obstacle_edges[k].bound;
+      S.obstacle_fast[k] = makeEdges((*snap.obstacles)[k]);
     }
-    obounds = &S.obstacle_bounds;
     oedges = &S.obstacle_edges;
+    ofast = &S.obstacle_fast;
   }
+  if (templates_.size() != snap.types->size()) {
+    S.templates.clear();
+    for (const AgentType& t : *snap.types) S.templates.push_back(makeTemplate(t.shape));
+    templates = &S.templates;
+  }
+  const FastShape& my_template = (*templates)[static_cast<std::size_t>(A.type_index)];
 
   // ---- 1. Neighbours: range grows with the stopping distance plus the body length.
   const double range =
@@ -485,31 +620,35 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                stoppingDistance(s0.v, p.reaction_time, p.gravity, p.mu) + T.length());
   // Neighbours approaching the agent count from farther away: their own approach over the
   // reaction time is added to the range (head-on traffic closes at the sum of the speeds).
+  // Besides these K neighbours (fan spaces and cost), every agent that could reach the agent
+  // within the check horizon is rolled out by the filter: safety never depends on K.
   const double approach_cap = p.range_approach ? p.reaction_time * max_speed_ : 0.0;
-  findNeighbours(snap, i, range + approach_cap, -1, range, S.found);
-  {
-    std::size_t kept = 0, agents_kept = 0;
-    for (std::size_t k = 0; k < S.found.size(); ++k) {
-      const Neighbour& n = S.found[k];
-      if (n.kind == Neighbour::Kind::Agent) {
-        if (agents_kept >= static_cast<std::size_t>(p.k_max)) continue;
-        if (n.gap > range) {
-          const Agent& B = (*snap.agents)[static_cast<std::size_t>(n.index)];
-          const Vec2 away = normalized(footprintCentreOf(snap.typeOf(B), B.state) - centre);
-          const double closing = std::max(0.0, -B.state.v * dot(unitFromAngle(B.state.theta), away));
-          if (n.gap > range + p.reaction_time * closing) continue;
-        }
-        ++agents_kept;
-      }
-      S.found[kept++] = n;
-    }
-    S.found.resize(kept);
-  }
+  const double horizon = std::max(tau, p.horizon);
+  const double my_reach = (s0.v + T.a_max * tau) * horizon;
+  const double query =
+      std::max(range + approach_cap, my_reach + max_speed_ * horizon + 0.5);
+  findNeighbours(snap, i, query, -1, range, S.found);
   // A walker keeps room to turn on the spot (part of the soft buffer).
   const double own_room = p.prediction_buffer * turnSweep(T);
   S.slots.clear();
+  std::size_t agents_kept = 0;
   for (const Neighbour& n : S.found) {
+    bool neighbour = true;
+    if (n.kind == Neighbour::Kind::Agent) {
+      const Agent& B = (*snap.agents)[static_cast<std::size_t>(n.index)];
+      const double reach = my_reach + std::max(0.0, B.state.v) * horizon + 0.5;
+      neighbour = agents_kept < static_cast<std::size_t>(p.k_max) && n.gap <= range;
+      if (!neighbour && agents_kept < static_cast<std::size_t>(p.k_max) && p.range_approach) {
+        const Vec2 away = normalized(footprintCentreOf(snap.typeOf(B), B.state) - centre);
+        const double closing =
+            std::max(0.0, -B.state.v * dot(unitFromAngle(B.state.theta), away));
+        neighbour = n.gap <= range + p.reaction_time * closing;
+      }
+      if (!neighbour && n.gap > reach) continue;  // can neither matter nor reach the agent
+      if (neighbour) ++agents_kept;
+    }
     Slot s;
+    s.neighbour = neighbour;
     s.obstacle = n.kind == Neighbour::Kind::Obstacle;
     s.index = n.index;
     s.gap = n.gap;
@@ -534,6 +673,29 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   }
   const std::size_t n_slots = S.slots.size();
 
+  // Check times of the filter: the world's integration steps over tau, then every check_step up
+  // to H_c = max(tau, horizon). Slot s's shape at check k will be future_fast[s * stride + 1 + k];
+  // entry s * stride is its current shape.
+  S.times.clear();
+  for (int k = 1; k <= n_sub; ++k) S.times.push_back(dt_sub * k);
+  for (int j = 1;; ++j) {
+    const double t = tau + p.check_step * j;
+    if (t > horizon + 1e-9) break;
+    S.times.push_back(t);
+  }
+  if (S.times.back() < horizon - 1e-9) S.times.push_back(horizon);
+  const std::size_t nt = S.times.size();
+  const std::size_t k_tau = static_cast<std::size_t>(n_sub - 1);
+  const std::size_t stride = nt + 1;
+  if (S.future_fast.size() < n_slots * stride) S.future_fast.resize(n_slots * stride);
+  for (std::size_t k = 0; k < n_slots; ++k) {
+    const Slot& sl = S.slots[k];
+    if (sl.obstacle) continue;
+    const std::size_t j = static_cast<std::size_t>(sl.index);
+    placeFast((*templates)[static_cast<std::size_t>((*snap.agents)[j].type_index)],
+              poseOf(sl.state), S.future_fast[k * stride]);
+  }
+
   // ---- 2. Fan spaces from the reference point and the preferred direction d°.
   const Vec2 to_goal = A.goal - apex;
   const double goal_dist = norm(to_goal);
@@ -548,6 +710,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   S.occ.clear();
   for (std::size_t k = 0; k < n_slots; ++k) {
     const Slot& s = S.slots[k];
+    if (!s.neighbour) continue;
     if (s.obstacle)
       addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
                            static_cast<int>(k), S.occ);
@@ -609,16 +772,18 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     double s = 0.0, s_safe = 0.0;
     for (int it = 0; it < 48; ++it) {
       const AgentState st = integrateArc(s0, T.wheelbase, 1.0, phi, s);
-      placeShapeInto(T.shape, poseOf(st), S.probe);
+      placeFast(my_template, poseOf(st), S.probe);
       double clear = range;
-      for (const Slot& sl : S.slots) {
+      for (std::size_t n = 0; n < S.slots.size(); ++n) {
+        const Slot& sl = S.slots[n];
         const std::size_t k = static_cast<std::size_t>(sl.index);
-        const Circle& ob = sl.obstacle ? (*obounds)[k] : (*snap.shapes)[k].bound;
-        if (norm(S.probe.bound.c - ob.c) - S.probe.bound.r - ob.r >= clear) continue;
+        const FastShape& other = sl.obstacle ? (*ofast)[k] : S.future_fast[n * stride];
+        if (fastNorm(S.probe.bound.c - other.bound.c) - S.probe.bound.r - other.bound.r >= clear)
+          continue;
         // A lower bound beyond 1 m only shortens the step: still conservative.
         clear = std::min(clear, sl.obstacle
-                                    ? shapePolygonSignedDistance(S.probe, (*snap.obstacles)[k])
-                                    : boundedSeparation(S.probe, (*snap.shapes)[k], 1.0));
+                                    ? fastPolygonSeparation(S.probe, other, (*snap.obstacles)[k], 1.0)
+                                    : fastSeparation(S.probe, other, 1.0));
       }
       if (clear <= 0.0) return s_safe;  // a forced minimum step went in: back off
       if (clear <= 0.01) return s;
@@ -642,6 +807,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   S.occ_later.clear();
   for (std::size_t k = 0; k < n_slots; ++k) {
     const Slot& s = S.slots[k];
+    if (!s.neighbour) continue;
     if (s.obstacle) {
       addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
                            static_cast<int>(k), S.occ_later);
@@ -725,29 +891,18 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     S.column_limit[static_cast<std::size_t>(col)] = lim;
   }
 
-  // ---- 7. Filter. Check times: the world's integration steps over tau, then every check_step
-  // up to H_c = max(tau, horizon).
-  const double horizon = std::max(tau, p.horizon);
-  S.times.clear();
-  for (int k = 1; k <= n_sub; ++k) S.times.push_back(dt_sub * k);
-  for (int j = 1;; ++j) {
-    const double t = tau + p.check_step * j;
-    if (t > horizon + 1e-9) break;
-    S.times.push_back(t);
-  }
-  if (S.times.back() < horizon - 1e-9) S.times.push_back(horizon);
-  const std::size_t nt = S.times.size();
-  const std::size_t k_tau = static_cast<std::size_t>(n_sub - 1);
-  // Neighbours roll along their current arcs; their shapes are shared by every candidate.
-  ensureShapes(S.future, n_slots * nt);
+  // ---- 7. Filter. Neighbours roll along their current arcs; their shapes at the check times
+  // are shared by every candidate.
   S.centre_tau.resize(n_slots);
   for (std::size_t s = 0; s < n_slots; ++s) {
     const Slot& sl = S.slots[s];
     if (sl.obstacle) continue;
+    const FastShape& tpl = (*templates)[static_cast<std::size_t>(
+        (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
     for (std::size_t k = 0; k < nt; ++k) {
       const AgentState st =
           integrateArc(sl.state, sl.type->wheelbase, sl.state.v, sl.state.phi, S.times[k]);
-      placeShapeInto(sl.type->shape, poseOf(st), S.future[s * nt + k]);
+      placeFast(tpl, poseOf(st), S.future_fast[s * stride + 1 + k]);
       if (k == k_tau) S.centre_tau[s] = footprintCentreOf(*sl.type, st);
     }
   }
@@ -775,6 +930,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     AgentState s = s0;
     AgentState s_tau = s0;
     double min_clear = kInf;
+    double min_clear_obst = kInf;
     bool ok = true;
     f4_sum = 0.0;
     for (std::size_t k = 0; k < nt; ++k) {
@@ -794,38 +950,43 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
           st = integrateArc(s_tau, T.wheelbase, s_tau.v, s_tau.phi, dt);
         }
       }
-      placeShapeInto(T.shape, poseOf(st), S.me);
+      placeFast(my_template, poseOf(st), S.me);
       const double ramp = std::min(1.0, S.times[k] / tau);
       for (std::size_t n = 0; n < n_slots; ++n) {
         const Slot& sl = S.slots[n];
         const double required =
             sl.margin + (use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0);
-        const Circle& ob = sl.obstacle ? (*obounds)[static_cast<std::size_t>(sl.index)]
-                                       : S.future[n * nt + k].bound;
-        const double lower = norm(S.me.bound.c - ob.c) - S.me.bound.r - ob.r;
+        const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
+                                             : S.future_fast[n * stride + 1 + k];
+        const double lower =
+            fastNorm(S.me.bound.c - other.bound.c) - S.me.bound.r - other.bound.r;
         // Values above `need` only have to be known as "above": the margin for the filter, the
         // cap at tau for f4 (an inspection asks for exact clearances everywhere).
-        const double need = exact_clearance ? kInf : (k == k_tau ? std::max(d_cap, required)
-                                                                 : required);
+        const double need =
+            exact_clearance ? kInf
+                            : (k == k_tau && sl.neighbour ? std::max(d_cap, required) : required);
         double sep = lower;
         if (lower <= need) {
           sep = sl.obstacle
-                    ? shapePolygonSignedDistance(S.me,
-                                                 (*snap.obstacles)[static_cast<std::size_t>(sl.index)])
-                    : boundedSeparation(S.me, S.future[n * nt + k], need);
+                    ? fastPolygonSeparation(
+                          S.me, other, (*snap.obstacles)[static_cast<std::size_t>(sl.index)], need)
+                    : fastSeparation(S.me, other, need);
         }
-        if (k == k_tau) f4_sum += std::min(sep, d_cap);
+        if (k == k_tau && sl.neighbour) f4_sum += std::min(sep, d_cap);
         min_clear = std::min(min_clear, sep - required);
+        if (sl.obstacle) min_clear_obst = std::min(min_clear_obst, sep - required);
         if (sep <= required) {
           ok = false;
           if (early_exit) {
             c.min_clearance = min_clear;
+            c.min_clearance_obstacles = min_clear_obst;
             return false;
           }
         }
       }
     }
     c.min_clearance = min_clear;
+    c.min_clearance_obstacles = min_clear_obst;
     c.pos_tau = footprintCentreOf(T, s_tau);
     return ok;
   };
@@ -858,6 +1019,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       double f3 = 0.0;
       for (std::size_t n = 0; n < n_slots; ++n) {
         const Slot& sl = S.slots[n];
+        if (!sl.neighbour) continue;
         double dist =
             sl.obstacle
                 ? polygonSignedDistance((*snap.obstacles)[static_cast<std::size_t>(sl.index)],
@@ -913,18 +1075,24 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       }
     }
   } else {
-    // Nothing keeps the margin: take the candidate with the largest minimum clearance (margin
-    // only) over the whole horizon; within 1 cm of the best, the slowest (hardest braking), then
-    // the lowest index.
+    // Nothing keeps the margin: take the safest candidate over the whole horizon (margin only).
+    // Static obstacles come first: candidates that stay off every obstacle beat the others, and
+    // among those overlapping one, less overlap wins. Then the largest minimum clearance; within
+    // 1 cm of the best, the slowest (hardest braking), then the lowest index.
     fallback = true;
-    double best = -kInf;
+    double best_obst = -kInf;
     for (Candidate& c : S.cands) {
       double unused = 0.0;
       rollout(c, false, false, unused);
-      best = std::max(best, c.min_clearance);
+      best_obst = std::max(best_obst, std::min(0.0, c.min_clearance_obstacles));
     }
+    double best = -kInf;
+    for (const Candidate& c : S.cands)
+      if (std::min(0.0, c.min_clearance_obstacles) >= best_obst - 1e-9)
+        best = std::max(best, c.min_clearance);
     for (std::size_t k = 0; k < S.cands.size(); ++k) {
       const Candidate& c = S.cands[k];
+      if (std::min(0.0, c.min_clearance_obstacles) < best_obst - 1e-9) continue;
       if (c.min_clearance < best - 0.01) continue;
       if (chosen < 0 || c.v < S.cands[static_cast<std::size_t>(chosen)].v) chosen = static_cast<int>(k);
     }
@@ -951,6 +1119,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.pedestrian = ped;
     r.neighbour_range = range;
     for (const Slot& s : S.slots) {
+      if (!s.neighbour) continue;
       InspectedNeighbour n;
       n.obstacle = s.obstacle;
       n.index = s.index;

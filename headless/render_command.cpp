@@ -256,6 +256,7 @@ int benchRender(const RenderCommands::Bench& opt) {
     session.renderFrame(rs);  // first frame of this context: shader JIT, not timed
     const auto t0 = std::chrono::steady_clock::now();
     const double cpu0 = processCpuSeconds();
+    const double render0 = session.renderSeconds();
     for (int f = 1; f < opt.frames; ++f) {
       buildAt(prefill + f);
       session.renderFrame(rs);
@@ -264,10 +265,11 @@ int benchRender(const RenderCommands::Bench& opt) {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double fps = (opt.frames - 1) / el;
     const double cpu = processCpuSeconds() - cpu0;
+    // PNG time of the untimed first frame is included: one frame in opt.frames.
     std::printf("  %5d agents: %d frames in %.2f s = %.1f frames/s (%.1f ms/frame wall; per frame: "
                 "draw + read-back %.1f ms wall, PNG encoding %.1f ms CPU, whole process %.1f ms CPU)\n",
                 n, opt.frames - 1, el, fps, 1000.0 / fps,
-                1000.0 * session.renderSeconds() / opt.frames,
+                1000.0 * (session.renderSeconds() - render0) / (opt.frames - 1),
                 1000.0 * session.pngSeconds() / opt.frames, 1000.0 * cpu / (opt.frames - 1));
     if (keep && !settings.frames_dir.empty()) std::printf("         frames in %s\n", settings.frames_dir.c_str());
     std::fflush(stdout);

@@ -1075,11 +1075,27 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       }
     }
   } else {
-    // Nothing keeps the margin: take the safest candidate over the whole horizon (margin only).
-    // Static obstacles come first: candidates that stay off every obstacle beat the others, and
+    // Nothing keeps the margin: take the safest candidate over the whole horizon (margin only,
+    // neighbours braking). Static obstacles come first: candidates that stay off every obstacle beat the others, and
     // among those overlapping one, less overlap wins. Then the largest minimum clearance; within
     // 1 cm of the best, the slowest (hardest braking), then the lowest index.
     fallback = true;
+    // In an emergency the neighbours are assumed to brake too (each agent without a safe sample
+    // brakes; holding speed into a conflict is the unlikely case), so fleeing forward from a
+    // neighbour behind is not mistaken for safety.
+    for (std::size_t sl_i = 0; sl_i < n_slots; ++sl_i) {
+      const Slot& sl = S.slots[sl_i];
+      if (sl.obstacle) continue;
+      const FastShape& tpl = (*templates)[static_cast<std::size_t>(
+          (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
+      const double v = std::max(0.0, sl.state.v), b = sl.type->b_max;
+      for (std::size_t k = 0; k < nt; ++k) {
+        const double t = std::min(S.times[k], v / b);
+        const AgentState st = integrateArc(sl.state, sl.type->wheelbase, 1.0, sl.state.phi,
+                                           v * t - 0.5 * b * t * t);
+        placeFast(tpl, poseOf(st), S.future_fast[sl_i * stride + 1 + k]);
+      }
+    }
     double best_obst = -kInf;
     for (Candidate& c : S.cands) {
       double unused = 0.0;

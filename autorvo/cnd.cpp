@@ -27,6 +27,9 @@ double boundGap(const Circle& a, const Circle& b) { return norm(a.c - b.c) - a.r
 
 // The candidate with per-body times already folded in.
 struct Evaluated {
+  /// Over bodies overlapped at the candidate's heading: the smallest gain in signed distance
+  /// after one step (m); +inf when nothing overlaps. Ranks candidates when none is safe.
+  double escape = kInf;
   double min_ttc = kInf;
   double urgency_ratio = kInf;  // min over bodies of TTC / horizon
   bool safe = true;
@@ -116,14 +119,14 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
         w = settings.reciprocal ? 2.0 * v - current_velocity - body.velocity : v - body.velocity;
       const double speed = norm(w);
       double ttc;
-      if (scratch.origin_distance[n] <= 0.0 && !scratch.overlapping_now[n]) {
-        // Turning to this heading would create an overlap.
-        ttc = 0.0;
-      } else if (scratch.origin_distance[n] <= 0.0) {
-        // Already overlapping: acceptable only if, after turning and one step, the overlap is
-        // shallower than it is now.
+      if (scratch.origin_distance[n] <= 0.0) {
+        // Overlapping at this heading. Acceptable only if the body overlaps already and, after
+        // turning and one step, the overlap is shallower than it is now; turning into a new
+        // overlap is never acceptable.
         const double later = pointSignedDistance(scratch.sums[n], settings.time_step * w);
-        ttc = later > scratch.distance_now[n] + 1e-9 ? kInf : 0.0;
+        const double change = later - scratch.distance_now[n];
+        e.escape = std::min(e.escape, change);
+        ttc = scratch.overlapping_now[n] && change > 1e-9 ? kInf : 0.0;
       } else if (speed * horizon < scratch.bound_gap[n]) {
         // Bounding circles cannot meet within the horizon: gap / speed is a lower bound.
         ttc = speed > 0.0 ? scratch.bound_gap[n] / speed : kInf;
@@ -138,7 +141,8 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
   };
 
   Vec2 best_safe, best_fallback;
-  double best_safe_cost = kInf, best_fallback_ratio = -1.0, best_fallback_cost = kInf;
+  double best_safe_cost = kInf;
+  double best_fallback_escape = -kInf, best_fallback_ratio = -1.0, best_fallback_cost = kInf;
   bool any_safe = false;
   int index = 0, chosen_safe = -1, chosen_fallback = -1;
   const auto consider = [&](Vec2 v) {
@@ -153,10 +157,16 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
       chosen_safe = index;
     }
     if (!any_safe) {
+      // Least bad: get out of overlaps first, then the most time before a contact, then cost.
       const double ratio = e.urgency_ratio;
-      if (ratio > best_fallback_ratio ||
-          (ratio == best_fallback_ratio && cost < best_fallback_cost)) {
+      const bool better =
+          e.escape != best_fallback_escape
+              ? e.escape > best_fallback_escape
+              : (ratio != best_fallback_ratio ? ratio > best_fallback_ratio
+                                              : cost < best_fallback_cost);
+      if (chosen_fallback < 0 || better) {
         best_fallback = v;
+        best_fallback_escape = e.escape;
         best_fallback_ratio = ratio;
         best_fallback_cost = cost;
         chosen_fallback = index;

@@ -79,8 +79,9 @@ double cndTimeToCollision(const MinkowskiSum& sum, Vec2 w);
 /// limit, v_pref's direction is clamped into the window, the directions span the window
 /// evenly, ends included, and each heading also gets a creeping speed (1 % of max_speed) first
 /// so a stopped agent can still turn away. Among safe candidates the
-/// cheapest wins (first on ties); if none is safe, the one with the largest
-/// min over bodies of TTC / horizon (ties: the cheapest).
+/// cheapest wins (first on ties). If none is safe, candidates rank by: the smallest gain in
+/// signed distance over the bodies they overlap (largest first), then min over bodies of
+/// TTC / horizon (largest first), then cost.
 Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_velocity,
                  Vec2 preferred_velocity, const CndSettings& settings, const CndBody* bodies,
                  std::size_t body_count, CndScratch& scratch, CndTrace* trace = nullptr);

@@ -227,6 +227,29 @@ TEST_CASE("cndVelocity: an existing overlap only accepts velocities that shrink 
   CHECK(chosen.x <= 1e-12);
 }
 
+TEST_CASE("cndVelocity: with no safe candidate the least deepening one wins") {
+  // Discs, so that turning changes nothing and only the motion counts.
+  CtmatShape shape;
+  shape.circles = {Circle{{0, 0}, 0.5}};
+  // B overlaps A by 0.5 m and drives into A at 2 m/s; A can do at most 1 m/s.
+  const PlacedShape b = placeShape(shape, Pose{{0.5, 0}, kPi});
+  const CndBody body{&b, Vec2{-2, 0}, false};
+  CndSettings settings;
+  settings.max_speed = 1.0;
+  settings.speeds = 2;
+  settings.directions = 8;
+  settings.reciprocal = false;
+  CndScratch scratch;
+  CndTrace trace;
+  const Vec2 chosen = cndVelocity(shape, Pose{{0, 0}, 0.0}, Vec2{0, 0}, Vec2{1, 0}, settings,
+                                  &body, 1, scratch, &trace);
+  CHECK(trace.fallback);
+  for (const CndCandidate& c : trace.candidates) CHECK_FALSE(c.safe);
+  // Backing off at full speed loses the least depth.
+  CHECK(chosen.x == Approx(-1.0));
+  CHECK(chosen.y == Approx(0.0).epsilon(1e-9));
+}
+
 TEST_CASE("cndVelocity: a turn limit keeps every candidate within the heading window") {
   CndSettings settings;
   settings.max_speed = 2.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -521,7 +522,8 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
 
   Scene scene;
   scene.name = !o.name.empty() ? o.name
-               : (meta && !meta->clip.empty() ? meta->dataset + "-" + meta->clip : tracks_file) +
+               : (meta && !meta->clip.empty() ? meta->dataset + "-" + meta->clip
+                                                   : std::filesystem::path(tracks_file).stem().string()) +
                      "-f" + std::to_string(o.start);
   std::replace(scene.name.begin(), scene.name.end(), '/', '-');
   scene.description = "Window of real tracks: frames " + std::to_string(o.start) + ".." +

@@ -1,0 +1,3 @@
+scene:
+   clip:
+      scale: abc

@@ -245,7 +245,7 @@ std::vector<ParamSpec> cndParamSpecs() {
       {"cnd.directions", ParamKind::Int, 16, 1, 64, "1",
        "sampled headings, evenly spaced starting at the preferred direction", {}},
       {"cnd.speeds", ParamKind::Int, 6, 1, 20, "1",
-       "sampled speeds per heading, evenly spaced up to v_max", {}},
+       "sampled speeds per heading, v_max (k / speeds)^2 for k = 1..speeds", {}},
       {"cnd.ttc_weight", ParamKind::Real, 0.1, 0.0, 20.0, "m",
        "weight of 1/TTC in the candidate cost |v - v_pref| + weight / TTC", {}},
       {"cnd.reciprocal", ParamKind::Bool, 1, 0, 1, "1",

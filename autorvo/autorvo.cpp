@@ -102,6 +102,8 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "pedestrians sample headings theta° +- this"),
       realSpec("autorvo.ped_fan_span", p.ped_fan_span, 0.05, kPi / 2, "rad",
                "half-angle of a pedestrian's fan spaces about its heading"),
+      realSpec("autorvo.ped_escape_speed", p.ped_escape_speed, 0, 2.5, "m/s",
+               "a walker whose preferred heading allows less takes the best sampled heading"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -182,6 +184,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.literal_window = getInt("autorvo.sampling_range", p.literal_window ? 1 : 0) == 1;
   p.ped_heading_span = get("autorvo.ped_heading_span", p.ped_heading_span);
   p.ped_fan_span = std::clamp(get("autorvo.ped_fan_span", p.ped_fan_span), 1e-3, kPi / 2);
+  p.ped_escape_speed = get("autorvo.ped_escape_speed", p.ped_escape_speed);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -398,6 +401,7 @@ struct Slot {
   double margin = 0.0;             // required separation (m)
   double buffer_now = 0.0;         // prediction buffer from the first check on (m)
   double buffer_tau = 0.0;         // further buffer reached linearly at t = tau (m)
+  double buffer_cap = 1e300;       // the buffer never exceeds the current excess over margin
   double weight = 1.0;             // f3 type weight
 };
 
@@ -695,6 +699,22 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     placeFast((*templates)[static_cast<std::size_t>((*snap.agents)[j].type_index)],
               poseOf(sl.state), S.future_fast[k * stride]);
   }
+  // An agent already inside a neighbour's buffer zone is not asked to jump out of it at once,
+  // only not to get closer (5 mm slack): the buffer is capped at the current excess over the
+  // margin. Otherwise standing still is the only candidate that passes, and it passes forever.
+  placeFast(my_template, poseOf(s0), S.me);
+  for (std::size_t k = 0; k < n_slots; ++k) {
+    Slot& sl = S.slots[k];
+    const double full = sl.margin + sl.buffer_now + sl.buffer_tau;
+    const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
+                                         : S.future_fast[k * stride];
+    const double sep_now =
+        sl.obstacle
+            ? fastPolygonSeparation(S.me, other, (*snap.obstacles)[static_cast<std::size_t>(sl.index)],
+                                    full)
+            : fastSeparation(S.me, other, full);
+    sl.buffer_cap = std::max(0.0, sep_now - sl.margin - 0.005);
+  }
 
   // ---- 2. Fan spaces from the reference point and the preferred direction d°.
   const Vec2 to_goal = A.goal - apex;
@@ -798,7 +818,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       ped ? kInf : centripetalSpeedLimit(turningRadius(phi_pref, T.wheelbase), p.gravity, p.mu);
   const double v_max2 = brakingSpeedLimit(l_pref, p.reaction_time, p.gravity, p.mu);
   const double v_max3 = T.v_max;
-  const double v_max_pref = std::min({v_max1, v_max2, v_max3});
+  double v_max_pref = std::min({v_max1, v_max2, v_max3});
   double v_pref = p.pref_speed_factor * v_max_pref;
   if (A.preferred_speed > 0.0) v_pref = std::min(v_pref, A.preferred_speed);
 
@@ -837,8 +857,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   }
   // Arrive instead of overshooting: v° never exceeds the speed that stops inside the goal zone.
   const double centre_goal = norm(A.goal - centre);
-  v_pref = std::min(v_pref, std::sqrt(2.0 * p.arrival_decel * T.b_max *
-                                      std::max(0.0, centre_goal - 0.5 * A.goal_tolerance)));
+  const double arrival_cap = std::sqrt(2.0 * p.arrival_decel * T.b_max *
+                                       std::max(0.0, centre_goal - 0.5 * A.goal_tolerance));
+  v_pref = std::min(v_pref, arrival_cap);
   if (A.reached_goal) v_pref = 0.0;
 
   // ---- 6. Sampling box T x S, the grid, (v°, phi°) and (v_min, phi').
@@ -889,6 +910,41 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       lim = std::min({v1, brakingSpeedLimit(l, p.reaction_time, p.gravity, p.mu), v_max3});
     }
     S.column_limit[static_cast<std::size_t>(col)] = lim;
+  }
+
+  // [choice] A walker pressed against a neighbour can find its fan-space direction blocked for
+  // its body (the fan is cast from a point): then v° ~ 0 and every term of the cost says "stay".
+  // Below ped_escape_speed it takes the sampled heading with the best speed limit weighted by
+  // (1 + cos(angle to the goal)) / 2 instead, so sideways still counts and only straight back
+  // counts nothing.
+  bool escaped = false;
+  if (ped && p.ped_escape_speed > 0.0 && v_max_pref < p.ped_escape_speed && !waited &&
+      !A.reached_goal) {
+    const double goal_abs = wrapAngle(s0.theta + goal_rel);
+    auto score = [&](double heading, double limit) {
+      return limit * 0.5 * (1.0 + std::cos(wrapAngle(heading - goal_abs)));
+    };
+    double best = score(theta_pref, v_max_pref);
+    int best_col = -1;
+    for (int col = 0; col < nc; ++col) {
+      const double sc = score(gridValue(steer_w, col, nc), S.column_limit[static_cast<std::size_t>(col)]);
+      if (sc > best + 1e-9) {
+        best = sc;
+        best_col = col;
+      }
+    }
+    if (best_col >= 0) {
+      escaped = true;
+      theta_pref = gridValue(steer_w, best_col, nc);
+      v_max_pref = S.column_limit[static_cast<std::size_t>(best_col)];
+      v_pref = p.pref_speed_factor * v_max_pref;
+      if (A.preferred_speed > 0.0) v_pref = std::min(v_pref, A.preferred_speed);
+      v_pref = std::min(v_pref, arrival_cap);
+      Candidate& pref = S.cands[S.cands.size() - 2];
+      pref.v = std::clamp(v_pref, speed_w.lo, speed_w.hi);
+      pref.steer = theta_pref;
+      S.column_limit[static_cast<std::size_t>(nc)] = v_max_pref;
+    }
   }
 
   // ---- 7. Filter. Neighbours roll along their current arcs; their shapes at the check times
@@ -955,7 +1011,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       for (std::size_t n = 0; n < n_slots; ++n) {
         const Slot& sl = S.slots[n];
         const double required =
-            sl.margin + (use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0);
+            sl.margin +
+            (use_buffer ? std::min(sl.buffer_now + ramp * sl.buffer_tau, sl.buffer_cap) : 0.0);
         const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
                                              : S.future_fast[n * stride + 1 + k];
         const double lower =
@@ -1168,6 +1225,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.goal_free_later = free_later;
     r.waited = waited;
     r.sped_up = sped_up;
+    r.escaped = escaped;
     r.speed_window = speed_w;
     r.steer_window = steer_w;
     r.horizon = horizon;

@@ -78,6 +78,8 @@ struct AutoRvoParams {
   int grid_phi = 10;             ///< steering (vehicles) or heading (pedestrians) samples
   bool literal_window = false;   ///< sampling_range "literal": T(v°, tau) instead of T(v', tau)
   double ped_heading_span = kPi / 2;  ///< rad, pedestrians sample theta° +- this
+  /// m/s: a walker whose v_max(theta°) is below this takes the best sampled heading instead
+  double ped_escape_speed = 0.1;
   // Collision filter.
   double horizon = 1.0;          ///< s, H_c = max(tau, horizon)
   double check_step = 0.1;       ///< s, check spacing after tau

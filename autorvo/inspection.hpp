@@ -85,6 +85,7 @@ struct Inspection {
   bool goal_free_later = false;
   bool waited = false;    ///< h blocked now, free after kappa: v° = 0
   bool sped_up = false;   ///< h free now, blocked after kappa: speed-up rule applied
+  bool escaped = false;   ///< walker: theta° was blocked, the best sampled heading replaced it
 
   // Step 6: sampling box.
   Window speed_window;  ///< T (m/s)

@@ -501,7 +501,7 @@ TEST_CASE("cost terms on a tiny case: f1..f5 by hand, normalisation, argmin") {
     CHECK(c.f[1] == doctest::Approx(std::abs(c.v - 2.0) + std::abs(c.steer)));
     double F = 0.0;
     for (int t = 0; t < 5; ++t)
-      F += w[t] * (c.f[t] - lo[t]) / std::max(hi[t] - lo[t], 1e-3);
+      F += w[t] * (c.f[t] - lo[t]) / std::max(hi[t] - lo[t], AutoRvoParams{}.normalize_floor);
     CHECK(c.cost == doctest::Approx(F));
     if (F < best) {
       best = F;

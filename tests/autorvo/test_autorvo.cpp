@@ -435,6 +435,37 @@ TEST_CASE("filter rejects a known-colliding sample and keeps a known-safe one") 
   CHECK(ins2.candidates[5].reason == RejectReason::Collision);
 }
 
+TEST_CASE("the filter checks agents beyond the K neighbours") {
+  Fixture f;
+  f.set("autorvo.k_max", 1);
+  // The crossing walker of the previous case, plus a parked disc beside the car that is nearer
+  // and so takes the only neighbour slot.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 5.0, {100, 0});
+  f.add(kPillar, {3.7 + 2.4 + 0.5, -2.0}, kPi / 2, 2.5, {6.6, 50});
+  f.add(kPillar, {1.5, 2.2}, 0.0, 0.0, {1.5, 2.2});
+  Inspection ins;
+  f.decide(car, ins);
+  REQUIRE(ins.neighbours.size() == 1);
+  CHECK(ins.neighbours[0].index == 2);
+  CHECK(ins.candidates[9 * 10 + 5].reason == RejectReason::Collision);
+  CHECK(ins.candidates[0 * 10 + 5].feasible);
+}
+
+TEST_CASE("kappa rule: an oncoming agent stops at contact instead of passing through") {
+  Fixture f;
+  // Standing car; an oncoming car at 13 m/s whose constant-speed extrapolation would end up
+  // behind the first car's front axle after kappa (13 m, past the apex): the fan would look
+  // clear and the car would Wait. Held at contact, it still blocks h: no Wait.
+  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+  f.add(kCar, {14.0, 0.0}, kPi, 13.0, {-100, 0});
+  Inspection ins;
+  const Decision d = f.decide(car, ins);
+  CHECK_FALSE(ins.goal_free_now);
+  CHECK_FALSE(ins.goal_free_later);
+  CHECK_FALSE(ins.waited);
+  CHECK(d.behaviour != Behaviour::Wait);
+}
+
 TEST_CASE("speed filter drops v > v_max(phi) but keeps the strongest braking") {
   Fixture f;
   f.set("autorvo.free_distance", 1);  // "heading"

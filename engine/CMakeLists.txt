@@ -10,10 +10,11 @@ add_custom_command(OUTPUT ${EMBED_OUT}
   DEPENDS ${AUTORVO_TYPE_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   COMMENT "Embedding agent-type assets" VERBATIM)
 
+find_package(Eigen3 3.4 CONFIG REQUIRED)
 add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT})
 target_include_directories(arvo_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(arvo_engine PUBLIC box2d::box2d nlohmann_json::nlohmann_json
-  PRIVATE OpenSSL::Crypto Threads::Threads)
+  PRIVATE OpenSSL::Crypto Threads::Threads Eigen3::Eigen)
 target_compile_definitions(arvo_engine PRIVATE
   AUTORVO_VERSION="${AUTORVO_GIT_DESCRIBE}" AUTORVO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 

@@ -97,6 +97,19 @@ bool World::removeAgent(AgentId id) {
   return true;
 }
 
+bool World::setAgentDynamics(AgentId id, const AgentState& state, const Controls& last_controls,
+                             bool reached_goal) {
+  auto it = std::lower_bound(agents_.begin(), agents_.end(), id,
+                             [](const Agent& a, AgentId v) { return a.id < v; });
+  if (it == agents_.end() || it->id != id) return false;
+  it->state = state;
+  it->last_controls = last_controls;
+  it->reached_goal = reached_goal;
+  const auto pos = static_cast<std::size_t>(it - agents_.begin());
+  placeShapeInto(types_[it->type_index].shape, poseOf(state), shapes_[pos]);
+  return true;
+}
+
 void World::addObstacle(Polygon poly) { obstacles_.push_back(std::move(poly)); }
 
 void World::setMethod(std::unique_ptr<Method> m) { method_ = std::move(m); }

@@ -349,7 +349,7 @@ bool separated(const PlacedShape& a, const PlacedShape& b) {
   return shapeSeparation(a, b) >= kStartSeparation;
 }
 
-std::string formatMetres(double v) {
+std::string formatShort(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
@@ -500,7 +500,7 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
       keep[k] = true;
     } else {
       c.agent.note = "overlaps agent " + std::to_string(blocker) + " at the start even at scale " +
-                     formatMetres(o.min_scale);
+                     formatShort(o.min_scale);
     }
   }
 

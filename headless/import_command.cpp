@@ -1,6 +1,7 @@
 // `autorvo import sdd|citr|dut SRC --out tracks.csv` and
 // `autorvo scene-from-tracks tracks.csv --start F --frames 50 --goal-after 100 --out scene.json`.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>

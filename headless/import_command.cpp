@@ -130,7 +130,7 @@ void ImportCommands::add(CLI::App& app) {
       ->required()
       ->check(CLI::IsMember({"sdd", "citr", "dut"}));
   import_cmd->add_option("src", import.src,
-                         "sdd: a video folder (…/deathCircle/video2) or its annotations.txt; "
+                         "sdd: a video folder (.../deathCircle/video2) or its annotations.txt; "
                          "citr/dut: the dataset folder with --clip, or one of a clip's files")
       ->required();
   import_cmd->add_option("--out", import.out, "output trajectories CSV (the sidecar goes next to it)")

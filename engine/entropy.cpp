@@ -167,7 +167,6 @@ struct Settings {
   std::uint64_t seed = 1;
   bool crn = true;
   int workers = 1;
-  bool parallel_linear_algebra = false;
   bool keep_moments = false;
 };
 
@@ -197,9 +196,6 @@ class Engine {
       for (std::size_t j = 0; j < e.size(); ++j) idx_[t][e[j]] = static_cast<int>(j);
     }
     last_pos_.assign(w_.agentCount(), Vec2{});
-    // Linear algebra on one thread by default: on this project's 2-thread machine two GEMMs
-    // share one core's floating-point units and run slower than one (docs/entropy.md).
-    la_workers_ = s_.parallel_linear_algebra ? std::max(1, s_.workers) : 1;
     scratch_.resize(std::max(1, s_.workers));
   }
 
@@ -409,7 +405,7 @@ class Engine {
     for (std::size_t a = 0; a < n; ++a)
       if (in_range[a]) targets.push_back(static_cast<int>(a));
     const Mat delta_scaled = delta * inv;
-    parallelFor(la_workers_, static_cast<int>(targets.size()), [&](int worker, int ti) {
+    parallelFor(s_.workers, static_cast<int>(targets.size()), [&](int worker, int ti) {
       const int a = targets[ti];
       Scratch& sc = scratch_[worker];
       sc.neighbours.clear();
@@ -554,7 +550,6 @@ class Engine {
     Mat y_near, d_near, transform, anomaly, thin, update;
   };
   std::vector<Scratch> scratch_;           ///< per worker, reused across frames
-  int la_workers_ = 1;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_;
 };
@@ -627,7 +622,6 @@ Settings settingsFrom(const TrackWindow& w, const EntropyOptions& o) {
   s.floor = 1e-12 * L * L;
   s.seed = o.seed;
   s.crn = o.common_random_numbers;
-  s.parallel_linear_algebra = o.parallel_linear_algebra;
   s.workers = o.threads > 0 ? o.threads
                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   s.keep_moments = o.keep_moments;

@@ -130,8 +130,6 @@ struct EntropyOptions {
   bool common_random_numbers = true;
   int threads = 0;              ///< workers evaluating f; 0 = hardware threads. Results do not
                                 ///< depend on it.
-  /// Also split the Kalman updates over `threads` (default: one thread; results are identical).
-  bool parallel_linear_algebra = false;
   bool keep_moments = false;    ///< store the last E-step's smoothed means and covariances
 };
 

@@ -477,3 +477,214 @@ TEST_CASE("entropy: bad inputs are rejected") {
   CHECK(gaspariCohn(5.0 - 1e-9, 5.0) == doctest::Approx(gaspariCohn(5.0 + 1e-9, 5.0)));
   CHECK(gaspariCohn(10.0, 5.0) == 0.0);
 }
+
+// ---- the simulator adapter ---------------------------------------------------------------------
+
+namespace {
+
+// A lane-free crossing: pedestrians walking right and up through a square, cars driving through.
+Scene crossingScene(int pedestrians, int cars, double control_interval) {
+  registerAll();
+  Scene s;
+  s.name = "entropy-crossing";
+  s.types = builtinTypes();
+  s.params = ParamSet::defaults();
+  s.dt = kDt;
+  s.control_interval = control_interval;
+  s.bounds_min = {-60, -60};
+  s.bounds_max = {60, 60};
+  AgentId id = 0;
+  for (int i = 0; i < pedestrians; ++i) {
+    AgentDef d;
+    d.id = id++;
+    d.type = "pedestrian";
+    const bool rightwards = i % 2 == 0;
+    const double lane = -14.0 + 2.0 * (i / 2 % 15) + 0.37 * (i % 3);
+    const double start = -12.0 - 1.7 * (i / 30);
+    d.position = rightwards ? Vec2{start, lane} : Vec2{lane + 0.9, start};
+    d.heading = rightwards ? 0.0 : kPi / 2;
+    d.speed = 1.2;
+    d.goal = rightwards ? Vec2{30.0, lane} : Vec2{lane + 0.9, 30.0};
+    d.goal_tolerance = 0.5;
+    s.agents.push_back(d);
+  }
+  for (int i = 0; i < cars; ++i) {
+    AgentDef d;
+    d.id = id++;
+    d.type = "car";
+    d.position = {-35.0 - 12.0 * i, 17.0 + 4.0 * (i % 2)};
+    d.heading = 0.0;
+    d.speed = 5.0;
+    d.goal = {45.0, 17.0 + 4.0 * (i % 2)};
+    d.goal_tolerance = 1.5;
+    s.agents.push_back(d);
+  }
+  return s;
+}
+
+// Simulates the scene and returns `frames` frames of CSV rows after `warmup` steps, with
+// N(0, noise^2) added to the positions (a tracker).
+std::vector<TrajectoryRow> simulatedTracks(const Scene& scene, const std::string& method,
+                                           int warmup, int frames, double noise,
+                                           std::uint64_t seed) {
+  World w = makeWorld(scene, 1);
+  w.setMethod(makeMethod(method));
+  for (int i = 0; i < warmup; ++i) w.step();
+  std::string csv = trajectoryCsvHeader(false) + "\n";
+  for (int k = 0; k < frames; ++k) {
+    appendTrajectoryRows(w, warmup + k, false, csv);
+    w.step();
+  }
+  auto rows = parseTrajectoryCsv(csv, "simulated");
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g;
+  for (auto& r : rows) {
+    r.x += noise * g(rng);
+    r.y += noise * g(rng);
+  }
+  return rows;
+}
+
+// (c, c_dot) and the adapter memory of every agent of a world, in id order.
+void readWorld(const World& w, std::vector<double>& x, std::vector<double>& aux) {
+  x.clear();
+  aux.clear();
+  for (const Agent& a : w.agents()) {
+    const AgentType& t = w.types()[a.type_index];
+    const Vec2 c = footprintCentreOf(t, a.state);
+    const Vec2 h = unitFromAngle(a.state.theta);
+    Vec2 v = a.state.v * h;
+    if (t.motion == MotionModel::Car)
+      v += (a.state.v * std::tan(a.state.phi) / t.wheelbase * t.footprintCentre().x) * perp(h);
+    const double s[4] = {c.x, c.y, v.x, v.y};
+    x.insert(x.end(), s, s + 4);
+    double m[kAuxCount];
+    m[kAuxTheta] = a.state.theta;
+    m[kAuxSpeed] = a.state.v;
+    m[kAuxPhi] = a.state.phi;
+    m[kAuxThrottle] = a.last_controls.u_t;
+    m[kAuxSteer] = a.last_controls.u_phi;
+    m[kAuxHeadingCmd] = a.last_controls.heading;
+    m[kAuxReached] = a.reached_goal ? 1.0 : 0.0;
+    for (int i = 0; i < 4; ++i) m[kAuxEmitX + i] = s[i];
+    aux.insert(aux.end(), m, m + kAuxCount);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("entropy adapter: one transition equals one world step (autorvo, orca)") {
+  for (const char* method : {"autorvo", "orca"}) {
+    // One decision per frame in both, so the world and the adapter follow the same rule.
+    const Scene scene = crossingScene(8, 2, kDt);
+    World w = makeWorld(scene, 1);
+    w.setMethod(makeMethod(method));
+    for (int i = 0; i < 10; ++i) w.step();
+    const auto rows = simulatedTracks(scene, method, 10, 12, 0.0, 1);
+    const TrackWindow win = makeTrackWindow(rows, 10, 12);
+    REQUIRE(win.agentCount() == 10);
+    SimulatorTransition f(win, scene, method, [method] { return makeMethod(method); });
+    std::vector<int> agents(win.agentCount());
+    for (std::size_t a = 0; a < agents.size(); ++a) agents[a] = static_cast<int>(a);
+    std::vector<double> x, aux, x_next, aux_next, fx(4 * agents.size()), faux(kAuxCount * agents.size());
+    double worst = 0.0;
+    bool steered = false;
+    for (int k = 0; k < 10; ++k) {
+      readWorld(w, x, aux);
+      w.step();
+      readWorld(w, x_next, aux_next);
+      f.step(k, agents, x.data(), aux.data(), fx.data(), faux.data());
+      for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::fabs(fx[i] - x_next[i]));
+      for (std::size_t a = 0; a < agents.size(); ++a)
+        steered = steered || std::fabs(faux[kAuxCount * a + kAuxPhi]) > 1e-6;
+    }
+    INFO(method << ": worst state difference " << worst);
+    CHECK(worst < 1e-9);
+    if (std::string(method) == "autorvo") CHECK(steered);  // the steering memory is exercised
+  }
+}
+
+TEST_CASE("entropy adapter: the simulator scores its own tracks, deterministically") {
+  const Scene scene = crossingScene(6, 1, 0.1);
+  const auto rows = simulatedTracks(scene, "orca", 15, 20, 0.03, 3);
+  const TrackWindow w = makeTrackWindow(rows, 15, 20);
+  SimulatorTransition orca(w, scene, "orca", [] { return makeMethod("orca"); });
+  EntropyOptions o;
+  o.sigma_z = 0.03;
+  o.ensemble_size = 20;
+  o.max_iterations = 3;
+  o.threads = 1;
+  const EntropyResult a = evaluateEntropy(w, orca, o);
+  o.threads = 2;
+  const EntropyResult b = evaluateEntropy(w, orca, o);
+  CHECK(std::isfinite(a.entropy));
+  CHECK(a.entropy == b.entropy);
+  CHECK(a.model == "orca");
+  // Open loop: the simulator that made the tracks drifts less than constant velocity does.
+  o.mode = EntropyMode::OpenLoop;
+  const EntropyResult own = evaluateEntropy(w, orca, o);
+  const EntropyResult cv = evaluateEntropy(w, LinearAgentModel::constantVelocity(w.frame_dt), o);
+  MESSAGE("open-loop ADE: orca " << own.ade << " m, constant velocity " << cv.ade << " m");
+  CHECK(std::isfinite(own.entropy));
+  CHECK(own.ade > 0.0);
+  CHECK(own.ade < cv.ade);
+  CHECK(own.entropy < cv.entropy);
+}
+
+TEST_CASE("entropy adapter: goals by the paper's rule and unknown types") {
+  std::vector<TrajectoryRow> rows;
+  for (int k = 0; k < 150; ++k) {
+    rows.push_back(row(k, 1, 0.1 * k, 0.0));                // tracked beyond frame 100
+    if (k < 60) rows.push_back(row(k, 2, 0.0, 0.05 * k));  // disappears at frame 59
+  }
+  const TrackWindow w = makeTrackWindow(rows, 0, 50);
+  const auto goals = goalsFromTracks(rows, w, 100);
+  REQUIRE(goals.size() == 2);
+  CHECK(goals[0].x == doctest::Approx(10.0));   // position at frame 100
+  CHECK(goals[1].y == doctest::Approx(2.95));   // last position, frame 59
+  Scene scene = crossingScene(0, 0, kDt);
+  auto bad = rows;
+  bad[0].type = "hovercraft";
+  const TrackWindow wb = makeTrackWindow(bad, 0, 50);
+  CHECK_THROWS_AS(SimulatorTransition(wb, scene, "orca", [] { return makeMethod("orca"); }),
+                  std::invalid_argument);
+}
+
+// Not a check: the speed figure of docs/entropy.md. Runs only with AUTORVO_ENTROPY_BENCH=1:
+//   AUTORVO_ENTROPY_BENCH=1 build/bin/test_engine_entropy -tc='*benchmark*'
+// AUTORVO_ENTROPY_BENCH_ITERATIONS sets the EM iterations for the simulator runs (default 15),
+// AUTORVO_ENTROPY_BENCH_THREADS their worker threads (default 2).
+TEST_CASE("entropy benchmark: 60 agents, 50 frames, m = 100, 15 EM iterations") {
+  const char* on = std::getenv("AUTORVO_ENTROPY_BENCH");
+  if (!on || std::string(on) != "1") return;
+  const Scene scene = crossingScene(57, 3, 0.1);
+  const auto rows = simulatedTracks(scene, "autorvo", 30, 50, 0.05, 9);
+  const TrackWindow w = makeTrackWindow(rows, 30, 50);
+  REQUIRE(w.agentCount() == 60);
+  EntropyOptions o;
+  o.sigma_z = 0.05;
+  o.ensemble_size = 100;
+  o.max_iterations = 15;
+  o.tolerance = 0.0;  // run all 15
+  auto report = [&](const TransitionModel& f, int iterations, int threads) {
+    EntropyOptions oi = o;
+    oi.max_iterations = iterations;
+    oi.threads = threads;
+    const EntropyResult r = evaluateEntropy(w, f, oi);
+    std::printf("benchmark %-18s threads %d  iterations %2d  H %8.3f nats  %8.2f s  (%.2f s per EM "
+                "iteration)\n",
+                r.model.c_str(), threads, r.iterations, r.entropy, r.seconds,
+                r.seconds / r.iterations);
+    CHECK(std::isfinite(r.entropy));
+  };
+  report(LinearAgentModel::constantVelocity(w.frame_dt), 15, 1);
+  report(LinearAgentModel::constantVelocity(w.frame_dt), 15, 2);
+  int sim_iterations = 15;
+  if (const char* it = std::getenv("AUTORVO_ENTROPY_BENCH_ITERATIONS")) sim_iterations = std::atoi(it);
+  int sim_threads = 2;
+  if (const char* t = std::getenv("AUTORVO_ENTROPY_BENCH_THREADS")) sim_threads = std::atoi(t);
+  for (const char* method : {"orca", "autorvo"}) {
+    SimulatorTransition f(w, scene, method, [method] { return makeMethod(method); });
+    report(f, sim_iterations, sim_threads);
+  }
+}

@@ -222,4 +222,21 @@ std::vector<Vec2> goalsFromTracks(const std::vector<TrajectoryRow>& rows, const 
   return goals;
 }
 
+EntropyResult evaluateMethodEntropy(const std::vector<TrajectoryRow>& rows, std::int64_t start_frame,
+                                    int frames, const Scene& scene, const std::string& method_name,
+                                    SimulatorTransition::MethodFactory make_method,
+                                    const EntropyOptions& options, int goal_after,
+                                    SimulatorTransitionOptions sim_options) {
+  const TrackWindow window = makeTrackWindow(rows, start_frame, frames);
+  if (sim_options.goals.empty()) {
+    sim_options.goals = goalsFromTracks(rows, window, goal_after);
+    for (std::size_t a = 0; a < window.agentCount(); ++a)
+      for (const AgentDef& d : scene.agents)
+        if (d.id == window.ids[a]) sim_options.goals[a] = d.goal;
+  }
+  const SimulatorTransition f(window, scene, method_name, std::move(make_method),
+                              std::move(sim_options));
+  return evaluateEntropy(window, f, options);
+}
+
 }  // namespace arvo

@@ -78,6 +78,15 @@ class SimulatorTransition : public TransitionModel {
   std::unique_ptr<World> world_;
 };
 
+/// One call for the `evaluate` command: the window [start_frame, start_frame + frames) of `rows`,
+/// the method as its transition, and the metric. Agents of the scene keep the scene's goal; the
+/// others get goalsFromTracks(rows, window, goal_after).
+EntropyResult evaluateMethodEntropy(const std::vector<TrajectoryRow>& rows, std::int64_t start_frame,
+                                    int frames, const Scene& scene, const std::string& method_name,
+                                    SimulatorTransition::MethodFactory make_method,
+                                    const EntropyOptions& options, int goal_after = 100,
+                                    SimulatorTransitionOptions sim_options = {});
+
 /// Goals by the paper's rule for each window agent: its position `goal_after` frames after the
 /// window start, or where it disappears (its last row up to then). `rows` may extend past the
 /// window. Agents without rows keep their last window position.

@@ -629,6 +629,11 @@ TEST_CASE("entropy adapter: the simulator scores its own tracks, deterministical
   CHECK(own.ade > 0.0);
   CHECK(own.ade < cv.ade);
   CHECK(own.entropy < cv.entropy);
+  // The one-call form used by `autorvo evaluate` gives the same numbers.
+  const EntropyResult again =
+      evaluateMethodEntropy(rows, 15, 20, scene, "orca", [] { return makeMethod("orca"); }, o);
+  CHECK(again.entropy == own.entropy);
+  CHECK(again.mode == EntropyMode::OpenLoop);
 }
 
 TEST_CASE("entropy adapter: goals by the paper's rule and unknown types") {
@@ -650,22 +655,22 @@ TEST_CASE("entropy adapter: goals by the paper's rule and unknown types") {
                   std::invalid_argument);
 }
 
-// Not a check: the speed figure of docs/entropy.md. Runs only with AUTORVO_ENTROPY_BENCH=1:
+// The speed figure of docs/entropy.md. By default this only checks that the 60-agent benchmark
+// window builds and runs through a reduced configuration; the timed runs need
 //   AUTORVO_ENTROPY_BENCH=1 build/bin/test_engine_entropy -tc='*benchmark*'
 // AUTORVO_ENTROPY_BENCH_ITERATIONS sets the EM iterations for the simulator runs (default 15),
-// AUTORVO_ENTROPY_BENCH_THREADS their worker threads (default 2).
+// AUTORVO_ENTROPY_BENCH_THREADS their worker threads (default 2). Timing is printed, never asserted.
 TEST_CASE("entropy benchmark: 60 agents, 50 frames, m = 100, 15 EM iterations") {
-  const char* on = std::getenv("AUTORVO_ENTROPY_BENCH");
-  if (!on || std::string(on) != "1") return;
   const Scene scene = crossingScene(57, 3, 0.1);
   const auto rows = simulatedTracks(scene, "autorvo", 30, 50, 0.05, 9);
   const TrackWindow w = makeTrackWindow(rows, 30, 50);
   REQUIRE(w.agentCount() == 60);
+  REQUIRE(w.frames == 50);
   EntropyOptions o;
   o.sigma_z = 0.05;
   o.ensemble_size = 100;
   o.max_iterations = 15;
-  o.tolerance = 0.0;  // run all 15
+  o.tolerance = 0.0;  // run all iterations
   auto report = [&](const TransitionModel& f, int iterations, int threads) {
     EntropyOptions oi = o;
     oi.max_iterations = iterations;
@@ -676,7 +681,17 @@ TEST_CASE("entropy benchmark: 60 agents, 50 frames, m = 100, 15 EM iterations") 
                 r.model.c_str(), threads, r.iterations, r.entropy, r.seconds,
                 r.seconds / r.iterations);
     CHECK(std::isfinite(r.entropy));
+    CHECK(r.iterations == iterations);
   };
+  const char* on = std::getenv("AUTORVO_ENTROPY_BENCH");
+  if (!on || std::string(on) != "1") {
+    o.ensemble_size = 20;
+    o.max_iterations = 2;
+    const EntropyResult r = evaluateEntropy(w, LinearAgentModel::constantVelocity(w.frame_dt), o);
+    CHECK(std::isfinite(r.entropy));
+    CHECK(r.residual_pairs == 60 * 49);
+    return;
+  }
   report(LinearAgentModel::constantVelocity(w.frame_dt), 15, 1);
   report(LinearAgentModel::constantVelocity(w.frame_dt), 15, 2);
   int sim_iterations = 15;

@@ -228,15 +228,6 @@ class Engine {
  private:
   double gauss() { return normal_(rng_); }
 
-  // Factor with L L^T = cov (Cholesky; eigen square root when only semi-definite).
-  static Mat factor(const Mat& cov) {
-    Eigen::LLT<Mat> llt(cov);
-    if (llt.info() == Eigen::Success) return llt.matrixL();
-    Eigen::SelfAdjointEigenSolver<Mat> es(cov);
-    Vec ev = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-    return es.eigenvectors() * ev.asDiagonal();
-  }
-
   void drawEntry(std::size_t a, int k, double* x, double* aux) {
     double mean[4];
     entryMean(w_, a, k, mean);
@@ -246,7 +237,7 @@ class Engine {
   }
 
   double eStep(const Mat& q) {
-    const Mat lq = factor(q);
+    GaussianSampler process_noise(std::vector<double>(q.data(), q.data() + q.size()), s_.d);
     const int d = s_.d;
     const int m = s_.m;
     double loglik = 0.0;
@@ -289,12 +280,8 @@ class Engine {
           }
           for (int c = 0; c < S; ++c) xo[c] = fx(S * pj + c, i);
           for (int c = 0; c < p_.aux_dim; ++c) ao[c] = faux(p_.aux_dim * pj + c, i);
-          for (int c = 0; c < d; ++c) xi[c] = gauss();
-          for (int r = 0; r < d; ++r) {
-            double v = 0;
-            for (int c = 0; c < d; ++c) v += lq(r, c) * xi[c];
-            xo[r] += v;
-          }
+          process_noise.sample(rng_, normal_, xi.data());
+          for (int c = 0; c < d; ++c) xo[c] += xi[c];
         }
       }
       loglik += analyse(k);
@@ -699,7 +686,8 @@ EntropyResult runJoint(const TrackWindow& w, const TransitionModel& f, const Ent
   };
   Mat q0;
   if (!o.initial_q.empty()) {
-    q0 = Eigen::Map<const Mat>(o.initial_q.data(), s.d, s.d).transpose();
+    q0 = Eigen::Map<const Mat>(o.initial_q.data(), s.d, s.d);
+    q0 = 0.5 * (q0 + q0.transpose());
   } else {
     q0 = initialQ(w, *models[0], s.d, o.length_scale);
   }
@@ -734,10 +722,12 @@ EntropyResult runAgentCentric(const TrackWindow& w, const TransitionModel& f,
       for (int a : alive[k]) models[0]->initAux(a, k, sm[k * n + a].data(), &sm_aux[(k * n + a) * ad]);
 
   Mat q0;
-  if (!o.initial_q.empty())
-    q0 = Eigen::Map<const Mat>(o.initial_q.data(), s0.d, s0.d).transpose();
-  else
+  if (!o.initial_q.empty()) {
+    q0 = Eigen::Map<const Mat>(o.initial_q.data(), s0.d, s0.d);
+    q0 = 0.5 * (q0 + q0.transpose());
+  } else {
     q0 = initialQ(w, *models[0], s0.d, o.length_scale);
+  }
 
   struct Scratch {
     std::vector<double> x, aux, xo, auxo;
@@ -1069,8 +1059,9 @@ GaussianSampler::GaussianSampler(const std::vector<double>& q, int d) : d_(d), x
     for (int c = 0; c < d; ++c) l_[r * d + c] = l(r, c);
 }
 
-void GaussianSampler::sample(std::mt19937_64& rng, double* out) {
-  for (int c = 0; c < d_; ++c) xi_[c] = normal_(rng);
+void GaussianSampler::sample(std::mt19937_64& rng, std::normal_distribution<double>& normal,
+                             double* out) {
+  for (int c = 0; c < d_; ++c) xi_[c] = normal(rng);
   for (int r = 0; r < d_; ++r) {
     double v = 0.0;
     for (int c = 0; c < d_; ++c) v += l_[r * d_ + c] * xi_[c];

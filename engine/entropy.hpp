@@ -183,13 +183,17 @@ EntropyResult evaluateEntropy(const TrackWindow& window, const TransitionModel& 
 double gaussianEntropy(const std::vector<double>& q, int d, double floor = 1e-12,
                        bool* hit_floor = nullptr);
 
-/// Draws zero-mean Gaussian vectors with covariance Q (symmetric positive semi-definite).
+/// Draws zero-mean Gaussian vectors with covariance Q (symmetric positive semi-definite): L xi
+/// with the Cholesky factor L (an eigen square root when Q is only semi-definite). The E-step
+/// draws its process noise with it.
 class GaussianSampler {
  public:
-  GaussianSampler(const std::vector<double>& q, int d);
+  GaussianSampler(const std::vector<double>& q, int d);  ///< q: d x d row-major
   int dim() const { return d_; }
-  /// Writes one sample (d doubles) to out.
-  void sample(std::mt19937_64& rng, double* out);
+  /// Writes one sample (d doubles) to out, drawing d standard normals from `normal`.
+  void sample(std::mt19937_64& rng, std::normal_distribution<double>& normal, double* out);
+  /// Same with the sampler's own normal distribution.
+  void sample(std::mt19937_64& rng, double* out) { sample(rng, normal_, out); }
 
  private:
   int d_;

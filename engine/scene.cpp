@@ -31,6 +31,8 @@ constexpr std::size_t kMaxObstacles = 100000;
 constexpr std::size_t kMaxVertices = 100000;
 constexpr std::size_t kMaxCircles = 256;
 constexpr std::size_t kMaxTypes = 1000;
+// The world counts integration steps per control interval in an int; a million is far beyond use.
+constexpr double kMaxStepsPerControl = 1e6;
 /// control_interval / dt may differ from a whole number by this much (s).
 constexpr double kMultipleTolerance = 1e-9;
 /// Shapes may touch at the start; overlap beyond this (m) is an error.
@@ -1355,7 +1357,11 @@ Scene parseSceneJson(Reader& rd, const Json& root, const std::vector<AgentType>&
   }
   if (timing_ok) {
     const double steps = std::round(scene.control_interval / scene.dt);
-    if (steps < 1 || std::fabs(scene.control_interval - steps * scene.dt) > kMultipleTolerance)
+    if (steps > kMaxStepsPerControl)
+      rd.error("/dt", "dt " + formatNumber(scene.dt) + " s gives " + formatNumber(steps) +
+                          " integration steps per control_interval (limit " +
+                          formatNumber(kMaxStepsPerControl) + ")");
+    else if (steps < 1 || std::fabs(scene.control_interval - steps * scene.dt) > kMultipleTolerance)
       rd.error(member(root, "control_interval") ? "/control_interval" : "/dt",
                "control_interval " + formatNumber(scene.control_interval) +
                    " s must be a whole multiple of dt " + formatNumber(scene.dt) +

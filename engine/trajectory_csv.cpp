@@ -165,6 +165,20 @@ std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std
     }
     number(4, r.x);
     number(5, r.y);
+    if (row_ok && r.id < 0) {
+      fail(lineno, "column 'id': expected an id >= 0, got '" + cells[2] + "'");
+      row_ok = false;
+    }
+    for (int col : {4, 5}) {
+      const double v = col == 4 ? r.x : r.y;
+      if (row_ok && !(std::fabs(v) <= kMaxTrajectoryCoordinate)) {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", kMaxTrajectoryCoordinate);
+        fail(lineno, std::string("column '") + kColumns[col] + "': expected |" + kColumns[col] +
+                         "| <= " + limit + " m, got '" + cells[col] + "'");
+        row_ok = false;
+      }
+    }
     number(6, r.heading);
     number(7, r.speed);
     number(8, r.steer);

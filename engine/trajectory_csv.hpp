@@ -22,6 +22,10 @@ struct TrajectoryRow {
   std::string behaviour;    ///< optional column: ahead|left|right|wait|none; "" when absent
 };
 
+/// Largest |x| and |y| the reader accepts (m): far beyond any scene, small enough that positions
+/// keep sub-micrometre resolution and the bounds arithmetic of scene-from-tracks stays exact.
+constexpr double kMaxTrajectoryCoordinate = 1e6;
+
 /// The header line without a newline.
 std::string trajectoryCsvHeader(bool with_behaviour);
 /// Appends one row per agent of the world's current state to `out`.
@@ -29,7 +33,8 @@ void appendTrajectoryRows(const World& world, std::int64_t frame, bool with_beha
                           std::string& out);
 /// Formats one row (no newline).
 std::string formatTrajectoryRow(const TrajectoryRow& row, bool with_behaviour);
-/// Parses a whole CSV; throws InputErrors (engine/scene.hpp) naming the file and line.
+/// Parses a whole CSV; throws InputErrors (engine/scene.hpp) naming the file and line. Ids must be
+/// >= 0 and |x|, |y| <= kMaxTrajectoryCoordinate.
 std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std::string& file);
 std::vector<TrajectoryRow> loadTrajectoryCsv(const std::string& path);
 

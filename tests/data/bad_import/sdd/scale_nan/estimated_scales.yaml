@@ -1,0 +1,4 @@
+scene:
+   clip:
+      scale: .nan
+      certainty: 1.0

@@ -1,0 +1,4 @@
+scene:
+   clip:
+      scale: 0
+      certainty: 1.0

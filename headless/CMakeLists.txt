@@ -12,3 +12,7 @@ if(TARGET arvo_render)
   target_link_libraries(autorvo PRIVATE arvo_render PkgConfig::OSMESA PkgConfig::STB Threads::Threads)
   target_compile_definitions(autorvo PRIVATE AUTORVO_HAVE_RENDERER=1)
 endif()
+
+# `autorvo calibrate`: NLopt's derivative-free optimisers (Debian libnlopt-dev).
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+target_link_libraries(autorvo PRIVATE PkgConfig::NLOPT)

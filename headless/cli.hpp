@@ -24,6 +24,7 @@ struct SceneOptions {
   std::optional<std::int64_t> steps;
   std::optional<std::uint64_t> seed;
   std::vector<std::string> sets;      ///< key=value
+  std::string params_file;            ///< "" = none; JSON parameter file applied before --set
   std::string assets_dir;             ///< "" = built-in types
   int threads = 0;                    ///< 0 = all cores
 };

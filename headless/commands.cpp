@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "autorvo/registry.hpp"
+#include "engine/param_file.hpp"
 #include "headless/cli.hpp"
 
 namespace arvo::cli {
@@ -44,6 +45,7 @@ Scene loadSceneWithOverrides(const SceneOptions& opt, std::vector<AgentType>& ba
     else
       scene.duration = *opt.duration;
   }
+  if (!opt.params_file.empty()) applyParamFile(opt.params_file, scene.params);
   for (const std::string& kv : opt.sets) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)

@@ -5,6 +5,9 @@
 
 #include "autorvo/registry.hpp"
 #include "headless/cli.hpp"
+#include "headless/calibrate_command.hpp"
+#include "headless/evaluate_command.hpp"
+#include "headless/sweep_command.hpp"
 
 using namespace arvo;
 
@@ -15,6 +18,7 @@ void addSceneOptions(CLI::App* cmd, cli::SceneOptions& o, bool with_run_controls
   cmd->add_option("--method", o.method, "navigation method (see list-methods); default: the scene's");
   cmd->add_option("--seed", o.seed, "random seed; default: the scene's");
   cmd->add_option("--set", o.sets, "override a parameter, key=value (repeatable; see list-params)");
+  cmd->add_option("--params", o.params_file, "JSON parameter file (name -> value), applied before --set");
   cmd->add_option("--assets", o.assets_dir, "load agent types from this folder instead of the built-in assets");
   if (with_run_controls) {
     cmd->add_option("--duration", o.duration, "simulated seconds; default: the scene's duration");
@@ -60,6 +64,12 @@ int main(int argc, char** argv) {
   render_cmds.add(app);
   cli::ImportCommands import_cmds;
   import_cmds.add(app);
+  cli::EvaluateCommands evaluate_cmds;
+  evaluate_cmds.add(app, command_line);
+  cli::CalibrateCommands calibrate_cmds;
+  calibrate_cmds.add(app, command_line);
+  cli::SweepCommands sweep_cmds;
+  sweep_cmds.add(app, command_line);
 
   try {
     app.parse(argc, argv);
@@ -78,6 +88,9 @@ int main(int argc, char** argv) {
     if (*schema_cmd) return cli::schemaCommand();
     if (const int rc = render_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = import_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = evaluate_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = calibrate_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = sweep_cmds.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);
     return cli::kInvalidInput;

@@ -396,4 +396,69 @@ double shapePolygonSignedDistance(const PlacedShape& a, const Polygon& poly) {
   return -depth;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Prepared tuples (per-query kernels are inline in geometry.hpp).
+
+PreparedTuple prepareTuple(const Circle& c1, const Circle& c2) {
+  PreparedTuple f;
+  const double len = norm(c2.c - c1.c);
+  if (len <= std::abs(c1.r - c2.r)) {
+    const Circle& big = c1.r >= c2.r ? c1 : c2;
+    f.a = f.b = f.mid = big.c;
+    f.ra = f.rb = f.bound_r = big.r;
+    f.disc = true;
+    return f;
+  }
+  f.a = c1.c;
+  f.b = c2.c;
+  f.ra = c1.r;
+  f.rb = c2.r;
+  f.len = len;
+  f.u = (c2.c - c1.c) / len;
+  f.sinb = (c1.r - c2.r) / len;
+  f.cosb = std::sqrt(std::max(0.0, 1.0 - f.sinb * f.sinb));
+  f.mid = (c1.c + c2.c) * 0.5;
+  f.bound_r = 0.5 * len + std::max(c1.r, c2.r);
+  return f;
+}
+
+PreparedShape prepareShape(const CtmatShape& shape) {
+  PreparedShape out;
+  for (const Tuple& t : shape.tuples()) out.t.push_back(prepareTuple(t.a, t.b));
+  out.bound = shape.boundingCircle();
+  return out;
+}
+
+PreparedShape preparePolygonEdges(const Polygon& poly) {
+  PreparedShape out;
+  const std::size_t n = poly.vertices.size();
+  const std::size_t edges = n >= 3 ? n : (n == 2 ? 1 : 0);
+  Vec2 lo = n ? poly.vertices[0] : Vec2{}, hi = lo;
+  for (std::size_t k = 0; k < edges; ++k)
+    out.t.push_back(prepareTuple({poly.vertices[k], 0.0}, {poly.vertices[(k + 1) % n], 0.0}));
+  for (const Vec2& v : poly.vertices) {
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  }
+  out.bound.c = (lo + hi) * 0.5;
+  for (const Vec2& v : poly.vertices) out.bound.r = std::max(out.bound.r, norm(v - out.bound.c));
+  return out;
+}
+
+void placePrepared(const PreparedShape& body, const Pose& pose, PreparedShape& out) {
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const auto rot = [c, s](Vec2 v) { return Vec2{c * v.x - s * v.y, s * v.x + c * v.y}; };
+  out.t.resize(body.t.size());
+  for (std::size_t k = 0; k < body.t.size(); ++k) {
+    const PreparedTuple& f = body.t[k];
+    PreparedTuple& g = out.t[k];
+    g = f;
+    g.a = pose.p + rot(f.a);
+    g.b = pose.p + rot(f.b);
+    g.u = rot(f.u);
+    g.mid = pose.p + rot(f.mid);
+  }
+  out.bound = {pose.p + rot(body.bound.c), body.bound.r};
+}
+
 }  // namespace arvo

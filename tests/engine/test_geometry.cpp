@@ -898,3 +898,97 @@ TEST_CASE("shapePolygonSignedDistance: exact gap apart, documented depth estimat
     CHECK(shapePolygonSignedDistance(placeShape(car, Pose{}), block) < -19.0);
   }
 }
+
+TEST_CASE("prepared tuple kernels agree with the exact kernels") {
+  Rng rng(71);
+  MaxError sd_err, sep_err;
+  for (int c = 0; c < kCases; ++c) {
+    const Tuple t = randomTuple(rng);
+    const PreparedTuple pt = prepareTuple(t.a, t.b);
+    for (int k = 0; k < 4; ++k) {
+      const Vec2 x = rng.point(4.0);
+      const double exact = signedDistanceToTuple(t, x);
+      const double fast = preparedSignedDistance(pt, x);
+      CHECK(std::abs(fast - exact) <= 1e-12);
+      sd_err.add(fast - exact);
+    }
+    const Tuple q = randomTuple(rng, rng.point(3.0));
+    const PreparedTuple pq = prepareTuple(q.a, q.b);
+    const double exact = tupleSeparation(t, q);
+    const double fast = preparedTupleSeparation(pt, pq);
+    // Same sign (overlap iff overlap) and the same gap when apart.
+    if (std::abs(exact) > kBorder) CHECK((fast > 0.0) == (exact > 0.0));
+    if (exact > 0.0) {
+      CHECK(std::abs(fast - exact) <= 1e-12);
+      sep_err.add(fast - exact);
+    }
+  }
+  report("preparedSignedDistance vs signedDistanceToTuple", sd_err);
+  report("preparedTupleSeparation vs tupleSeparation (apart)", sep_err);
+}
+
+TEST_CASE("preparedShapeSeparation is exact up to need and above need beyond it") {
+  Rng rng(72);
+  int exact_cases = 0, bounded_cases = 0;
+  for (int c = 0; c < kCases; ++c) {
+    const CtmatShape sa = randomShape(rng, 4), sb = randomShape(rng, 4);
+    const Pose pa = randomPose(rng, 3.0), pb = randomPose(rng, 3.0);
+    PreparedShape a, b;
+    placePrepared(prepareShape(sa), pa, a);
+    placePrepared(prepareShape(sb), pb, b);
+    const PlacedShape ea = placeShape(sa, pa), eb = placeShape(sb, pb);
+    // Placement matches the engine's: same tuples, same bound.
+    REQUIRE(a.t.size() == ea.tuples.size());
+    CHECK(norm(a.bound.c - ea.bound.c) <= 1e-12);
+    CHECK(a.bound.r == doctest::Approx(ea.bound.r).epsilon(1e-12));
+    const double exact = shapeSeparation(ea, eb);
+    const double need = rng.uni(-0.5, 2.0);
+    const double fast = preparedShapeSeparation(a, b, need);
+    if (std::abs(exact) <= kBorder) continue;
+    if (exact <= need) {
+      ++exact_cases;
+      if (exact > 0.0) CHECK(std::abs(fast - exact) <= 1e-12);
+      else CHECK(fast <= 0.0);
+    } else {
+      ++bounded_cases;
+      CHECK(fast > need);
+      CHECK(fast <= exact + 1e-12);  // a lower bound of the true separation
+    }
+    // Unlimited need: exact everywhere.
+    const double full = preparedShapeSeparation(a, b, kInf);
+    if (exact > 0.0) CHECK(std::abs(full - exact) <= 1e-12);
+  }
+  CHECK(exact_cases > 200);
+  CHECK(bounded_cases > 200);
+}
+
+TEST_CASE("preparedPolygonSeparation matches shapePolygonSignedDistance in sign and gap") {
+  Rng rng(73);
+  int apart = 0, inside = 0;
+  for (int c = 0; c < kCases; ++c) {
+    const Polygon poly = randomPolygon(rng);
+    // Connected shapes (the inside test looks at one tuple): a tapered capsule or the car.
+    CtmatShape s = carShape();
+    if (rng.integer(0, 1)) {
+      const Tuple t = randomTuple(rng);
+      s.circles = {t.a, t.b};
+      s.edges = {{0, 1}};
+    }
+    const Pose pose = randomPose(rng, 4.0);
+    PreparedShape a;
+    placePrepared(prepareShape(s), pose, a);
+    const PreparedShape edges = preparePolygonEdges(poly);
+    const double exact = shapePolygonSignedDistance(placeShape(s, pose), poly);
+    const double fast = preparedPolygonSeparation(a, edges, poly, kInf);
+    if (std::abs(exact) <= kBorder) continue;
+    CHECK((fast > 0.0) == (exact > 0.0));
+    if (exact > 0.0) {
+      ++apart;
+      CHECK(std::abs(fast - exact) <= 1e-9);
+    } else {
+      ++inside;
+    }
+  }
+  CHECK(apart > 100);
+  CHECK(inside > 50);
+}

@@ -22,6 +22,8 @@
 #include <stb_image_write.h>
 
 #include "engine/kinematics.hpp"
+#include "autorvo/inspection_overlay.hpp"
+#include "autorvo/registry.hpp"
 #include "engine/render/renderer.hpp"
 #include "headless/osmesa_context.hpp"
 
@@ -283,9 +285,6 @@ FrameSettings parseFrameOptions(const FrameOptions& opt) {
     throw UsageError("--trails expects a number of seconds >= 0");
   s.trails = opt.trails;
   if (std::string e = s.overlays.parse(opt.overlay); !e.empty()) throw UsageError("--overlay: " + e);
-  if (s.overlays.fans || s.overlays.samples)
-    std::cerr << "autorvo: note: --overlay fans/samples are hooks that draw nothing yet (the "
-                 "method inspector does not feed the renderer so far)\n";
   return s;
 }
 
@@ -391,6 +390,10 @@ struct RunFrames::Impl {
   render::TrailHistory trails;
   render::RenderScene scene;
   std::unique_ptr<FrameSession> session;
+  // --overlay fans,samples: a second instance of the run's method re-decides every agent with an
+  // inspection on rendered frames only (AutoRVO fills it; other methods draw nothing).
+  std::unique_ptr<Method> inspector;
+  InspectionOverlayOptions inspection;
 };
 
 RunFrames::RunFrames(const FrameOptions& options, const World& world, const Scene& scene,
@@ -423,6 +426,15 @@ void RunFrames::onStep(const World& world, std::int64_t k, bool recorded) {
   }
   if (k % m.settings.frame_every != 0) return;
   render::buildFrame(world, &m.trails, m.settings.overlays, m.scene);
+  if (m.settings.overlays.fans || m.settings.overlays.samples) {
+    if (!m.inspector && world.method()) {
+      m.inspector = makeMethod(world.method()->name());
+      m.inspection.fans = m.inspection.directions = m.settings.overlays.fans;
+      m.inspection.samples = m.inspection.chosen = m.settings.overlays.samples;
+      m.inspection.neighbours = false;  // --overlay links draws those
+    }
+    if (m.inspector) addWorldInspectionOverlays(*m.inspector, world, {}, m.inspection, m.scene);
+  }
   m.session->renderFrame(m.scene);
 }
 

@@ -9,7 +9,7 @@ target_compile_definitions(autorvo PRIVATE AUTORVO_VERSION="${AUTORVO_GIT_DESCRI
 # here: a libGL/libOpenGL ahead of libOSMesa turns every gl* call into a no-op (build-stack.md P2).
 if(TARGET arvo_render)
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-  target_link_libraries(autorvo PRIVATE arvo_render PkgConfig::OSMESA PkgConfig::STB Threads::Threads)
+  target_link_libraries(autorvo PRIVATE arvo_inspection_overlay arvo_render PkgConfig::OSMESA PkgConfig::STB Threads::Threads)
   target_compile_definitions(autorvo PRIVATE AUTORVO_HAVE_RENDERER=1)
 endif()
 

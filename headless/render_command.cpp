@@ -65,6 +65,9 @@ int renderRun(const RenderCommands::Render& opt) {
   if (!opt.frames.enabled())
     throw UsageError("render needs --frames DIR and/or --video FILE");
   const FrameSettings settings = parseFrameOptions(opt.frames);
+  if (settings.overlays.fans || settings.overlays.samples)
+    std::cerr << "autorvo: note: --overlay fans/samples need the live decisions and are drawn by "
+                 "`autorvo run --frames` only; a re-render from the CSV skips them\n";
 
   nlohmann::json run;
   try {

@@ -304,3 +304,33 @@ TEST_CASE("render: bench-render measures and reports frames per second") {
 }
 
 #endif  // AUTORVO_HAVE_RENDERER
+
+TEST_CASE("render: --overlay fans,samples draws the AutoRVO inspection (fan spaces, candidates)") {
+  SKIP_WITHOUT_GL();
+  const fs::path out = freshDir("inspect");
+  const std::string base = "run " + sceneFile("head-on.json") +
+                           " --method autorvo --steps 3 -q --size 320x240 --view -25,-8,25,8";
+  const RenderCliResult plain = autorvo(base + " --out " + (out / "r0").string() + " --frames " +
+                                        (out / "f0").string());
+  REQUIRE_MESSAGE(plain.rc == 0, plain.err);
+  const RenderCliResult over =
+      autorvo(base + " --out " + (out / "r1").string() + " --frames " + (out / "f1").string() +
+              " --overlay fans,samples");
+  REQUIRE_MESSAGE(over.rc == 0, over.err);
+  const Image a = loadPng(out / "f0" / "frame_000003.png");
+  const Image b = loadPng(out / "f1" / "frame_000003.png");
+  REQUIRE(a.rgb.size() == b.rgb.size());
+  int changed = 0, greenish = 0;
+  for (int y = 0; y < b.height; ++y)
+    for (int x = 0; x < b.width; ++x) {
+      changed += maxChannelDiff(a.at(x, y), b.at(x, y)) > 10;
+      const auto c = b.at(x, y);
+      // Free fan space: translucent green over white.
+      greenish += c[1] > c[0] + 20 && c[1] > c[2] + 20;
+    }
+  CHECK_MESSAGE(changed > 500, "overlay changed only " << changed << " pixels");
+  CHECK(greenish > 200);
+  // The simulation itself is untouched by the inspection.
+  CHECK(readAll(out / "r0" / "trajectories.csv") == readAll(out / "r1" / "trajectories.csv"));
+  fs::remove_all(out);
+}

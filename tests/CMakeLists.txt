@@ -22,3 +22,12 @@ endforeach()
 if(AUTORVO_BUILD_HEADLESS)
   add_subdirectory(headless)
 endif()
+
+# Hardening: corpora, fuzz regressions, kill tests, determinism, soak (tests/hardening/).
+add_subdirectory(hardening)
+
+# tests/gui: the editor's model without a window (test_gui_*), and the end-to-end run of
+# autorvo-gui under Xvfb driven by xdotool (skipped, with the reason, without Xvfb/xdotool).
+if(TARGET arvo_gui_model)
+  add_subdirectory(gui)
+endif()

@@ -1,0 +1,1426 @@
+#include "gui/app.hpp"
+
+#define GLFW_INCLUDE_NONE
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "autorvo/registry.hpp"
+#include "engine/io.hpp"
+#include "engine/kinematics.hpp"
+#include "engine/render/renderer.hpp"
+#include "gui/editor_model.hpp"
+#include "gui/scene_view.hpp"
+#include "gui/simulation.hpp"
+
+namespace fs = std::filesystem;
+
+namespace arvo::gui {
+
+namespace {
+
+constexpr double kDeg = 57.29577951308232;
+constexpr float kLeftW = 300.f, kRightW = 380.f;
+
+enum class Tool { Select, Agent, Obstacle };
+enum class Drag { None, Pan, Move, Goal, Heading, Box, Place, Vertex, MoveObstacle };
+enum class Pending { None, New, Open, Quit };
+
+struct App {
+  AppOptions opt;
+  GLFWwindow* window = nullptr;
+  render::Renderer renderer;
+  Editor editor;
+  Simulation sim;
+  std::uint64_t sim_revision = ~0ull;
+  ViewOptions view;
+  render::RenderScene rs;
+  // Camera (world point at the viewport centre, scale).
+  Vec2 cam_centre;
+  double ppm = 10.0;
+  int fb_w = 1280, fb_h = 800;
+  float menu_h = 20.f;
+  // Interaction.
+  Tool tool = Tool::Select;
+  std::string place_type = "car";
+  Drag drag = Drag::None;
+  Vec2 drag_start_world, drag_last_world;
+  ImVec2 drag_start_px;
+  int drag_vertex = -1;
+  std::vector<Vec2> pending_polygon;
+  // Simulation.
+  bool playing = false;
+  float speed = 1.f;
+  double sim_accum = 0.0;
+  // Inspector cache.
+  Inspection inspection;
+  std::uint64_t inspect_key = ~0ull;
+  // Dialogs.
+  Pending pending = Pending::None;
+  bool open_unsaved_popup = false, open_open_popup = false, open_saveas_popup = false;
+  std::string path_buffer;
+  std::string pending_open_path;
+  bool quit_after_save = false;
+  std::string status;
+  double status_time = 0.0;
+  bool screenshot_requested = false;
+  std::string screenshot_path;
+  int screenshot_counter = 0;
+  bool should_quit = false;
+  bool show_types = false;
+  std::string type_sel = "car";
+  std::string param_filter;
+  int frame_no = 0;
+  std::map<std::string, std::array<float, 4>> layout;
+
+  // ---- helpers ----
+  void note(const std::string& s) {
+    status = s;
+    status_time = glfwGetTime();
+    std::fprintf(stderr, "autorvo-gui: %s\n", s.c_str());
+  }
+  void rect(const std::string& name) {
+    const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+    layout[name] = {a.x, a.y, b.x, b.y};
+  }
+  Vec2 toWorld(ImVec2 px) const {
+    return {cam_centre.x + (px.x - 0.5 * fb_w) / ppm, cam_centre.y - (px.y - 0.5 * fb_h) / ppm};
+  }
+  ImVec2 toPx(Vec2 w) const {
+    return {static_cast<float>(0.5 * fb_w + (w.x - cam_centre.x) * ppm),
+            static_cast<float>(0.5 * fb_h - (w.y - cam_centre.y) * ppm)};
+  }
+  bool editable() const { return sim.world().stepCount() == 0 && sim.atLiveEnd(); }
+  AgentId singleSelection() const {
+    return editor.selectedAgents().size() == 1 ? *editor.selectedAgents().begin() : -1;
+  }
+
+  void fitView(const render::ViewRect& v) {
+    const double usable_w = std::max(50.0, fb_w - kLeftW - kRightW - 20.0);
+    const double usable_h = std::max(50.0, fb_h - menu_h - 70.0);
+    ppm = std::min(usable_w / std::max(v.width(), 1e-3), usable_h / std::max(v.height(), 1e-3));
+    // Centre the view in the free area between the panels.
+    const double free_cx = kLeftW + 0.5 * (fb_w - kLeftW - kRightW);
+    const double free_cy = menu_h + 0.5 * (fb_h - menu_h - 50.0);
+    const Vec2 vc{0.5 * (v.min.x + v.max.x), 0.5 * (v.min.y + v.max.y)};
+    cam_centre = {vc.x - (free_cx - 0.5 * fb_w) / ppm, vc.y + (free_cy - 0.5 * fb_h) / ppm};
+  }
+  void fitScene() {
+    const render::ViewRect bounds{editor.scene().bounds_min, editor.scene().bounds_max};
+    if (editor.scene().agents.empty()) fitView(bounds);
+    else fitView(render::fitAgentsAndGoals(sim.world(), bounds));
+  }
+
+  void resetSim() {
+    try {
+      sim.reset(editor.scene());
+    } catch (const std::exception& e) {
+      note(std::string("cannot build the world: ") + e.what());
+    }
+    sim_revision = editor.revision();
+    playing = false;
+    inspect_key = ~0ull;
+  }
+  void documentChanged() {
+    try {
+      sim.load(editor.scene());
+    } catch (const std::exception& e) {
+      note(std::string("cannot build the world: ") + e.what());
+    }
+    sim_revision = editor.revision();
+    playing = false;
+    inspect_key = ~0ull;
+    fitScene();
+  }
+
+  void openScene(const std::string& path) {
+    try {
+      editor.open(path);
+      documentChanged();
+      note("opened " + path);
+    } catch (const InputErrors& e) {
+      std::string msg = "cannot open " + path + ":";
+      for (const InputError& err : e.errors()) msg += "\n  " + err.format();
+      note(msg);
+    } catch (const std::exception& e) {
+      note("cannot open " + path + ": " + e.what());
+    }
+  }
+  bool saveTo(const std::string& path) {
+    try {
+      editor.save(path);
+      note("saved " + editor.path());
+      return true;
+    } catch (const std::exception& e) {
+      note(std::string("save failed: ") + e.what());
+      return false;
+    }
+  }
+  void save() {
+    if (editor.path().empty()) {
+      path_buffer = "untitled.json";
+      open_saveas_popup = true;
+    } else {
+      saveTo("");
+    }
+  }
+  /// Runs an action that would lose unsaved changes, after asking.
+  void guarded(Pending what) {
+    if (editor.dirty()) {
+      pending = what;
+      open_unsaved_popup = true;
+    } else {
+      perform(what);
+    }
+  }
+  void perform(Pending what) {
+    if (what == Pending::New) {
+      editor.newScene();
+      documentChanged();
+    } else if (what == Pending::Open) {
+      if (!pending_open_path.empty()) openScene(pending_open_path);
+      else open_open_popup = true;
+    } else if (what == Pending::Quit) {
+      should_quit = true;
+    }
+    pending = Pending::None;
+  }
+  void requestScreenshot(const std::string& path = "") {
+    screenshot_requested = true;
+    if (!path.empty()) screenshot_path = path;
+    else if (!opt.screenshot.empty()) screenshot_path = opt.screenshot;
+    else {
+      char name[64];
+      std::snprintf(name, sizeof name, "autorvo-gui-%03d.png", screenshot_counter++);
+      screenshot_path = name;
+    }
+  }
+  void writeScreenshot() {
+    std::vector<std::uint8_t> rgba(static_cast<std::size_t>(fb_w) * fb_h * 4);
+    glReadBuffer(GL_BACK);  // before the swap (build-stack.md P8)
+    render::Renderer::readPixelsRgba(fb_w, fb_h, rgba.data());
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(fb_w) * fb_h * 3);
+    for (std::size_t i = 0, n = static_cast<std::size_t>(fb_w) * fb_h; i < n; ++i)
+      for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = rgba[i * 4 + c];
+    stbi_flip_vertically_on_write(1);
+    std::string data;
+    auto sink = [](void* ctx, void* d, int size) {
+      static_cast<std::string*>(ctx)->append(static_cast<const char*>(d), static_cast<std::size_t>(size));
+    };
+    if (!stbi_write_png_to_func(sink, &data, fb_w, fb_h, 3, rgb.data(), fb_w * 3)) {
+      note("screenshot: PNG encoding failed");
+      return;
+    }
+    try {
+      writeFileAtomic(screenshot_path, data);
+      note("screenshot " + screenshot_path);
+    } catch (const std::exception& e) {
+      note(std::string("screenshot failed: ") + e.what());
+    }
+  }
+  void writeLayout() {
+    if (opt.layout.empty()) return;
+    std::ostringstream os;
+    os.precision(10);
+    os << "{\n \"frame\": " << frame_no << ",\n \"width\": " << fb_w << ", \"height\": " << fb_h
+       << ",\n \"camera\": {\"centre\": [" << cam_centre.x << ", " << cam_centre.y
+       << "], \"pixels_per_metre\": " << ppm << "},\n \"dirty\": " << (editor.dirty() ? "true" : "false")
+       << ",\n \"step\": " << sim.world().stepCount() << ",\n \"agents\": " << editor.scene().agents.size()
+       << ",\n \"widgets\": {";
+    bool first = true;
+    for (const auto& [k, r] : layout) {
+      os << (first ? "\n" : ",\n") << "  \"" << k << "\": [" << r[0] << ", " << r[1] << ", " << r[2]
+         << ", " << r[3] << "]";
+      first = false;
+    }
+    os << "\n }\n}\n";
+    try {
+      writeFileAtomic(opt.layout, os.str());
+    } catch (...) {
+    }
+  }
+
+  // ---- per-frame parts ----
+  void syncSimulation() {
+    if (editor.revision() != sim_revision) resetSim();
+    if (!playing) return;
+    if (opt.steps_per_frame > 0) {
+      sim.run(opt.steps_per_frame);
+      return;
+    }
+    sim_accum += ImGui::GetIO().DeltaTime * speed;
+    const double dt = sim.world().config().dt;
+    int n = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (sim_accum >= dt && n < 200) {
+      sim.step();
+      sim_accum -= dt;
+      ++n;
+      // Never stall the UI: give up real time when the scene is too heavy.
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(60)) {
+        sim_accum = 0.0;
+        break;
+      }
+    }
+  }
+
+  void updateInspection() {
+    const AgentId id = singleSelection();
+    const std::uint64_t key = (sim.world().stepCount() * 1000003ull) ^
+                              (static_cast<std::uint64_t>(id + 1) * 7919ull) ^
+                              std::hash<std::string>()(sim.method() + sim.cliCommand(""));
+    if (key == inspect_key) return;
+    inspect_key = key;
+    inspection = Inspection{};
+    if (id >= 0 && sim.atLiveEnd()) sim.inspect(id, inspection);
+  }
+
+  void shortcuts() {
+    ImGuiIO& io = ImGui::GetIO();
+    if (io.WantTextInput) return;
+    const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
+      if (shift) editor.redo();
+      else editor.undo();
+    }
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) editor.redo();
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) {
+      if (shift) {
+        path_buffer = editor.path().empty() ? "untitled.json" : editor.path();
+        open_saveas_popup = true;
+      } else {
+        save();
+      }
+    }
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) {
+      pending_open_path.clear();
+      guarded(Pending::Open);
+    }
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_N, false)) guarded(Pending::New);
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) guarded(Pending::Quit);
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) editor.duplicateSelected();
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_A, false))
+      for (const AgentDef& a : editor.scene().agents) editor.selectAgent(a.id, true);
+    if (io.WantCaptureKeyboard) return;
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_DELETE, false)) editor.deleteSelected();
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) playing = !playing;
+    if (!ctrl && (ImGui::IsKeyPressed(GLFW_KEY_PERIOD) || ImGui::IsKeyPressed(GLFW_KEY_RIGHT))) {
+      playing = false;
+      sim.step();
+    }
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_R, false)) resetSim();
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_F, false)) fitScene();
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) tool = Tool::Select;
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_A, false)) tool = Tool::Agent;
+    if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) tool = Tool::Obstacle;
+    if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) requestScreenshot();
+    if (tool == Tool::Obstacle) {
+      if (ImGui::IsKeyPressed(GLFW_KEY_ENTER, false)) closePolygon();
+      if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) pending_polygon.clear();
+    }
+  }
+
+  void closePolygon() {
+    if (pending_polygon.size() >= 3) {
+      Polygon p;
+      p.vertices = pending_polygon;
+      editor.addObstacle(p);
+    }
+    pending_polygon.clear();
+  }
+
+  // Handles of the single selected agent (pixel positions).
+  bool handles(ImVec2& goal_px, ImVec2& heading_px) const {
+    const AgentDef* a = editor.findAgent(singleSelection());
+    if (!a || !editable()) return false;
+    const int ti = typeIndexOf(editor.scene(), a->type);
+    const double len = ti >= 0 ? editor.scene().types[static_cast<std::size_t>(ti)].length() : 2.0;
+    goal_px = toPx(a->goal);
+    heading_px = toPx(a->position + (0.5 * len + 1.0) * Vec2{std::cos(a->heading), std::sin(a->heading)});
+    return true;
+  }
+
+  void viewportInput() {
+    ImGuiIO& io = ImGui::GetIO();
+    const ImVec2 mp = io.MousePos;
+    const Vec2 w = toWorld(mp);
+    if (!io.WantCaptureMouse) {
+      if (io.MouseWheel != 0.f) {
+        const double f = std::pow(1.15, io.MouseWheel);
+        const Vec2 before = w;
+        ppm = std::clamp(ppm * f, 0.2, 2000.0);
+        const Vec2 after = toWorld(mp);
+        cam_centre = cam_centre + (before - after);
+      }
+      if (ImGui::IsMouseClicked(ImGuiMouseButton_Middle) ||
+          (ImGui::IsMouseClicked(ImGuiMouseButton_Right) && tool != Tool::Obstacle)) {
+        drag = Drag::Pan;
+        drag_start_px = mp;
+      }
+      if (tool == Tool::Obstacle && ImGui::IsMouseClicked(ImGuiMouseButton_Right)) closePolygon();
+      if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) beginLeft(w, mp);
+    }
+    if (drag == Drag::Pan) {
+      const ImVec2 d = io.MouseDelta;
+      cam_centre = cam_centre + Vec2{-d.x / ppm, d.y / ppm};
+      if (!ImGui::IsMouseDown(ImGuiMouseButton_Middle) && !ImGui::IsMouseDown(ImGuiMouseButton_Right))
+        drag = Drag::None;
+      return;
+    }
+    if (drag == Drag::None) return;
+    if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      dragLeft(w);
+    } else {
+      endLeft(w, mp);
+    }
+    drag_last_world = w;
+  }
+
+  void beginLeft(Vec2 w, ImVec2 mp) {
+    drag_start_world = drag_last_world = w;
+    drag_start_px = mp;
+    const double pick = 6.0 / ppm;
+    if (tool == Tool::Agent) {
+      if (editable()) drag = Drag::Place;
+      else note("press Reset (R) to edit: editing happens at t = 0");
+      return;
+    }
+    if (tool == Tool::Obstacle) {
+      if (!editable()) return note("press Reset (R) to edit: editing happens at t = 0");
+      pending_polygon.push_back(w);
+      return;
+    }
+    ImVec2 gp, hp;
+    auto near = [&](ImVec2 a) { return std::hypot(a.x - mp.x, a.y - mp.y) <= 9.0; };
+    if (handles(gp, hp)) {
+      if (near(gp)) return void(drag = Drag::Goal);
+      if (near(hp)) return void(drag = Drag::Heading);
+    }
+    const int so = editor.selectedObstacle();
+    if (so >= 0 && editable()) {
+      const auto& vs = editor.scene().obstacles[static_cast<std::size_t>(so)].vertices;
+      for (std::size_t i = 0; i < vs.size(); ++i)
+        if (near(toPx(vs[i]))) {
+          drag_vertex = static_cast<int>(i);
+          return void(drag = Drag::Vertex);
+        }
+    }
+    const bool additive = ImGui::GetIO().KeyShift;
+    if (!editable()) {
+      // Running: pick by the shown positions, for the inspector.
+      AgentId hit = -1;
+      for (const Agent& a : sim.shown().agents) {
+        const AgentType& t = sim.world().types()[a.type_index];
+        if (norm(footprintCentreOf(t, a.state) - w) <= std::max(0.5 * t.length(), 0.4)) hit = a.id;
+      }
+      if (hit >= 0) editor.selectAgent(hit, additive);
+      else if (!additive) editor.clearSelection();
+      return;
+    }
+    const AgentId id = editor.agentAt(w, pick);
+    if (id >= 0) {
+      if (!editor.selectedAgents().count(id)) editor.selectAgent(id, additive);
+      drag = Drag::Move;
+      return;
+    }
+    const int ob = editor.obstacleAt(w, pick);
+    if (ob >= 0) {
+      editor.selectObstacle(ob);
+      drag = Drag::MoveObstacle;
+      return;
+    }
+    drag = Drag::Box;
+  }
+
+  void dragLeft(Vec2 w) {
+    const Vec2 d = w - drag_last_world;
+    switch (drag) {
+      case Drag::Move:
+        if (norm(d) > 0) editor.moveSelected(d, ImGui::GetIO().KeyCtrl);
+        break;
+      case Drag::Goal: editor.setGoal(singleSelection(), w); break;
+      case Drag::Heading: {
+        const AgentDef* a = editor.findAgent(singleSelection());
+        if (a && norm(w - a->position) > 1e-6)
+          editor.setHeading(a->id, std::atan2(w.y - a->position.y, w.x - a->position.x));
+        break;
+      }
+      case Drag::Vertex: editor.moveObstacleVertex(editor.selectedObstacle(), drag_vertex, w); break;
+      case Drag::MoveObstacle:
+        if (norm(d) > 0) editor.moveObstacle(editor.selectedObstacle(), d);
+        break;
+      default: break;
+    }
+  }
+
+  void endLeft(Vec2 w, ImVec2 mp) {
+    const double moved_px = std::hypot(mp.x - drag_start_px.x, mp.y - drag_start_px.y);
+    if (drag == Drag::Place) {
+      const Vec2 d = w - drag_start_world;
+      const double heading = moved_px > 6.0 ? std::atan2(d.y, d.x) : 0.0;
+      try {
+        editor.addAgent(place_type, drag_start_world, heading);
+      } catch (const std::exception& e) {
+        note(e.what());
+      }
+    } else if (drag == Drag::Box) {
+      if (moved_px > 4.0) editor.selectBox(drag_start_world, w, ImGui::GetIO().KeyShift);
+      else editor.selectAt(w, ImGui::GetIO().KeyShift, 6.0 / ppm);
+    }
+    editor.endMerge();
+    drag = Drag::None;
+  }
+
+  void drawViewportDecorations() {
+    ImDrawList* dl = ImGui::GetBackgroundDrawList();
+    const ImU32 handle = IM_COL32(255, 140, 0, 255), dark = IM_COL32(40, 40, 40, 255);
+    ImVec2 gp, hp;
+    if (handles(gp, hp)) {
+      const AgentDef* a = editor.findAgent(singleSelection());
+      const ImVec2 ap = toPx(a->position);
+      dl->AddLine(ap, gp, IM_COL32(200, 30, 30, 160), 1.5f);
+      dl->AddCircleFilled(gp, 7.f, IM_COL32(220, 40, 40, 255));
+      dl->AddCircle(gp, 7.f, dark, 0, 1.5f);
+      dl->AddLine(ap, hp, handle, 2.f);
+      dl->AddCircleFilled(hp, 6.f, handle);
+      dl->AddCircle(hp, 6.f, dark, 0, 1.5f);
+    }
+    const int so = editor.selectedObstacle();
+    if (so >= 0 && so < static_cast<int>(editor.scene().obstacles.size())) {
+      const auto& vs = editor.scene().obstacles[static_cast<std::size_t>(so)].vertices;
+      for (std::size_t i = 0; i < vs.size(); ++i) {
+        dl->AddLine(toPx(vs[i]), toPx(vs[(i + 1) % vs.size()]), handle, 2.f);
+        dl->AddRectFilled(ImVec2(toPx(vs[i]).x - 4, toPx(vs[i]).y - 4),
+                          ImVec2(toPx(vs[i]).x + 4, toPx(vs[i]).y + 4), handle);
+      }
+    }
+    if (!pending_polygon.empty()) {
+      for (std::size_t i = 0; i + 1 < pending_polygon.size(); ++i)
+        dl->AddLine(toPx(pending_polygon[i]), toPx(pending_polygon[i + 1]), dark, 2.f);
+      dl->AddLine(toPx(pending_polygon.back()), ImGui::GetIO().MousePos, IM_COL32(40, 40, 40, 120), 1.f);
+      for (const Vec2& v : pending_polygon) dl->AddCircleFilled(toPx(v), 4.f, dark);
+    }
+    if (drag == Drag::Box) {
+      const ImVec2 a = toPx(drag_start_world), b = ImGui::GetIO().MousePos;
+      dl->AddRectFilled(a, b, IM_COL32(60, 120, 255, 40));
+      dl->AddRect(a, b, IM_COL32(60, 120, 255, 200));
+    }
+    if (drag == Drag::Place) {
+      dl->AddLine(toPx(drag_start_world), ImGui::GetIO().MousePos, handle, 2.f);
+    }
+  }
+
+  // ---- panels ----
+  void menuBar() {
+    if (!ImGui::BeginMainMenuBar()) return;
+    menu_h = ImGui::GetWindowSize().y;
+    if (ImGui::BeginMenu("File")) {
+      if (ImGui::MenuItem("New", "Ctrl+N")) guarded(Pending::New);
+      if (ImGui::MenuItem("Open...", "Ctrl+O")) {
+        pending_open_path.clear();
+        guarded(Pending::Open);
+      }
+      if (ImGui::MenuItem("Save", "Ctrl+S")) save();
+      if (ImGui::MenuItem("Save As...", "Ctrl+Shift+S")) {
+        path_buffer = editor.path().empty() ? "untitled.json" : editor.path();
+        open_saveas_popup = true;
+      }
+      ImGui::Separator();
+      if (ImGui::MenuItem("Screenshot", "F12")) requestScreenshot();
+      if (ImGui::MenuItem("Copy CLI command")) copyCli();
+      ImGui::Separator();
+      if (ImGui::MenuItem("Quit", "Ctrl+Q")) guarded(Pending::Quit);
+      ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Edit")) {
+      if (ImGui::MenuItem(("Undo " + editor.undoLabel()).c_str(), "Ctrl+Z", false, editor.canUndo()))
+        editor.undo();
+      if (ImGui::MenuItem(("Redo " + editor.redoLabel()).c_str(), "Ctrl+Y", false, editor.canRedo()))
+        editor.redo();
+      ImGui::Separator();
+      if (ImGui::MenuItem("Duplicate", "Ctrl+D")) editor.duplicateSelected();
+      if (ImGui::MenuItem("Delete", "Del")) editor.deleteSelected();
+      if (ImGui::MenuItem("Agent types...", nullptr, show_types)) show_types = !show_types;
+      ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("View")) {
+      if (ImGui::MenuItem("Fit", "F")) fitScene();
+      ImGui::MenuItem("Bounding disks", nullptr, &view.agents.bounding_disks);
+      ImGui::MenuItem("Neighbour links", nullptr, &view.agents.neighbour_links);
+      ImGui::MenuItem("Agent ids", nullptr, &view.agents.ids);
+      ImGui::EndMenu();
+    }
+    ImGui::TextDisabled("|");
+    // Toolbar buttons in the menu bar (the end-to-end test clicks these).
+    if (ImGui::Button("Save")) save();
+    rect("button:save");
+    if (ImGui::Button("Shot")) requestScreenshot();
+    rect("button:screenshot");
+    if (ImGui::Button("Quit")) guarded(Pending::Quit);
+    rect("button:quit");
+    ImGui::TextDisabled("%s%s", editor.path().empty() ? "(unsaved scene)" : editor.path().c_str(),
+                        editor.dirty() ? " *" : "");
+    if (!status.empty() && glfwGetTime() - status_time < 6.0) {
+      ImGui::SameLine();
+      ImGui::TextColored(ImVec4(0.1f, 0.45f, 0.1f, 1.f), "%s", status.substr(0, status.find('\n')).c_str());
+    }
+    ImGui::EndMainMenuBar();
+  }
+
+  void copyCli() {
+    const std::string cmd = sim.cliCommand(editor.path());
+    ImGui::SetClipboardText(cmd.c_str());
+    note("copied: " + cmd + (editor.dirty() ? "  (save the scene first: it has unsaved edits)" : ""));
+  }
+
+  void leftPanel() {
+    ImGui::SetNextWindowPos(ImVec2(0, menu_h), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(kLeftW, fb_h - menu_h), ImGuiCond_Always);
+    ImGui::Begin("Editor", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                        ImGuiWindowFlags_NoCollapse);
+    ImGui::TextUnformatted("Tool");
+    int t = static_cast<int>(tool);
+    ImGui::RadioButton("Select (S)", &t, 0);
+    rect("tool:select");
+    ImGui::SameLine();
+    ImGui::RadioButton("Agent (A)", &t, 1);
+    rect("tool:agent");
+    ImGui::SameLine();
+    ImGui::RadioButton("Obstacle (O)", &t, 2);
+    rect("tool:obstacle");
+    tool = static_cast<Tool>(t);
+    if (tool == Tool::Agent) {
+      typeCombo("place type", place_type, false);
+      ImGui::TextWrapped("Click to place; drag to set the heading.");
+    } else if (tool == Tool::Obstacle) {
+      ImGui::TextWrapped("Click to add vertices; right-click or Enter closes, Esc cancels.");
+    } else {
+      ImGui::TextWrapped("Click/box-select, drag to move (Ctrl: with goals), drag the red handle "
+                         "for the goal, the orange one for the heading. Wheel zooms, right-drag pans.");
+    }
+    if (!editable())
+      ImGui::TextColored(ImVec4(0.7f, 0.3f, 0.f, 1.f), "Running: Reset (R) to edit at t = 0");
+    ImGui::Separator();
+
+    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) sceneFields();
+    if (ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) selectionFields();
+    ImGui::End();
+  }
+
+  bool typeCombo(const char* label, std::string& value, bool with_agent_types) {
+    bool changed = false;
+    if (ImGui::BeginCombo(label, value.c_str())) {
+      for (const AgentType& ty : editor.scene().types) {
+        if (!with_agent_types && ty.name.find('#') != std::string::npos) continue;
+        if (ImGui::Selectable(ty.name.c_str(), ty.name == value)) {
+          value = ty.name;
+          changed = true;
+        }
+      }
+      ImGui::EndCombo();
+    }
+    return changed;
+  }
+
+  void sceneFields() {
+    const Scene& s = editor.scene();
+    std::string name = s.name;
+    if (ImGui::InputText("name", &name))
+      editor.editScene("name", [&](Scene& sc) { sc.name = name; }, "name");
+    if (ImGui::IsItemDeactivated()) editor.endMerge();
+    double dur = s.duration;
+    if (ImGui::InputDouble("duration (s)", &dur, 1, 10, "%.1f") && dur > 0)
+      editor.editScene("duration", [&](Scene& sc) { sc.duration = dur; }, "duration");
+    int seed = static_cast<int>(s.seed);
+    if (ImGui::InputInt("scene seed", &seed) && seed >= 0)
+      editor.editScene("seed", [&](Scene& sc) { sc.seed = static_cast<std::uint64_t>(seed); }, "seed");
+    double b[4] = {s.bounds_min.x, s.bounds_min.y, s.bounds_max.x, s.bounds_max.y};
+    if (ImGui::InputScalarN("bounds", ImGuiDataType_Double, b, 4, nullptr, nullptr, "%.0f"))
+      if (!editor.setBounds({b[0], b[1]}, {b[2], b[3]})) note("bounds: max must exceed min");
+    if (ImGui::IsItemDeactivated()) editor.endMerge();
+    ImGui::Text("%zu agents, %zu obstacles, %zu types", s.agents.size(), s.obstacles.size(),
+                s.types.size());
+    if (ImGui::Button("Agent types...")) show_types = true;
+    rect("button:types");
+  }
+
+  void selectionFields() {
+    const auto& sel = editor.selectedAgents();
+    if (sel.empty() && editor.selectedObstacle() < 0) {
+      ImGui::TextDisabled("nothing selected");
+      return;
+    }
+    if (sel.size() > 1) {
+      ImGui::Text("%zu agents selected", sel.size());
+    } else if (sel.size() == 1) {
+      const AgentDef* a = editor.findAgent(*sel.begin());
+      if (!a) return;
+      const AgentId id = a->id;
+      ImGui::Text("agent %lld", static_cast<long long>(id));
+      std::string type = a->type.substr(0, a->type.find('#'));
+      if (typeCombo("type", type, false)) {
+        editor.clearAgentOverride(id);
+        editor.editAgent(id, "type", [&](AgentDef& d) { d.type = type; });
+      }
+      double pos[2] = {a->position.x, a->position.y};
+      if (ImGui::DragScalarN("position (m)", ImGuiDataType_Double, pos, 2, 0.05f))
+        editor.editAgent(id, "position", [&](AgentDef& d) { d.position = {pos[0], pos[1]}; }, "pos");
+      double hd = a->heading * kDeg;
+      if (ImGui::DragScalar("heading (deg)", ImGuiDataType_Double, &hd, 0.5f))
+        editor.setHeading(id, hd / kDeg);
+      double sp = a->speed;
+      const double zero = 0.0, hundred = 60.0;
+      if (ImGui::DragScalar("speed (m/s)", ImGuiDataType_Double, &sp, 0.05f, &zero, &hundred, "%.2f"))
+        editor.editAgent(id, "speed", [&](AgentDef& d) { d.speed = sp; }, "speed");
+      double goal[2] = {a->goal.x, a->goal.y};
+      if (ImGui::DragScalarN("goal (m)", ImGuiDataType_Double, goal, 2, 0.05f))
+        editor.setGoal(id, {goal[0], goal[1]});
+      double tol = a->goal_tolerance;
+      const double tmin = 0.05, tmax = 20.0;
+      if (ImGui::DragScalar("goal tolerance (m)", ImGuiDataType_Double, &tol, 0.02f, &tmin, &tmax, "%.2f"))
+        editor.editAgent(id, "goal tolerance", [&](AgentDef& d) { d.goal_tolerance = tol; }, "tol");
+      double ps = a->preferred_speed;
+      if (ImGui::DragScalar("preferred speed (m/s)", ImGuiDataType_Double, &ps, 0.05f, &zero, &hundred, "%.2f"))
+        editor.editAgent(id, "preferred speed", [&](AgentDef& d) { d.preferred_speed = ps; }, "pref");
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("0 = the method's default (AutoRVO: v_max/2)");
+      if (ImGui::TreeNode("Overrides (this agent only)")) {
+        const int ti = typeIndexOf(editor.scene(), a->type);
+        if (ti >= 0) {
+          AgentType ty = editor.scene().types[static_cast<std::size_t>(ti)];
+          if (typeDynamics(ty, "ov"))
+            editor.editAgentOverride(id, [&](AgentType& t) {
+              const std::string n = t.name;
+              t = ty;
+              t.name = n;
+            }, "ovr");
+        }
+        if (a->type.find('#') != std::string::npos && ImGui::Button("Clear overrides"))
+          editor.clearAgentOverride(id);
+        ImGui::TreePop();
+      }
+      if (ImGui::IsAnyItemActive() == false) editor.endMerge();
+    }
+    if (!sel.empty()) {
+      if (ImGui::Button("Duplicate")) editor.duplicateSelected();
+      ImGui::SameLine();
+      if (ImGui::Button("Delete")) editor.deleteSelected();
+    }
+    const int ob = editor.selectedObstacle();
+    if (ob >= 0) {
+      ImGui::Text("obstacle %d", ob);
+      const auto vs = editor.scene().obstacles[static_cast<std::size_t>(ob)].vertices;
+      for (std::size_t i = 0; i < vs.size(); ++i) {
+        ImGui::PushID(static_cast<int>(i));
+        double v[2] = {vs[i].x, vs[i].y};
+        if (ImGui::DragScalarN("##v", ImGuiDataType_Double, v, 2, 0.05f))
+          editor.moveObstacleVertex(ob, static_cast<int>(i), {v[0], v[1]});
+        ImGui::SameLine();
+        if (ImGui::SmallButton("+")) {
+          const Vec2 next = vs[(i + 1) % vs.size()];
+          editor.insertObstacleVertex(ob, static_cast<int>(i), 0.5 * (vs[i] + next));
+        }
+        ImGui::SameLine();
+        if (ImGui::SmallButton("-")) editor.removeObstacleVertex(ob, static_cast<int>(i));
+        ImGui::PopID();
+      }
+      if (ImGui::Button("Delete obstacle")) editor.deleteObstacle(ob);
+    }
+  }
+
+  /// Per-type fields; returns true when `t` changed.
+  bool typeDynamics(AgentType& t, const char* id) {
+    ImGui::PushID(id);
+    bool ch = false;
+    auto field = [&](const char* label, double& v, double lo, double hi, double scale = 1.0,
+                     const char* fmt = "%.3f") {
+      double shown = v * scale;
+      const double a = lo * scale, b = hi * scale;
+      if (ImGui::DragScalar(label, ImGuiDataType_Double, &shown, 0.01f * static_cast<float>(b - a) / 10.f,
+                            &a, &b, fmt)) {
+        v = shown / scale;
+        ch = true;
+      }
+    };
+    field("v_max (m/s)", t.v_max, 0.05, 60.0);
+    field("a_max (m/s2)", t.a_max, 0.05, 20.0);
+    field("b_max (m/s2)", t.b_max, 0.05, 20.0);
+    if (t.motion == MotionModel::Car) {
+      field("phi_max (deg)", t.phi_max, 0.01, 1.55, kDeg, "%.2f");
+      field("phi_rate_max (deg/s)", t.phi_rate_max, 0.01, 6.0, kDeg, "%.2f");
+      field("wheelbase L (m)", t.wheelbase, 0.1, 20.0);
+    }
+    field("width (m)", t.width, 0.05, 10.0);
+    field("body_x_min (m)", t.body_x_min, -20.0, 20.0);
+    field("body_x_max (m)", t.body_x_max, -20.0, 20.0);
+    field("bounding radius (m)", t.bounding_radius, 0.05, 20.0);
+    int code = t.type_code;
+    if (ImGui::SliderInt("type_code", &code, 1, 100)) {
+      t.type_code = code;
+      ch = true;
+    }
+    if (ImGui::ColorEdit3("colour", t.color.data())) ch = true;
+    ImGui::PopID();
+    return ch;
+  }
+
+  void typesWindow() {
+    if (!show_types) return;
+    ImGui::SetNextWindowPos(ImVec2(kLeftW + 10, menu_h + 10), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(420, 560), ImGuiCond_FirstUseEver);
+    if (!ImGui::Begin("Agent types", &show_types)) return ImGui::End();
+    typeCombo("type", type_sel, true);
+    const int ti = typeIndexOf(editor.scene(), type_sel);
+    if (ti < 0) {
+      type_sel = editor.scene().types.front().name;
+      return ImGui::End();
+    }
+    static std::string new_name;
+    ImGui::InputText("##newname", &new_name);
+    ImGui::SameLine();
+    if (ImGui::Button("New type from this")) {
+      if (editor.addType(new_name, type_sel)) type_sel = new_name;
+      else note("type name must be new, non-empty and without '#'");
+    }
+    AgentType ty = editor.scene().types[static_cast<std::size_t>(ti)];
+    if (typeDynamics(ty, "type"))
+      editor.editType(type_sel, "edit type " + type_sel, [&](AgentType& t) { t = ty; }, "typefields");
+    ImGui::Separator();
+    ImGui::TextUnformatted("CTMAT circles (body frame: x forward, y left; m)");
+    const auto circles = ty.shape.circles;
+    for (std::size_t i = 0; i < circles.size(); ++i) {
+      ImGui::PushID(static_cast<int>(i));
+      double c[3] = {circles[i].c.x, circles[i].c.y, circles[i].r};
+      ImGui::SetNextItemWidth(230);
+      if (ImGui::DragScalarN("##c", ImGuiDataType_Double, c, 3, 0.01f) && c[2] > 0.0)
+        editor.setTypeCircle(type_sel, static_cast<int>(i), Circle{{c[0], c[1]}, c[2]}, "circle");
+      ImGui::SameLine();
+      ImGui::Text("%zu", i);
+      ImGui::SameLine();
+      if (ImGui::SmallButton("remove")) editor.removeTypeCircle(type_sel, static_cast<int>(i));
+      ImGui::PopID();
+    }
+    if (ImGui::Button("Add circle")) {
+      const Circle last = circles.empty() ? Circle{{0, 0}, 0.3} : circles.back();
+      editor.addTypeCircle(type_sel, Circle{last.c + Vec2{0.3, 0.0}, last.r});
+    }
+    ImGui::TextUnformatted("Edges (tuples)");
+    const auto edges = ty.shape.edges;
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      ImGui::PushID(1000 + static_cast<int>(e));
+      ImGui::Text("%d - %d", edges[e].first, edges[e].second);
+      ImGui::SameLine();
+      if (ImGui::SmallButton("remove")) editor.removeTypeEdge(type_sel, static_cast<int>(e));
+      ImGui::PopID();
+    }
+    static int ei = 0, ej = 1;
+    ImGui::SetNextItemWidth(120);
+    ImGui::InputInt2("##edge", &ei);
+    ImGui::SameLine();
+    if (ImGui::Button("Add edge") && !editor.addTypeEdge(type_sel, ei, ej))
+      note("edge needs two different existing circles, not already joined");
+    if (ImGui::IsAnyItemActive() == false) editor.endMerge();
+    shapePreview(ty);
+    ImGui::End();
+  }
+
+  /// The CTMAT drawn live: circles (outlines), tuple hulls (tangent lines), body box, axes.
+  void shapePreview(const AgentType& t) {
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    const ImVec2 size(avail.x, std::max(140.f, std::min(avail.y, 220.f)));
+    const ImVec2 p0 = ImGui::GetCursorScreenPos();
+    ImGui::InvisibleButton("preview", size);
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    dl->AddRectFilled(p0, ImVec2(p0.x + size.x, p0.y + size.y), IM_COL32(255, 255, 255, 255));
+    const double half_w = std::max(std::abs(t.body_x_max - t.body_x_min) * 0.6 + 0.5, t.width);
+    const double cx = 0.5 * (t.body_x_min + t.body_x_max);
+    const double s = std::min(size.x / (2.0 * half_w), size.y / (1.6 * t.width + 1.0));
+    auto P = [&](Vec2 b) {
+      return ImVec2(static_cast<float>(p0.x + size.x * 0.5 + (b.x - cx) * s),
+                    static_cast<float>(p0.y + size.y * 0.5 - b.y * s));
+    };
+    dl->AddRect(P({t.body_x_min, 0.5 * t.width}), P({t.body_x_max, -0.5 * t.width}),
+                IM_COL32(150, 150, 150, 255));
+    const ImU32 fill = IM_COL32(static_cast<int>(t.color[0] * 255), static_cast<int>(t.color[1] * 255),
+                                static_cast<int>(t.color[2] * 255), 255);
+    for (const Tuple& tu : t.shape.tuples()) {
+      // Outer tangents of the two discs.
+      const Vec2 d = tu.b.c - tu.a.c;
+      const double L = norm(d);
+      if (L > 1e-9 && L > std::abs(tu.a.r - tu.b.r)) {
+        const Vec2 u = (1.0 / L) * d, n{-u.y, u.x};
+        const double sb = (tu.a.r - tu.b.r) / L, cb = std::sqrt(std::max(0.0, 1.0 - sb * sb));
+        for (double side : {1.0, -1.0}) {
+          const Vec2 m = sb * u + side * cb * n;
+          dl->AddLine(P(tu.a.c + tu.a.r * m), P(tu.b.c + tu.b.r * m), fill, 2.f);
+        }
+      }
+    }
+    for (std::size_t i = 0; i < t.shape.circles.size(); ++i) {
+      const Circle& c = t.shape.circles[i];
+      dl->AddCircle(P(c.c), static_cast<float>(c.r * s), fill, 0, 2.f);
+      char lbl[24];
+      std::snprintf(lbl, sizeof lbl, "%zu", i);
+      dl->AddText(P(c.c), IM_COL32(0, 0, 0, 255), lbl);
+    }
+    dl->AddLine(P({0, 0}), P({0.5, 0}), IM_COL32(200, 0, 0, 255), 1.5f);
+    dl->AddLine(P({0, 0}), P({0, 0.5}), IM_COL32(0, 150, 0, 255), 1.5f);
+  }
+
+  void rightPanel() {
+    const float x = fb_w - kRightW;
+    const float h_sim = 250.f;
+    const float h_avail = fb_h - menu_h;
+    const float h_params = std::max(150.f, 0.42f * (h_avail - h_sim));
+    ImGui::SetNextWindowPos(ImVec2(x, menu_h), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(kRightW, h_sim), ImGuiCond_Always);
+    ImGui::Begin("Simulation", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                            ImGuiWindowFlags_NoCollapse);
+    simulationPanel();
+    ImGui::End();
+    ImGui::SetNextWindowPos(ImVec2(x, menu_h + h_sim), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(kRightW, h_params), ImGuiCond_Always);
+    ImGui::Begin("Parameters", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                            ImGuiWindowFlags_NoCollapse);
+    parametersPanel();
+    ImGui::End();
+    ImGui::SetNextWindowPos(ImVec2(x, menu_h + h_sim + h_params), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(kRightW, h_avail - h_sim - h_params), ImGuiCond_Always);
+    ImGui::Begin("Inspector", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                           ImGuiWindowFlags_NoCollapse);
+    inspectorPanel();
+    ImGui::End();
+  }
+
+  void simulationPanel() {
+    if (ImGui::Button(playing ? "Pause" : "Play", ImVec2(60, 0))) playing = !playing;
+    rect("button:play");
+    ImGui::SameLine();
+    if (ImGui::Button("Step")) {
+      playing = false;
+      sim.step();
+    }
+    rect("button:step");
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) resetSim();
+    rect("button:reset");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110);
+    ImGui::SliderFloat("speed", &speed, 0.1f, 8.f, "x%.2f", ImGuiSliderFlags_Logarithmic);
+    // Method switch (from the registry).
+    std::string m = sim.method();
+    ImGui::SetNextItemWidth(130);
+    if (ImGui::BeginCombo("method", m.c_str())) {
+      for (const auto& e : MethodRegistry::instance().all())
+        if (ImGui::Selectable(e.name.c_str(), e.name == m)) {
+          sim.setMethod(e.name);
+          inspect_key = ~0ull;
+        }
+      ImGui::EndCombo();
+    }
+    rect("combo:method");
+    ImGui::SameLine();
+    int seed = static_cast<int>(sim.seed());
+    ImGui::SetNextItemWidth(90);
+    if (ImGui::InputInt("seed", &seed) && seed >= 0) {
+      sim.setSeed(static_cast<std::uint64_t>(seed));
+      resetSim();
+    }
+    // Timeline.
+    const int n = static_cast<int>(sim.timeline().size());
+    int cur = sim.cursor();
+    ImGui::SetNextItemWidth(-60);
+    if (ImGui::SliderInt("##timeline", &cur, 0, std::max(0, n - 1), "")) {
+      playing = false;
+      sim.scrub(cur);
+    }
+    rect("slider:timeline");
+    ImGui::SameLine();
+    ImGui::Text("%.2f s", sim.shown().time);
+    if (!sim.atLiveEnd())
+      ImGui::TextColored(ImVec4(0.7f, 0.3f, 0.f, 1.f), "scrubbed: Play/Step continues from here");
+    ImGui::Separator();
+    const Stats& st = sim.stats();
+    ImGui::Text("t = %.2f s   step %llu   agents %d   at goal %d", sim.world().time(),
+                static_cast<unsigned long long>(sim.world().stepCount()), st.agents, st.at_goal);
+    const ImVec4 bad(0.85f, 0.1f, 0.1f, 1.f), ok(0.1f, 0.5f, 0.1f, 1.f);
+    ImGui::TextColored(st.collision_pairs + st.obstacle_hits > 0 ? bad : ok,
+                       "collisions now %d (+%d obstacle)   distinct since reset %d", st.collision_pairs,
+                       st.obstacle_hits, st.collisions_total);
+    ImGui::Text("min separation now %s   run %s", fmtDist(st.min_separation).c_str(),
+                fmtDist(st.min_separation_run).c_str());
+    ImGui::Text("step %.2f ms   decide %.1f us/agent", st.step_ms, st.decide_us);
+    ImGui::Separator();
+    ImGui::TextUnformatted("Overlays:");
+    ImGui::SameLine();
+    ImGui::Checkbox("fans", &view.inspection.fans);
+    ImGui::SameLine();
+    ImGui::Checkbox("samples", &view.inspection.samples);
+    ImGui::SameLine();
+    ImGui::Checkbox("links", &view.inspection.neighbours);
+    ImGui::SameLine();
+    ImGui::Checkbox("h/d", &view.inspection.directions);
+    ImGui::Checkbox("later fans", &view.inspection.fans_later);
+    ImGui::SameLine();
+    ImGui::Checkbox("label", &view.inspection.labels);
+    ImGui::SameLine();
+    float tr = static_cast<float>(view.trails_s);
+    ImGui::SetNextItemWidth(90);
+    if (ImGui::SliderFloat("trails s", &tr, 0.f, 20.f, "%.0f")) view.trails_s = tr;
+  }
+
+  static std::string fmtDist(double d) {
+    if (!std::isfinite(d)) return "-";
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f m", d);
+    return b;
+  }
+
+  void parametersPanel() {
+    if (ImGui::Button("Copy CLI command")) copyCli();
+    rect("button:copy-cli");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("%s", sim.cliCommand(editor.path()).c_str());
+    ImGui::SameLine();
+    if (ImGui::Button("Store in scene")) editor.setSceneParams(sim.params());
+    rect("button:store-params");
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("write these values into the scene's \"params\" (undoable)");
+    ImGui::SameLine();
+    if (ImGui::Button("Revert")) sim.setParams(editor.scene().params);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("back to the scene's parameter values");
+    ImGui::SetNextItemWidth(-1);
+    ImGui::InputTextWithHint("##filter", "filter (e.g. autorvo.)", &param_filter);
+    // One widget per entry of the parameter table, grouped by prefix; nothing is hand-listed.
+    std::string group;
+    bool group_open = false;
+    for (const ParamSpec& spec : ParamTable::instance().all()) {
+      if (!param_filter.empty() && spec.name.find(param_filter) == std::string::npos) continue;
+      const std::string g = spec.name.substr(0, spec.name.find('.'));
+      if (g != group) {
+        if (group_open) ImGui::TreePop();
+        group = g;
+        ImGui::SetNextItemOpen(g == sim.method() || !param_filter.empty(), ImGuiCond_Once);
+        group_open = ImGui::TreeNode(g.c_str());
+      }
+      if (!group_open) continue;
+      paramWidget(spec);
+    }
+    if (group_open) ImGui::TreePop();
+  }
+
+  void paramWidget(const ParamSpec& spec) {
+    ImGui::PushID(spec.name.c_str());
+    const std::string short_name = spec.name.substr(spec.name.find('.') + 1);
+    const std::string label =
+        short_name + (spec.units.empty() || spec.units == "1" ? "" : " (" + spec.units + ")");
+    double v = sim.params().get(spec.name);
+    const double def = spec.default_value;
+    bool changed = false;
+    ImGui::SetNextItemWidth(150);
+    switch (spec.kind) {
+      case ParamKind::Real: {
+        const bool finite = std::isfinite(spec.min) && std::isfinite(spec.max) &&
+                            spec.max - spec.min < 1e7;
+        if (finite) {
+          const bool logscale = spec.min > 0 && spec.max / spec.min > 100;
+          changed = ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &v, &spec.min, &spec.max,
+                                        "%.4g", logscale ? ImGuiSliderFlags_Logarithmic : 0);
+        } else {
+          changed = ImGui::InputDouble(label.c_str(), &v, 0, 0, "%.6g", ImGuiInputTextFlags_EnterReturnsTrue);
+        }
+        break;
+      }
+      case ParamKind::Int: {
+        int i = static_cast<int>(v);
+        if (spec.max - spec.min <= 1000) {
+          const int lo = static_cast<int>(spec.min), hi = static_cast<int>(spec.max);
+          changed = ImGui::SliderInt(label.c_str(), &i, lo, hi);
+        } else {
+          changed = ImGui::InputInt(label.c_str(), &i);
+        }
+        v = i;
+        break;
+      }
+      case ParamKind::Bool: {
+        bool b = v != 0.0;
+        changed = ImGui::Checkbox(label.c_str(), &b);
+        v = b ? 1.0 : 0.0;
+        break;
+      }
+      case ParamKind::Choice: {
+        int c = static_cast<int>(v);
+        const std::string cur = c >= 0 && c < static_cast<int>(spec.choices.size()) ? spec.choices[c] : "?";
+        if (ImGui::BeginCombo(label.c_str(), cur.c_str())) {
+          for (std::size_t k = 0; k < spec.choices.size(); ++k)
+            if (ImGui::Selectable(spec.choices[k].c_str(), static_cast<int>(k) == c)) {
+              v = static_cast<double>(k);
+              changed = true;
+            }
+          ImGui::EndCombo();
+        }
+        break;
+      }
+    }
+    rect("param:" + spec.name);
+    if (ImGui::IsItemHovered()) {
+      ImGui::BeginTooltip();
+      ImGui::PushTextWrapPos(360);
+      ImGui::Text("%s", spec.name.c_str());
+      ImGui::TextWrapped("%s", spec.doc.c_str());
+      if (spec.kind == ParamKind::Real || spec.kind == ParamKind::Int)
+        ImGui::TextDisabled("range [%g, %g] %s, default %g", spec.min, spec.max, spec.units.c_str(), def);
+      ImGui::TextDisabled("right-click: reset to default");
+      ImGui::PopTextWrapPos();
+      ImGui::EndTooltip();
+    }
+    if (ImGui::IsItemClicked(ImGuiMouseButton_Right)) {
+      v = def;
+      changed = true;
+    }
+    if (changed) {
+      const std::string err = sim.setParam(spec.name, v);
+      if (!err.empty()) note(err);
+      inspect_key = ~0ull;
+    }
+    if (v != sim.scene().params.get(spec.name)) {
+      ImGui::SameLine();
+      ImGui::TextColored(ImVec4(0.8f, 0.4f, 0.f, 1.f), "*");
+    }
+    ImGui::PopID();
+  }
+
+  void inspectorPanel() {
+    const AgentId id = singleSelection();
+    if (id < 0) {
+      ImGui::TextWrapped("Click an agent to inspect its decision: neighbours, fan spaces, every "
+                         "sampled candidate (coloured by cost; grey = over the speed limit, red = "
+                         "collision) and the chosen one.");
+      return;
+    }
+    const Agent* a = nullptr;
+    for (const Agent& x : sim.shown().agents)
+      if (x.id == id) a = &x;
+    if (!a) return ImGui::TextDisabled("agent %lld is not in the world", static_cast<long long>(id));
+    const AgentType& t = sim.world().types()[a->type_index];
+    const Vec2 c = footprintCentreOf(t, a->state);
+    ImGui::Text("agent %lld  %s  behaviour %s%s", static_cast<long long>(id), t.name.c_str(),
+                behaviourName(a->behaviour), a->reached_goal ? "  (at goal)" : "");
+    ImGui::Text("p (%.2f, %.2f) m  heading %.1f deg", c.x, c.y, a->state.theta * kDeg);
+    ImGui::Text("v %.2f m/s  controls u_t %.2f  u_phi %.2f", a->state.v, a->last_controls.u_t,
+                a->last_controls.u_phi);
+    ImGui::Text("goal (%.1f, %.1f)  distance %.2f m", a->goal.x, a->goal.y, norm(a->goal - c));
+    if (!sim.atLiveEnd()) return ImGui::TextDisabled("(inspection at the live end of the timeline)");
+    const Inspection& in = inspection;
+    if (in.agent < 0) {
+      ImGui::TextWrapped("The method '%s' has no inspector (AutoRVO fills one).", sim.method().c_str());
+      return;
+    }
+    ImGui::Separator();
+    ImGui::Text("neighbours %zu (D_n %.1f m)   gaps %zu   goal free now %s / later %s",
+                in.neighbours.size(), in.neighbour_range, in.gaps.size(), in.goal_free_now ? "yes" : "no",
+                in.goal_free_later ? "yes" : "no");
+    ImGui::Text("h %.1f deg  d %.1f deg%s%s%s%s", in.goal_direction * kDeg, in.preferred_direction * kDeg,
+                in.detour ? "  detour" : "", in.waited ? "  wait" : "", in.sped_up ? "  speed-up" : "",
+                in.escaped ? "  escape" : "");
+    ImGui::Text("v_max1 %s  v_max2 %.2f  v_max3 %.2f  -> v %.2f m/s",
+                std::isfinite(in.v_max1) ? std::to_string(in.v_max1).substr(0, 5).c_str() : "inf",
+                in.v_max2, in.v_max3, in.preferred_speed);
+    ImGui::Text("candidates %zu, feasible %d%s%s", in.candidates.size(), in.feasible_count,
+                in.relaxed ? "  (relaxed)" : "", in.fallback ? "  (FALLBACK)" : "");
+    if (in.chosen >= 0 && in.chosen < static_cast<int>(in.candidates.size())) {
+      const InspectedCandidate& ch = in.candidates[static_cast<std::size_t>(in.chosen)];
+      ImGui::Text("chosen v %.2f m/s  %s %.1f deg  F = %.4g", ch.v, in.pedestrian ? "theta" : "phi",
+                  ch.steer * kDeg, ch.cost);
+      ImGui::Text("f1..f5  %.3g  %.3g  %.3g  %.3g  %.3g", ch.f[0], ch.f[1], ch.f[2], ch.f[3], ch.f[4]);
+      ImGui::Text("weighted %.3g  %.3g  %.3g  %.3g  %.3g", ch.f_norm[0], ch.f_norm[1], ch.f_norm[2],
+                  ch.f_norm[3], ch.f_norm[4]);
+    }
+    if (ImGui::TreeNode("neighbours")) {
+      for (const InspectedNeighbour& n : in.neighbours)
+        ImGui::Text("%s %lld  gap %.2f  margin %.2f  buffer %.2f  w %.2f", n.obstacle ? "obstacle" : "agent",
+                    static_cast<long long>(n.obstacle ? n.index : n.id), n.gap, n.margin, n.buffer,
+                    n.type_weight);
+      ImGui::TreePop();
+    }
+    if (ImGui::TreeNode("candidates")) {
+      if (ImGui::BeginTable("cands", 5, ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY,
+                            ImVec2(0, 160))) {
+        ImGui::TableSetupColumn("v");
+        ImGui::TableSetupColumn("steer deg");
+        ImGui::TableSetupColumn("F");
+        ImGui::TableSetupColumn("clear m");
+        ImGui::TableSetupColumn("reject");
+        ImGui::TableHeadersRow();
+        for (std::size_t k = 0; k < in.candidates.size(); ++k) {
+          const InspectedCandidate& cd = in.candidates[k];
+          ImGui::TableNextRow();
+          ImGui::TableNextColumn();
+          ImGui::Text(static_cast<int>(k) == in.chosen ? "> %.2f" : "%.2f", cd.v);
+          ImGui::TableNextColumn();
+          ImGui::Text("%.1f", cd.steer * kDeg);
+          ImGui::TableNextColumn();
+          ImGui::Text("%.4g", cd.cost);
+          ImGui::TableNextColumn();
+          ImGui::Text("%.2f", cd.min_clearance);
+          ImGui::TableNextColumn();
+          ImGui::TextUnformatted(rejectReasonName(cd.reason));
+        }
+        ImGui::EndTable();
+      }
+      ImGui::TreePop();
+    }
+  }
+
+  void dialogs() {
+    if (open_unsaved_popup) ImGui::OpenPopup("Unsaved changes");
+    if (open_open_popup) {
+      path_buffer = editor.path().empty() ? "scenes/" : fs::path(editor.path()).parent_path().string() + "/";
+      ImGui::OpenPopup("Open scene");
+    }
+    if (open_saveas_popup) ImGui::OpenPopup("Save scene as");
+    open_unsaved_popup = open_open_popup = open_saveas_popup = false;
+
+    if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+      ImGui::Text("The scene has unsaved changes.");
+      if (ImGui::Button("Save")) {
+        ImGui::CloseCurrentPopup();
+        if (editor.path().empty()) {
+          path_buffer = "untitled.json";
+          open_saveas_popup = true;
+        } else if (saveTo("")) {
+          perform(pending);
+        }
+      }
+      rect("popup:save");
+      ImGui::SameLine();
+      if (ImGui::Button("Discard")) {
+        ImGui::CloseCurrentPopup();
+        perform(pending);
+      }
+      rect("popup:discard");
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel")) {
+        pending = Pending::None;
+        ImGui::CloseCurrentPopup();
+      }
+      rect("popup:cancel");
+      ImGui::EndPopup();
+    }
+    if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+      ImGui::SetNextItemWidth(420);
+      const bool enter = ImGui::InputText("path", &path_buffer, ImGuiInputTextFlags_EnterReturnsTrue);
+      // The .json files next to the typed path.
+      std::error_code ec;
+      const fs::path dir = fs::path(path_buffer).has_filename() && !fs::is_directory(path_buffer, ec)
+                               ? fs::path(path_buffer).parent_path()
+                               : fs::path(path_buffer);
+      ImGui::BeginChild("files", ImVec2(420, 200), true);
+      std::vector<std::string> files;
+      for (const auto& e : fs::directory_iterator(dir.empty() ? "." : dir, ec))
+        if (e.path().extension() == ".json") files.push_back(e.path().string());
+      std::sort(files.begin(), files.end());
+      for (const std::string& f : files)
+        if (ImGui::Selectable(f.c_str(), f == path_buffer)) path_buffer = f;
+      ImGui::EndChild();
+      if (ImGui::Button("Open") || enter) {
+        ImGui::CloseCurrentPopup();
+        openScene(path_buffer);
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+      ImGui::EndPopup();
+    }
+    if (ImGui::BeginPopupModal("Save scene as", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+      ImGui::SetNextItemWidth(420);
+      const bool enter = ImGui::InputText("path", &path_buffer, ImGuiInputTextFlags_EnterReturnsTrue);
+      if (ImGui::Button("Save") || enter) {
+        ImGui::CloseCurrentPopup();
+        if (saveTo(path_buffer) && pending != Pending::None) perform(pending);
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel")) {
+        pending = Pending::None;
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::EndPopup();
+    }
+  }
+
+  void timelineHint() {
+    ImDrawList* dl = ImGui::GetBackgroundDrawList();
+    char b[160];
+    std::snprintf(b, sizeof b, "%s  t = %.2f s  %s", sim.method().c_str(), sim.shown().time,
+                  playing ? "playing" : (editable() ? "editing (t = 0)" : "paused"));
+    dl->AddText(ImVec2(kLeftW + 10, fb_h - 22.f), IM_COL32(30, 30, 30, 255), b);
+  }
+
+  int frame() {
+    glfwPollEvents();
+    if (glfwWindowShouldClose(window)) {
+      glfwSetWindowShouldClose(window, GLFW_FALSE);
+      guarded(Pending::Quit);
+    }
+    glfwGetFramebufferSize(window, &fb_w, &fb_h);
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    layout.clear();
+
+    shortcuts();
+    menuBar();
+    leftPanel();
+    rightPanel();
+    typesWindow();
+    dialogs();
+    viewportInput();
+    syncSimulation();
+    updateInspection();
+    drawViewportDecorations();
+    timelineHint();
+    ImGui::Render();
+
+    buildView(sim, editor.selectedAgents(), &inspection, view, rs);
+    glViewport(0, 0, fb_w, fb_h);
+    render::Camera cam;
+    cam.width = fb_w;
+    cam.height = fb_h;
+    cam.centre = cam_centre;
+    cam.pixels_per_metre = ppm;
+    render::RenderStyle style;
+    style.legend = false;  // the panels cover the corners; the Agent types window shows colours
+    style.clock = false;
+    renderer.draw(rs, cam, style);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    ++frame_no;
+    const bool last = opt.frames >= 0 && frame_no >= opt.frames;
+    if (last && !opt.screenshot.empty()) requestScreenshot(opt.screenshot);
+    if (screenshot_requested) {
+      writeScreenshot();
+      screenshot_requested = false;
+    }
+    glfwSwapBuffers(window);
+    if (frame_no % 10 == 2 || last) writeLayout();
+    return last || should_quit;
+  }
+};
+
+}  // namespace
+
+int runApp(const AppOptions& opt) {
+  initialiseRegistry();
+  auto app = std::make_unique<App>();
+  App& a = *app;
+  a.opt = opt;
+  a.show_types = opt.show_types;
+  if (opt.tool == "agent") a.tool = Tool::Agent;
+  if (opt.tool == "obstacle") a.tool = Tool::Obstacle;
+
+  // Scene and parameters first: bad input fails before a window opens.
+  if (!opt.scene.empty()) {
+    try {
+      a.editor.open(opt.scene);
+    } catch (const InputErrors& e) {
+      for (const InputError& err : e.errors()) std::cerr << err.format() << "\n";
+      return 3;
+    }
+  }
+  try {
+    a.sim.load(a.editor.scene());
+  } catch (const std::exception& e) {
+    std::cerr << "autorvo-gui: " << e.what() << "\n";
+    return 3;
+  }
+  if (!opt.method.empty() && !a.sim.setMethod(opt.method)) {
+    std::cerr << "autorvo-gui: unknown method '" << opt.method << "'\n";
+    return 2;
+  }
+  for (const auto& [k, v] : opt.sets) {
+    ParamSet p = a.sim.params();
+    if (!ParamTable::instance().find(k)) {
+      std::cerr << "autorvo-gui: --set: unknown parameter '" << k << "' (did you mean '"
+                << ParamTable::instance().nearest(k) << "'?)\n";
+      return 2;
+    }
+    if (auto e = p.setFromString(k, v)) {
+      std::cerr << "autorvo-gui: --set " << k << ": " << *e << "\n";
+      return 2;
+    }
+    a.sim.setParams(p);
+  }
+  a.sim_revision = a.editor.revision();
+  if (opt.steps > 0) a.sim.run(opt.steps);
+  if (opt.inspect >= 0) a.editor.selectAgent(opt.inspect);
+  a.playing = opt.play;
+
+  if (!glfwInit()) {
+    std::cerr << "autorvo-gui: cannot open a display (glfwInit failed; DISPLAY="
+              << (std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "unset")
+              << "). Headless runs: autorvo run --frames.\n";
+    return 77;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  a.window = glfwCreateWindow(opt.width, opt.height, "autorvo-gui", nullptr, nullptr);
+  if (!a.window) {
+    std::cerr << "autorvo-gui: cannot create a GL 3.3 core window\n";
+    glfwTerminate();
+    return 77;
+  }
+  glfwSetWindowPos(a.window, 0, 0);
+  glfwMakeContextCurrent(a.window);
+  glfwSwapInterval(opt.frames >= 0 || opt.steps_per_frame > 0 ? 0 : 1);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // fixed layout; no imgui.ini next to the user's files
+  ImGui::StyleColorsLight();
+  ImGui_ImplGlfw_InitForOpenGL(a.window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  std::string err;
+  int rc = 0;
+  if (!a.renderer.init(&err)) {
+    std::cerr << "autorvo-gui: renderer: " << err << "\n";
+    rc = 1;
+  } else {
+    glfwGetFramebufferSize(a.window, &a.fb_w, &a.fb_h);
+    a.menu_h = 19.f;
+    if (!opt.view.empty()) {
+      render::ViewRect v;
+      if (std::string e = render::parseViewRect(opt.view, v); !e.empty()) {
+        std::cerr << "autorvo-gui: --view: " << e << "\n";
+        rc = 2;
+      } else {
+        a.fitView(v);
+      }
+    } else {
+      a.fitScene();
+    }
+    while (rc == 0 && !a.frame()) {
+    }
+    a.renderer.shutdown();
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(a.window);
+  glfwTerminate();
+  return rc;
+}
+
+}  // namespace arvo::gui

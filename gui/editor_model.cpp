@@ -1,0 +1,446 @@
+#include "gui/editor_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "autorvo/registry.hpp"
+#include "engine/io.hpp"
+
+namespace arvo::gui {
+
+void initialiseRegistry() {
+  registerEngineParams();
+  registerAll();
+}
+
+Scene emptyScene() {
+  initialiseRegistry();
+  Scene s;
+  s.name = "untitled";
+  s.types = builtinTypes();
+  s.params = ParamSet::defaults();
+  return s;
+}
+
+int typeIndexOf(const Scene& scene, const std::string& type) {
+  for (std::size_t i = 0; i < scene.types.size(); ++i)
+    if (scene.types[i].name == type) return static_cast<int>(i);
+  return -1;
+}
+
+PlacedShape agentShape(const Scene& scene, const AgentDef& a) {
+  const int ti = typeIndexOf(scene, a.type);
+  if (ti < 0) return {};
+  const AgentType& t = scene.types[static_cast<std::size_t>(ti)];
+  const Pose pose{a.position - rotate(t.footprintCentre(), a.heading), a.heading};
+  return placeShape(t.shape, pose);
+}
+
+Editor::Editor() { scene_ = emptyScene(); }
+
+void Editor::newScene() { setDocument(emptyScene(), ""); }
+
+void Editor::open(const std::string& path) {
+  initialiseRegistry();
+  Scene s = loadScene(path, builtinTypes());  // throws InputErrors; document untouched then
+  setDocument(std::move(s), path);
+}
+
+void Editor::setDocument(Scene scene, const std::string& path) {
+  scene_ = std::move(scene);
+  path_ = path;
+  undo_.clear();
+  redo_.clear();
+  merge_key_.clear();
+  revision_ = saved_revision_ = next_revision_++;
+  clearSelection();
+}
+
+void Editor::save(const std::string& path) {
+  const std::string target = path.empty() ? path_ : path;
+  if (target.empty()) throw std::runtime_error("no file name: use Save As");
+  writeFileAtomic(target, sceneToJson(scene_));
+  path_ = target;
+  scene_.path = target;
+  saved_revision_ = revision_;
+  merge_key_.clear();
+}
+
+void Editor::checkpoint(const std::string& label, const std::string& merge) {
+  redo_.clear();
+  if (!merge.empty() && merge == merge_key_ && !undo_.empty()) return;  // same drag/slider
+  undo_.push_back({label, scene_, sel_agents_, sel_obstacle_, revision_});
+  merge_key_ = merge;
+  // History is bounded; the oldest steps go first.
+  if (undo_.size() > 500) undo_.erase(undo_.begin());
+}
+
+void Editor::touched() {
+  revision_ = next_revision_++;
+  pruneSelection();
+}
+
+bool Editor::undo() {
+  if (undo_.empty()) return false;
+  Entry e = std::move(undo_.back());
+  undo_.pop_back();
+  redo_.push_back({e.label, scene_, sel_agents_, sel_obstacle_, revision_});
+  scene_ = std::move(e.scene);
+  sel_agents_ = e.sel_agents;
+  sel_obstacle_ = e.sel_obstacle;
+  revision_ = e.revision;
+  merge_key_.clear();
+  pruneSelection();
+  return true;
+}
+
+bool Editor::redo() {
+  if (redo_.empty()) return false;
+  Entry e = std::move(redo_.back());
+  redo_.pop_back();
+  undo_.push_back({e.label, scene_, sel_agents_, sel_obstacle_, revision_});
+  scene_ = std::move(e.scene);
+  sel_agents_ = e.sel_agents;
+  sel_obstacle_ = e.sel_obstacle;
+  revision_ = e.revision;
+  merge_key_.clear();
+  pruneSelection();
+  return true;
+}
+
+// ---- selection ----
+
+void Editor::clearSelection() {
+  sel_agents_.clear();
+  sel_obstacle_ = -1;
+}
+
+void Editor::selectAgent(AgentId id, bool additive) {
+  if (!additive) clearSelection();
+  if (!findAgent(id)) return;
+  if (additive && sel_agents_.count(id)) sel_agents_.erase(id);
+  else sel_agents_.insert(id);
+  sel_obstacle_ = -1;
+}
+
+void Editor::selectObstacle(int index) {
+  clearSelection();
+  if (index >= 0 && index < static_cast<int>(scene_.obstacles.size())) sel_obstacle_ = index;
+}
+
+AgentId Editor::agentAt(Vec2 p, double pick) const {
+  // Last agent first: it is drawn on top.
+  for (auto it = scene_.agents.rbegin(); it != scene_.agents.rend(); ++it) {
+    if (norm(it->position - p) <= pick) return it->id;
+    const PlacedShape s = agentShape(scene_, *it);
+    for (const Tuple& t : s.tuples)
+      if (signedDistanceToTuple(t, p) <= 0.0) return it->id;
+  }
+  return -1;
+}
+
+int Editor::obstacleAt(Vec2 p, double pick) const {
+  for (int i = static_cast<int>(scene_.obstacles.size()) - 1; i >= 0; --i) {
+    const Polygon& poly = scene_.obstacles[static_cast<std::size_t>(i)];
+    if (pointInPolygon(poly, p)) return i;
+    for (const Vec2& v : poly.vertices)
+      if (norm(v - p) <= pick) return i;
+  }
+  return -1;
+}
+
+void Editor::selectAt(Vec2 p, bool additive, double pick) {
+  const AgentId id = agentAt(p, pick);
+  if (id >= 0) return selectAgent(id, additive);
+  const int ob = obstacleAt(p, pick);
+  if (ob >= 0) return selectObstacle(ob);
+  if (!additive) clearSelection();
+}
+
+void Editor::selectBox(Vec2 a, Vec2 b, bool additive) {
+  if (!additive) clearSelection();
+  const Vec2 lo{std::min(a.x, b.x), std::min(a.y, b.y)}, hi{std::max(a.x, b.x), std::max(a.y, b.y)};
+  for (const AgentDef& d : scene_.agents)
+    if (d.position.x >= lo.x && d.position.x <= hi.x && d.position.y >= lo.y && d.position.y <= hi.y)
+      sel_agents_.insert(d.id);
+  if (!sel_agents_.empty()) sel_obstacle_ = -1;
+}
+
+const AgentDef* Editor::findAgent(AgentId id) const {
+  for (const AgentDef& a : scene_.agents)
+    if (a.id == id) return &a;
+  return nullptr;
+}
+
+AgentDef* Editor::agentMut(AgentId id) { return const_cast<AgentDef*>(findAgent(id)); }
+
+AgentType* Editor::typeMut(const std::string& name) {
+  const int i = typeIndexOf(scene_, name);
+  return i < 0 ? nullptr : &scene_.types[static_cast<std::size_t>(i)];
+}
+
+AgentId Editor::nextId() const {
+  AgentId next = 0;
+  for (const AgentDef& a : scene_.agents) next = std::max(next, a.id + 1);
+  return next;
+}
+
+void Editor::pruneSelection() {
+  for (auto it = sel_agents_.begin(); it != sel_agents_.end();)
+    it = findAgent(*it) ? std::next(it) : sel_agents_.erase(it);
+  if (sel_obstacle_ >= static_cast<int>(scene_.obstacles.size())) sel_obstacle_ = -1;
+}
+
+// ---- agents ----
+
+AgentId Editor::addAgent(const std::string& type, Vec2 position, double heading) {
+  if (typeIndexOf(scene_, type) < 0) throw std::invalid_argument("unknown agent type '" + type + "'");
+  checkpoint("add " + type, "");
+  AgentDef a;
+  a.id = nextId();
+  a.type = type;
+  a.position = position;
+  a.heading = heading;
+  a.goal = position + 10.0 * Vec2{std::cos(heading), std::sin(heading)};
+  a.goal_tolerance = 1.0;
+  scene_.agents.push_back(a);
+  touched();
+  selectAgent(a.id);
+  return a.id;
+}
+
+int Editor::deleteSelected() {
+  if (sel_agents_.empty() && sel_obstacle_ >= 0) return deleteObstacle(sel_obstacle_) ? 1 : 0;
+  if (sel_agents_.empty()) return 0;
+  checkpoint("delete", "");
+  const std::size_t before = scene_.agents.size();
+  std::set<std::string> dropped_types;
+  scene_.agents.erase(std::remove_if(scene_.agents.begin(), scene_.agents.end(),
+                                     [&](const AgentDef& a) {
+                                       if (!sel_agents_.count(a.id)) return false;
+                                       if (a.type.find('#') != std::string::npos)
+                                         dropped_types.insert(a.type);
+                                       return true;
+                                     }),
+                      scene_.agents.end());
+  // Per-agent types die with their agent.
+  scene_.types.erase(std::remove_if(scene_.types.begin(), scene_.types.end(),
+                                    [&](const AgentType& t) { return dropped_types.count(t.name) > 0; }),
+                     scene_.types.end());
+  const int n = static_cast<int>(before - scene_.agents.size());
+  sel_agents_.clear();
+  touched();
+  return n;
+}
+
+int Editor::duplicateSelected(Vec2 offset) {
+  if (sel_agents_.empty()) return 0;
+  checkpoint("duplicate", "");
+  std::set<AgentId> copies;
+  AgentId id = nextId();
+  std::vector<AgentDef> added;
+  for (const AgentDef& a : scene_.agents) {
+    if (!sel_agents_.count(a.id)) continue;
+    AgentDef c = a;
+    c.id = id++;
+    c.position = a.position + offset;
+    c.goal = a.goal + offset;
+    if (a.type.find('#') != std::string::npos) {
+      // The copy gets its own per-agent type.
+      AgentType t = *typeMut(a.type);
+      t.name = a.type.substr(0, a.type.find('#')) + "#" + std::to_string(c.id);
+      c.type = t.name;
+      scene_.types.push_back(t);
+    }
+    added.push_back(c);
+    copies.insert(c.id);
+  }
+  for (AgentDef& c : added) scene_.agents.push_back(c);
+  sel_agents_ = copies;
+  touched();
+  return static_cast<int>(copies.size());
+}
+
+void Editor::moveSelected(Vec2 delta, bool move_goals) {
+  if (sel_agents_.empty()) return;
+  checkpoint("move", "move");
+  for (AgentDef& a : scene_.agents)
+    if (sel_agents_.count(a.id)) {
+      a.position = a.position + delta;
+      if (move_goals) a.goal = a.goal + delta;
+    }
+  touched();
+}
+
+void Editor::setHeading(AgentId id, double heading) {
+  editAgent(id, "rotate", [&](AgentDef& a) { a.heading = wrapAngle(heading); }, "heading");
+}
+
+void Editor::setGoal(AgentId id, Vec2 goal) {
+  editAgent(id, "goal", [&](AgentDef& a) { a.goal = goal; }, "goal");
+}
+
+bool Editor::clearAgentOverride(AgentId id) {
+  const AgentDef* a = findAgent(id);
+  if (!a || a->type.find('#') == std::string::npos) return false;
+  const std::string own = a->type;
+  checkpoint("clear overrides", "");
+  agentMut(id)->type = own.substr(0, own.find('#'));
+  scene_.types.erase(std::remove_if(scene_.types.begin(), scene_.types.end(),
+                                    [&](const AgentType& t) { return t.name == own; }),
+                     scene_.types.end());
+  touched();
+  return true;
+}
+
+// ---- types ----
+
+bool Editor::addType(const std::string& name, const std::string& base) {
+  if (name.empty() || name.find('#') != std::string::npos || typeMut(name) || !typeMut(base))
+    return false;
+  checkpoint("new type " + name, "");
+  AgentType t = *typeMut(base);
+  t.name = name;
+  // New types go before the per-agent types (the loader's order).
+  auto pos = std::find_if(scene_.types.begin(), scene_.types.end(),
+                          [](const AgentType& x) { return x.name.find('#') != std::string::npos; });
+  scene_.types.insert(pos, t);
+  touched();
+  return true;
+}
+
+bool Editor::addTypeCircle(const std::string& type, Circle c) {
+  if (!(c.r > 0.0)) return false;
+  return editType(type, "add circle", [&](AgentType& t) { t.shape.circles.push_back(c); });
+}
+
+bool Editor::removeTypeCircle(const std::string& type, int circle) {
+  AgentType* t = typeMut(type);
+  if (!t || circle < 0 || circle >= static_cast<int>(t->shape.circles.size()) ||
+      t->shape.circles.size() <= 1)
+    return false;
+  return editType(type, "remove circle", [&](AgentType& ty) {
+    ty.shape.circles.erase(ty.shape.circles.begin() + circle);
+    std::vector<std::pair<int, int>> edges;
+    for (auto e : ty.shape.edges) {
+      if (e.first == circle || e.second == circle) continue;
+      if (e.first > circle) --e.first;
+      if (e.second > circle) --e.second;
+      edges.push_back(e);
+    }
+    ty.shape.edges = edges;
+  });
+}
+
+bool Editor::setTypeCircle(const std::string& type, int circle, Circle c, const std::string& merge) {
+  AgentType* t = typeMut(type);
+  if (!t || circle < 0 || circle >= static_cast<int>(t->shape.circles.size()) || !(c.r > 0.0))
+    return false;
+  return editType(type, "edit circle", [&](AgentType& ty) { ty.shape.circles[circle] = c; },
+                  merge.empty() ? "" : merge + std::to_string(circle));
+}
+
+bool Editor::addTypeEdge(const std::string& type, int i, int j) {
+  AgentType* t = typeMut(type);
+  const int n = t ? static_cast<int>(t->shape.circles.size()) : 0;
+  if (!t || i == j || i < 0 || j < 0 || i >= n || j >= n) return false;
+  for (auto e : t->shape.edges)
+    if ((e.first == i && e.second == j) || (e.first == j && e.second == i)) return false;
+  return editType(type, "add edge", [&](AgentType& ty) { ty.shape.edges.emplace_back(i, j); });
+}
+
+bool Editor::removeTypeEdge(const std::string& type, int edge) {
+  AgentType* t = typeMut(type);
+  if (!t || edge < 0 || edge >= static_cast<int>(t->shape.edges.size())) return false;
+  return editType(type, "remove edge",
+                  [&](AgentType& ty) { ty.shape.edges.erase(ty.shape.edges.begin() + edge); });
+}
+
+// ---- obstacles and world ----
+
+int Editor::addObstacle(Polygon poly) {
+  if (poly.vertices.size() < 3) return -1;
+  checkpoint("add obstacle", "");
+  scene_.obstacles.push_back(std::move(poly));
+  touched();
+  selectObstacle(static_cast<int>(scene_.obstacles.size()) - 1);
+  return sel_obstacle_;
+}
+
+bool Editor::deleteObstacle(int index) {
+  if (index < 0 || index >= static_cast<int>(scene_.obstacles.size())) return false;
+  checkpoint("delete obstacle", "");
+  scene_.obstacles.erase(scene_.obstacles.begin() + index);
+  sel_obstacle_ = -1;
+  touched();
+  return true;
+}
+
+bool Editor::moveObstacleVertex(int ob, int v, Vec2 p, const std::string& merge) {
+  if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
+  auto& vs = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
+  if (v < 0 || v >= static_cast<int>(vs.size())) return false;
+  checkpoint("move vertex", merge.empty() ? "" : merge + std::to_string(ob) + ":" + std::to_string(v));
+  scene_.obstacles[static_cast<std::size_t>(ob)].vertices[static_cast<std::size_t>(v)] = p;
+  touched();
+  return true;
+}
+
+bool Editor::insertObstacleVertex(int ob, int after, Vec2 p) {
+  if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
+  auto& vs = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
+  if (after < 0 || after >= static_cast<int>(vs.size())) return false;
+  checkpoint("insert vertex", "");
+  auto& w = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
+  w.insert(w.begin() + after + 1, p);
+  touched();
+  return true;
+}
+
+bool Editor::removeObstacleVertex(int ob, int v) {
+  if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
+  auto& vs = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
+  if (v < 0 || v >= static_cast<int>(vs.size()) || vs.size() <= 3) return false;
+  checkpoint("remove vertex", "");
+  auto& w = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
+  w.erase(w.begin() + v);
+  touched();
+  return true;
+}
+
+bool Editor::moveObstacle(int ob, Vec2 delta) {
+  if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
+  checkpoint("move obstacle", "move-obstacle" + std::to_string(ob));
+  for (Vec2& v : scene_.obstacles[static_cast<std::size_t>(ob)].vertices) v = v + delta;
+  touched();
+  return true;
+}
+
+bool Editor::setBounds(Vec2 lo, Vec2 hi) {
+  if (!(hi.x > lo.x && hi.y > lo.y)) return false;
+  checkpoint("bounds", "bounds");
+  scene_.bounds_min = lo;
+  scene_.bounds_max = hi;
+  touched();
+  return true;
+}
+
+void Editor::setSceneParams(const ParamSet& params) {
+  checkpoint("store parameters", "");
+  scene_.params = params;
+  touched();
+}
+
+std::string Editor::validate() const {
+  try {
+    (void)parseScene(sceneToJson(scene_), path_.empty() ? "(edited scene)" : path_, builtinTypes());
+  } catch (const InputErrors& e) {
+    std::string out;
+    for (const InputError& err : e.errors()) out += err.format() + "\n";
+    return out;
+  }
+  return "";
+}
+
+}  // namespace arvo::gui

@@ -1,0 +1,201 @@
+// The scene editor's document model: the edited Scene, selection, every edit operation and
+// undo/redo. Plain C++ (no GL, GLFW or ImGui): the window code only translates input into these
+// calls, and tests/gui drives them without a window.
+//
+// Undo keeps whole-scene snapshots. Scenes are small (a few hundred agents, kilobytes), a copy is
+// microseconds, and a snapshot can never disagree with the edit that made it. Continuous edits
+// (a drag, a slider) pass a merge key: consecutive edits with the same key form one undo step.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/scene.hpp"
+
+namespace arvo::gui {
+
+/// Loads the built-in types and registers every method and parameter (idempotent).
+void initialiseRegistry();
+
+/// An empty scene: schema 1, built-in types, default parameters, bounds +-50 m.
+Scene emptyScene();
+
+/// World footprint shape of an agent as the scene defines it (tuples in metres).
+PlacedShape agentShape(const Scene& scene, const AgentDef& a);
+/// Index of the agent's type in scene.types, -1 if unknown.
+int typeIndexOf(const Scene& scene, const std::string& type);
+
+class Editor {
+ public:
+  Editor();
+
+  // ---- document ----
+  const Scene& scene() const { return scene_; }
+  const std::string& path() const { return path_; }
+  /// True when the scene differs from the last opened/saved state (undo back to it clears it).
+  bool dirty() const { return revision_ != saved_revision_; }
+  /// Changes with every edit, undo and redo (views rebuild when it changes).
+  std::uint64_t revision() const { return revision_; }
+  /// Replaces the document with an empty scene (clears history).
+  void newScene();
+  /// Loads a scene file; throws arvo::InputErrors (file, pointer, message) and keeps the current
+  /// document on error.
+  void open(const std::string& path);
+  /// Replaces the document with `scene` (clears history); `path` may be "".
+  void setDocument(Scene scene, const std::string& path);
+  /// Writes the scene atomically (engine/io.hpp writeFileAtomic) to `path` ("" = the current
+  /// path). Throws std::runtime_error when there is no path or the write fails.
+  void save(const std::string& path = "");
+
+  // ---- undo / redo ----
+  bool canUndo() const { return !undo_.empty(); }
+  bool canRedo() const { return !redo_.empty(); }
+  bool undo();
+  bool redo();
+  std::string undoLabel() const { return undo_.empty() ? "" : undo_.back().label; }
+  std::string redoLabel() const { return redo_.empty() ? "" : redo_.back().label; }
+  /// Ends the current merge group (call when a drag or a slider is released).
+  void endMerge() { merge_key_.clear(); }
+
+  // ---- selection ----
+  const std::set<AgentId>& selectedAgents() const { return sel_agents_; }
+  int selectedObstacle() const { return sel_obstacle_; }
+  void clearSelection();
+  void selectAgent(AgentId id, bool additive = false);
+  void selectObstacle(int index);
+  /// Topmost agent whose shape (or, for tiny shapes, a 0.5 m pick radius) contains `p`; -1 if none.
+  AgentId agentAt(Vec2 p, double pick_radius_m = 0.5) const;
+  /// Obstacle containing p (or with a vertex within pick radius), -1 if none.
+  int obstacleAt(Vec2 p, double pick_radius_m = 0.5) const;
+  /// Click selection: agent first, then obstacle; clicking empty ground clears (unless additive).
+  void selectAt(Vec2 p, bool additive = false, double pick_radius_m = 0.5);
+  /// Every agent whose footprint centre lies in the box (corners in any order).
+  void selectBox(Vec2 a, Vec2 b, bool additive = false);
+  const AgentDef* findAgent(AgentId id) const;
+
+  // ---- agents (each call is one undo step unless merged) ----
+  /// Places a new agent (next free id) and selects it. Goal defaults to 10 m ahead.
+  AgentId addAgent(const std::string& type, Vec2 position, double heading_rad = 0.0);
+  /// Deletes the selected agents (or the selected obstacle). Returns how many were removed.
+  int deleteSelected();
+  /// Copies the selected agents offset by `offset` (m); the copies become the selection.
+  int duplicateSelected(Vec2 offset = {2.0, 2.0});
+  /// Moves the selected agents (and their goals when move_goals) by delta; merge key "move".
+  void moveSelected(Vec2 delta, bool move_goals = false);
+  void setHeading(AgentId id, double heading_rad);
+  void setGoal(AgentId id, Vec2 goal);
+  /// Generic field edit (type, speed, goal tolerance, preferred speed...). `merge` joins it with
+  /// the previous edit of the same key. Returns false if the id is unknown.
+  template <class F>
+  bool editAgent(AgentId id, const std::string& label, F&& fn, const std::string& merge = "");
+  /// Per-agent override of one type field: creates the per-agent type "base#id" the first time.
+  template <class F>
+  bool editAgentOverride(AgentId id, F&& fn, const std::string& merge = "");
+  /// Drops the agent's per-agent type (back to its base type).
+  bool clearAgentOverride(AgentId id);
+
+  // ---- agent types (CTMAT included) ----
+  template <class F>
+  bool editType(const std::string& name, const std::string& label, F&& fn,
+                const std::string& merge = "");
+  /// New type copied from `base` under `name`; false if the name exists or the base is unknown.
+  bool addType(const std::string& name, const std::string& base);
+  bool addTypeCircle(const std::string& type, Circle c);
+  /// Removes a circle and every edge using it (indices of later circles shift down).
+  bool removeTypeCircle(const std::string& type, int circle);
+  bool setTypeCircle(const std::string& type, int circle, Circle c, const std::string& merge = "");
+  bool addTypeEdge(const std::string& type, int i, int j);
+  bool removeTypeEdge(const std::string& type, int edge);
+
+  // ---- obstacles and world ----
+  int addObstacle(Polygon poly);
+  bool deleteObstacle(int index);
+  bool moveObstacleVertex(int obstacle, int vertex, Vec2 p, const std::string& merge = "vertex");
+  bool insertObstacleVertex(int obstacle, int after_vertex, Vec2 p);
+  bool removeObstacleVertex(int obstacle, int vertex);  ///< keeps at least 3 vertices
+  bool moveObstacle(int obstacle, Vec2 delta);
+  bool setBounds(Vec2 min, Vec2 max);
+  /// Scene fields (name, seed, dt, duration, method, description).
+  template <class F>
+  void editScene(const std::string& label, F&& fn, const std::string& merge = "");
+  /// Stores parameter values in the scene (one undo step).
+  void setSceneParams(const ParamSet& params);
+
+  /// Problems that would make the scene unloadable (re-parses the JSON), "" when valid.
+  std::string validate() const;
+
+ private:
+  struct Entry {
+    std::string label;
+    Scene scene;
+    std::set<AgentId> sel_agents;
+    int sel_obstacle;
+    std::uint64_t revision;
+  };
+  /// Records the state before an edit (nothing when merged into the previous entry).
+  void checkpoint(const std::string& label, const std::string& merge);
+  void touched();
+  AgentDef* agentMut(AgentId id);
+  AgentType* typeMut(const std::string& name);
+  AgentId nextId() const;
+  void pruneSelection();
+
+  Scene scene_;
+  std::string path_;
+  std::vector<Entry> undo_, redo_;
+  std::string merge_key_;
+  std::uint64_t revision_ = 0, saved_revision_ = 0, next_revision_ = 1;
+  std::set<AgentId> sel_agents_;
+  int sel_obstacle_ = -1;
+};
+
+// ---- template definitions ----
+template <class F>
+bool Editor::editAgent(AgentId id, const std::string& label, F&& fn, const std::string& merge) {
+  if (!findAgent(id)) return false;
+  checkpoint(label, merge.empty() ? "" : merge + "#" + std::to_string(id));
+  fn(*agentMut(id));
+  touched();
+  return true;
+}
+
+template <class F>
+bool Editor::editType(const std::string& name, const std::string& label, F&& fn,
+                      const std::string& merge) {
+  if (!typeMut(name)) return false;
+  checkpoint(label, merge.empty() ? "" : merge + "#" + name);
+  fn(*typeMut(name));
+  typeMut(name)->name = name;  // the name is the key; rename is not an edit
+  touched();
+  return true;
+}
+
+template <class F>
+bool Editor::editAgentOverride(AgentId id, F&& fn, const std::string& merge) {
+  const AgentDef* a = findAgent(id);
+  if (!a) return false;
+  const std::string base = a->type.substr(0, a->type.find('#'));
+  const std::string own = base + "#" + std::to_string(id);
+  checkpoint("override " + own, merge.empty() ? "" : merge + "#" + own);
+  if (!typeMut(own)) {
+    AgentType t = *typeMut(a->type);
+    t.name = own;
+    scene_.types.push_back(t);
+    agentMut(id)->type = own;
+  }
+  fn(*typeMut(own));
+  typeMut(own)->name = own;
+  touched();
+  return true;
+}
+
+template <class F>
+void Editor::editScene(const std::string& label, F&& fn, const std::string& merge) {
+  checkpoint(label, merge);
+  fn(scene_);
+  touched();
+}
+
+}  // namespace arvo::gui

@@ -593,6 +593,7 @@ struct App {
     ImGui::SetNextWindowSize(ImVec2(kLeftW, fb_h - menu_h), ImGuiCond_Always);
     ImGui::Begin("Editor", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                                         ImGuiWindowFlags_NoCollapse);
+    ImGui::PushItemWidth(-150);  // room for the labels
     ImGui::TextUnformatted("Tool");
     int t = static_cast<int>(tool);
     ImGui::RadioButton("Select (S)", &t, 0);
@@ -619,6 +620,7 @@ struct App {
 
     if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) sceneFields();
     if (ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) selectionFields();
+    ImGui::PopItemWidth();
     ImGui::End();
   }
 
@@ -959,7 +961,7 @@ struct App {
                 static_cast<unsigned long long>(sim.world().stepCount()), st.agents, st.at_goal);
     const ImVec4 bad(0.85f, 0.1f, 0.1f, 1.f), ok(0.1f, 0.5f, 0.1f, 1.f);
     ImGui::TextColored(st.collision_pairs + st.obstacle_hits > 0 ? bad : ok,
-                       "collisions now %d (+%d obstacle)   distinct since reset %d", st.collision_pairs,
+                       "collisions now %d (+%d obstacle), since reset %d", st.collision_pairs,
                        st.obstacle_hits, st.collisions_total);
     ImGui::Text("min separation now %s   run %s", fmtDist(st.min_separation).c_str(),
                 fmtDist(st.min_separation_run).c_str());
@@ -1313,7 +1315,7 @@ struct App {
       screenshot_requested = false;
     }
     glfwSwapBuffers(window);
-    if (frame_no % 10 == 2 || last) writeLayout();
+    writeLayout();  // only with --layout (scripted tests): a few hundred bytes per frame
     return last || should_quit;
   }
 };

@@ -11,7 +11,7 @@ endforeach()
 
 if(TARGET autorvo-gui)
   add_executable(test_gui_e2e ${CMAKE_CURRENT_SOURCE_DIR}/test_gui_e2e.cpp)
-  target_link_libraries(test_gui_e2e PRIVATE arvo_test_main arvo_engine doctest::doctest PkgConfig::STB)
+  target_link_libraries(test_gui_e2e PRIVATE arvo_test_main arvo_methods arvo_engine doctest::doctest PkgConfig::STB)
   target_compile_definitions(test_gui_e2e PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     AUTORVO_GUI="$<TARGET_FILE:autorvo-gui>")
   add_dependencies(test_gui_e2e autorvo-gui)

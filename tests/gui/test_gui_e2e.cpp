@@ -20,6 +20,7 @@
 
 #include <stb_image.h>
 
+#include "autorvo/registry.hpp"
 #include "engine/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -83,7 +84,7 @@ struct Session {
     return false;
   }
 
-  std::string env() const { return "DISPLAY=:" + std::to_string(display) + " "; }
+  std::string env() const { return "env DISPLAY=:" + std::to_string(display) + " "; }
 
   void xdo(const std::string& args) {
     const int rc = std::system((env() + "xdotool " + args).c_str());
@@ -93,7 +94,17 @@ struct Session {
 
   /// Re-reads the layout after the app has drawn at least `frames` more frames.
   void refresh(int frames = 3) {
-    const int start = layout.is_object() ? layout.value("frame", 0) : 0;
+    // Counted from the frame on disk now, so the state read back includes the last input event.
+    int start = -1000000;
+    for (int i = 0; i < 200; ++i) {
+      try {
+        const std::string text = readAll(dir / "layout.json");
+        if (start < 0 && !text.empty()) start = Json::parse(text).value("frame", 0);
+      } catch (...) {
+      }
+      if (start >= 0) break;
+      sleepMs(50);
+    }
     for (int i = 0; i < 200; ++i) {
       try {
         const std::string text = readAll(dir / "layout.json");
@@ -219,6 +230,7 @@ TEST_CASE("gui end to end: place an agent, drag its goal, set weight a, run, sav
   CHECK(WEXITSTATUS(status) == 0);
 
   // The saved scene.
+  arvo::registerAll();
   const arvo::Scene saved = arvo::loadScene(scene.string(), arvo::builtinTypes());
   REQUIRE(saved.agents.size() == 3);
   const arvo::AgentDef& added = saved.agents[2];

@@ -60,6 +60,6 @@ TEST_CASE("fuzz regressions: every saved finding runs clean through its harness"
 TEST_CASE("fuzz corpora: every kept corpus input runs clean through its harness") {
   for (const Target& t : kTargets) {
     const int n = replay(t.name, t.entry, fs::path(kSourceDir) / "fuzz/corpus" / t.name);
-    MESSAGE(t.name << ": " << n << " corpus inputs replayed");
+    MESSAGE(std::string(t.name) << ": " << n << " corpus inputs replayed");
   }
 }

@@ -782,8 +782,8 @@ struct App {
 
   void typesWindow() {
     if (!show_types) return;
-    ImGui::SetNextWindowPos(ImVec2(kLeftW + 10, menu_h + 10), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(420, 560), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowPos(ImVec2(kLeftW + 6, 0.36f * fb_h), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(430, 0.62f * fb_h), ImGuiCond_FirstUseEver);
     if (!ImGui::Begin("Agent types", &show_types)) return ImGui::End();
     typeCombo("type", type_sel, true);
     const int ti = typeIndexOf(editor.scene(), type_sel);
@@ -799,6 +799,7 @@ struct App {
       else note("type name must be new, non-empty and without '#'");
     }
     AgentType ty = editor.scene().types[static_cast<std::size_t>(ti)];
+    shapePreview(ty);  // on top: the shape stays in view while its circles are edited
     if (typeDynamics(ty, "type"))
       editor.editType(type_sel, "edit type " + type_sel, [&](AgentType& t) { t = ty; }, "typefields");
     ImGui::Separator();
@@ -836,14 +837,13 @@ struct App {
     if (ImGui::Button("Add edge") && !editor.addTypeEdge(type_sel, ei, ej))
       note("edge needs two different existing circles, not already joined");
     if (ImGui::IsAnyItemActive() == false) editor.endMerge();
-    shapePreview(ty);
     ImGui::End();
   }
 
   /// The CTMAT drawn live: circles (outlines), tuple hulls (tangent lines), body box, axes.
   void shapePreview(const AgentType& t) {
     const ImVec2 avail = ImGui::GetContentRegionAvail();
-    const ImVec2 size(avail.x, std::max(140.f, std::min(avail.y, 220.f)));
+    const ImVec2 size(avail.x, 130.f);
     const ImVec2 p0 = ImGui::GetCursorScreenPos();
     ImGui::InvisibleButton("preview", size);
     ImDrawList* dl = ImGui::GetWindowDrawList();
@@ -979,6 +979,14 @@ struct App {
     ImGui::Checkbox("later fans", &view.inspection.fans_later);
     ImGui::SameLine();
     ImGui::Checkbox("label", &view.inspection.labels);
+    ImGui::SameLine();
+    float sh = static_cast<float>(view.inspection.sample_horizon);
+    ImGui::SetNextItemWidth(60);
+    if (ImGui::DragFloat("ahead s", &sh, 0.05f, -1.f, 10.f, sh < 0 ? "H_c" : "%.1f"))
+      view.inspection.sample_horizon = sh;
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("candidates are drawn where their constant controls lead after this time "
+                        "(below 0: the decision's horizon H_c)");
     ImGui::SameLine();
     float tr = static_cast<float>(view.trails_s);
     ImGui::SetNextItemWidth(90);
@@ -1141,7 +1149,7 @@ struct App {
     ImGui::Text("v_max1 %s  v_max2 %.2f  v_max3 %.2f  -> v %.2f m/s",
                 std::isfinite(in.v_max1) ? std::to_string(in.v_max1).substr(0, 5).c_str() : "inf",
                 in.v_max2, in.v_max3, in.preferred_speed);
-    ImGui::Text("candidates %zu, feasible %d%s%s", in.candidates.size(), in.feasible_count,
+    ImGui::Text("H_c %.2f s  candidates %zu, feasible %d%s%s", in.horizon, in.candidates.size(), in.feasible_count,
                 in.relaxed ? "  (relaxed)" : "", in.fallback ? "  (FALLBACK)" : "");
     if (in.chosen >= 0 && in.chosen < static_cast<int>(in.candidates.size())) {
       const InspectedCandidate& ch = in.candidates[static_cast<std::size_t>(in.chosen)];
@@ -1328,6 +1336,8 @@ int runApp(const AppOptions& opt) {
   App& a = *app;
   a.opt = opt;
   a.show_types = opt.show_types;
+  a.view.inspection.sample_horizon = opt.sample_horizon;
+  a.view.inspection.sample_px = 3.5f;
   if (opt.tool == "agent") a.tool = Tool::Agent;
   if (opt.tool == "obstacle") a.tool = Tool::Obstacle;
 
@@ -1366,6 +1376,7 @@ int runApp(const AppOptions& opt) {
   a.sim_revision = a.editor.revision();
   if (opt.steps > 0) a.sim.run(opt.steps);
   if (opt.inspect >= 0) a.editor.selectAgent(opt.inspect);
+  if (const AgentDef* d = a.editor.findAgent(opt.inspect)) a.type_sel = d->type;
   a.playing = opt.play;
 
   if (!glfwInit()) {

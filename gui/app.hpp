@@ -23,6 +23,7 @@ struct AppOptions {
   bool show_types = false;           ///< open the agent-type editor at start
   std::string tool;                  ///< initial tool: select, agent, obstacle
   std::string view;                  ///< "x0,y0,x1,y1" initial view (m); "" = fit
+  double sample_horizon = -1.0;      ///< candidates drawn after this many s (< 0: H_c)
 };
 
 /// Runs the editor. Returns the process exit code: 0 ok, 2 usage, 3 bad input, 77 no display.

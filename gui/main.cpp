@@ -19,6 +19,7 @@ const char* kUsage =
     "  --view x0,y0,x1,y1     initial view rectangle (m)\n"
     "  --tool select|agent|obstacle   initial editing tool\n"
     "  --types                open the agent-type editor\n"
+    "  --sample-horizon S     draw candidates S seconds ahead (default: the decision's H_c)\n"
     "  --frames N             exit after N frames (with --screenshot: write it at the last one)\n"
     "  --screenshot FILE.png  screenshot target (menu File > Screenshot, F12, --frames)\n"
     "  --steps-per-frame K    advance exactly K steps per frame while playing (reproducible)\n"
@@ -84,6 +85,14 @@ int main(int argc, char** argv) {
       o.tool = value("--tool");
       if (o.tool != "select" && o.tool != "agent" && o.tool != "obstacle") {
         std::cerr << "autorvo-gui: --tool expects select, agent or obstacle\n";
+        return 2;
+      }
+    } else if (a == "--sample-horizon") {
+      char* end = nullptr;
+      const char* v = value("--sample-horizon");
+      o.sample_horizon = std::strtod(v, &end);
+      if (!end || *end != '\0' || !(o.sample_horizon <= 30.0)) {
+        std::cerr << "autorvo-gui: --sample-horizon expects seconds (< 0: the decision's H_c)\n";
         return 2;
       }
     } else if (a == "--types") {

@@ -88,7 +88,8 @@ struct Objective {
     for (const auto& [idx, w] : train->windows) {
       const WindowResult r = evaluateWindow(train->tracks[idx], w, {method}, p, settings);
       const MethodScore& m = r.methods.front();
-      const double h = open_loop ? m.open_loop_entropy : m.entropy;
+      const double h = open_loop ? (m.has_open_loop ? m.open_loop_entropy : NAN)
+                                 : (m.has_entropy ? m.entropy : NAN);
       if (per_window) per_window->push_back(h);
       sum += std::isfinite(h) ? h : 1e6;
     }
@@ -135,7 +136,10 @@ std::vector<WindowResult> evaluateSet(const WindowSet& set, const std::string& m
 
 double meanOf(const std::vector<WindowResult>& rs, bool open_loop) {
   double sum = 0.0;
-  for (const WindowResult& r : rs) sum += open_loop ? r.methods[0].open_loop_entropy : r.methods[0].entropy;
+  for (const WindowResult& r : rs) {
+    const MethodScore& m = r.methods[0];
+    sum += open_loop ? (m.has_open_loop ? m.open_loop_entropy : NAN) : (m.has_entropy ? m.entropy : NAN);
+  }
   return rs.empty() ? NAN : sum / static_cast<double>(rs.size());
 }
 
@@ -159,6 +163,8 @@ void CalibrateCommands::add(CLI::App& app, const std::string& line) {
   cmd->add_flag("--extras", opt.extras, "also tune autorvo.kappa, autorvo.sigma, autorvo.pref_speed_factor");
   cmd->add_option("--objective", opt.objective, "joint (EnKS-EM entropy) or open-loop (mode B H_B)")
       ->capture_default_str()->check(CLI::IsMember({"joint", "open-loop"}));
+  cmd->add_option("--localisation", opt.localisation, "EnKS localisation: gaspari-cohn, per-agent, none")
+      ->capture_default_str()->check(CLI::IsMember({"gaspari-cohn", "per-agent", "none"}));
   cmd->add_option("--ensemble", opt.ensemble, "objective's ensemble size")->capture_default_str()->check(CLI::Range(2, 100000));
   cmd->add_option("--iterations", opt.iterations, "objective's EM cap")->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--report-ensemble", opt.report_ensemble, "ensemble of the train/test report (0 = --ensemble)")
@@ -228,6 +234,7 @@ int CalibrateCommands::dispatch() const {
   obj.settings.iterations = opt.iterations;
   obj.settings.seed = opt.seed;
   obj.settings.threads = opt.threads;
+  obj.settings.localisation = parseLocalisation(opt.localisation);
   obj.settings.goal_after = opt.goal_after;
   obj.settings.entropy = !open_loop;
   obj.settings.open_loop = open_loop;

@@ -21,6 +21,7 @@ struct CalibrateCommands {
     std::string keys = "autorvo.a,autorvo.b,autorvo.c,autorvo.d,autorvo.e";
     bool extras = false;              ///< also autorvo.kappa, autorvo.sigma, autorvo.pref_speed_factor
     std::string objective = "joint";  ///< joint | open-loop (H_B)
+    std::string localisation = "gaspari-cohn";
     int ensemble = 20;                ///< objective's ensemble (small: the machine is shared)
     int iterations = 5;               ///< objective's EM cap
     int report_ensemble = 0;          ///< 0 = same as --ensemble

@@ -199,6 +199,16 @@ ParamSet resolveParams(const std::string& params_file, const std::vector<std::st
   return params;
 }
 
+Localisation parseLocalisation(const std::string& s) {
+  if (s == "per-agent") return Localisation::PerAgent;
+  if (s == "none") return Localisation::None;
+  return Localisation::GaspariCohn;
+}
+
+const char* localisationName(Localisation l) {
+  return l == Localisation::PerAgent ? "per-agent" : l == Localisation::None ? "none" : "gaspari-cohn";
+}
+
 std::vector<std::string> parseMethodList(const std::string& list, const std::string& where) {
   std::vector<std::string> out;
   std::string known;
@@ -260,30 +270,39 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
     auto factory = [method] { return makeMethod(method); };
     EntropyOptions eo;
     eo.error_dim = s.error_dim;
+    eo.localisation = s.localisation;
     eo.ensemble_size = s.ensemble;
     eo.max_iterations = s.iterations;
     eo.seed = s.seed;
     eo.threads = s.threads;
+    // A metric failure (e.g. a tiny ensemble's innovation covariance losing definiteness) is
+    // reported in the table for this method and window; the rest of the report goes on.
     if (s.entropy) {
       eo.mode = s.mode;
-      const EntropyResult r =
-          evaluateMethodEntropy(tracks.rows, window.start, window.frames, scene, method, factory, eo,
-                                s.goal_after);
-      ms.has_entropy = true;
-      ms.entropy = r.entropy;
-      ms.em_iterations = r.iterations;
-      ms.converged = r.converged;
-      ms.hit_floor = r.hit_floor;
+      try {
+        const EntropyResult r = evaluateMethodEntropy(tracks.rows, window.start, window.frames, scene,
+                                                      method, factory, eo, s.goal_after);
+        ms.has_entropy = true;
+        ms.entropy = r.entropy;
+        ms.em_iterations = r.iterations;
+        ms.converged = r.converged;
+        ms.hit_floor = r.hit_floor;
+      } catch (const std::runtime_error& e) {
+        ms.error = e.what();
+      }
     }
     if (s.open_loop) {
       eo.mode = EntropyMode::OpenLoop;
-      const EntropyResult r =
-          evaluateMethodEntropy(tracks.rows, window.start, window.frames, scene, method, factory, eo,
-                                s.goal_after);
-      ms.has_open_loop = true;
-      ms.open_loop_entropy = r.entropy;
-      ms.ade = r.ade;
-      ms.fde = r.fde;
+      try {
+        const EntropyResult r = evaluateMethodEntropy(tracks.rows, window.start, window.frames, scene,
+                                                      method, factory, eo, s.goal_after);
+        ms.has_open_loop = true;
+        ms.open_loop_entropy = r.entropy;
+        ms.ade = r.ade;
+        ms.fde = r.fde;
+      } catch (const std::runtime_error& e) {
+        ms.error += (ms.error.empty() ? "" : "; ") + std::string("open loop: ") + e.what();
+      }
     }
     if (s.collisions) freeRun(scene, method, s.threads, ms);
     ms.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -298,7 +317,8 @@ std::string evaluationMarkdown(const std::vector<WindowResult>& results,
   std::ostringstream md;
   md << "## " << title << "\n\n";
   md << "Entropy: " << entropyModeLabel(s.mode) << ", d = " << s.error_dim << ", ensemble "
-     << s.ensemble << ", at most " << s.iterations << " EM iterations, seed " << s.seed
+     << s.ensemble << ", at most " << s.iterations << " EM iterations, localisation "
+     << localisationName(s.localisation) << ", seed " << s.seed
      << "; nats per agent and frame, lower is better (best in bold).\n\n";
   md << "| scenario | window | vehicles | pedestrians | types |";
   for (const auto& m : methods) md << " H " << m << " |";
@@ -320,7 +340,7 @@ std::string evaluationMarkdown(const std::vector<WindowResult>& results,
     }
     for (const MethodScore& m : r.methods) {
       if (!m.has_entropy) {
-        md << " – |";
+        md << (m.error.empty() ? " – |" : " failed |");
         continue;
       }
       const bool b = m.entropy == best;
@@ -329,6 +349,11 @@ std::string evaluationMarkdown(const std::vector<WindowResult>& results,
     }
     md << "\n";
   }
+  for (const WindowResult& r : results)
+    for (const MethodScore& m : r.methods)
+      if (!m.error.empty())
+        md << "\n" << r.scenario << " " << windowLabel(r.window) << " " << m.method
+           << " failed: " << m.error << "\n";
   if (scored > 0) {
     md << "\nLowest entropy:";
     for (const auto& m : methods) md << " " << m << " " << wins[m] << "/" << scored << ";";
@@ -389,7 +414,7 @@ std::string evaluationJson(const std::vector<WindowResult>& results,
   j["command"] = command_line;
   j["methods"] = methods;
   j["settings"] = {{"mode", entropyModeName(s.mode)},   {"mode_label", entropyModeLabel(s.mode)},
-                   {"error_dim", s.error_dim},          {"ensemble", s.ensemble},
+                   {"error_dim", s.error_dim}, {"localisation", localisationName(s.localisation)},          {"ensemble", s.ensemble},
                    {"max_iterations", s.iterations},    {"seed", s.seed},
                    {"goal_after", s.goal_after},        {"entropy", s.entropy},
                    {"open_loop", s.open_loop},          {"collisions", s.collisions}};
@@ -419,6 +444,7 @@ std::string evaluationJson(const std::vector<WindowResult>& results,
                          {"obstacle_collisions", m.obstacle_collisions},
                          {"reached_goal_ever", m.reached_goal_ever},
                          {"gridlocked", m.gridlocked}, {"agents", m.scene_agents}};
+      if (!m.error.empty()) o["error"] = m.error;
       o["seconds"] = m.seconds;
       w["methods"][m.method] = o;
     }
@@ -446,6 +472,9 @@ void EvaluateCommands::add(CLI::App& app, const std::string& line) {
   cmd->add_option("--iterations", opt.iterations, "EM iteration cap")->capture_default_str()->check(CLI::Range(1, 10000));
   cmd->add_option("--mode", opt.mode, "joint | agent-centric")->capture_default_str()
       ->check(CLI::IsMember({"joint", "agent-centric"}));
+  cmd->add_option("--localisation", opt.localisation,
+                  "EnKS localisation: gaspari-cohn (metric default), per-agent, none")
+      ->capture_default_str()->check(CLI::IsMember({"gaspari-cohn", "per-agent", "none"}));
   cmd->add_option("--error-dim", opt.error_dim, "d: 4 (position, velocity) or 2")->capture_default_str()
       ->check(CLI::IsMember({2, 4}));
   cmd->add_option("--seed", opt.seed, "metric and scene seed")->capture_default_str();
@@ -470,6 +499,7 @@ int evaluateRun(const EvaluateCommands::Options& opt, const std::string& command
   s.iterations = opt.iterations;
   s.mode = parseEntropyMode(opt.mode);
   s.error_dim = opt.error_dim;
+  s.localisation = parseLocalisation(opt.localisation);
   s.seed = opt.seed;
   s.threads = opt.threads;
   s.goal_after = opt.goal_after;

@@ -54,6 +54,9 @@ struct EvalSettings {
   int ensemble = 100;        ///< m
   int iterations = 15;       ///< EM iteration cap
   EntropyMode mode = EntropyMode::Joint;
+  /// Gaspari-Cohn is the metric's default; per-agent keeps P_zz positive definite with the
+  /// small ensembles a shared machine affords (docs/validation.md).
+  Localisation localisation = Localisation::GaspariCohn;
   int error_dim = 4;         ///< d
   std::uint64_t seed = 1;
   int threads = 0;           ///< 0 = all cores; results do not depend on it
@@ -81,6 +84,7 @@ struct MethodScore {
   int gridlocked = 0;
   int scene_agents = 0;            ///< agents of the free run (present at the window start)
   double seconds = 0.0;            ///< wall time of this method on this window
+  std::string error;               ///< why a metric failed ("" = none); the report goes on
 };
 
 struct WindowResult {
@@ -104,6 +108,8 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
 /// Parameters = table defaults, then --params FILE (if not ""), then --set key=value in order.
 /// Throws InputErrors naming the file/pointer or the --set item.
 ParamSet resolveParams(const std::string& params_file, const std::vector<std::string>& sets);
+/// "gaspari-cohn" | "per-agent" | "none" (CLI11 checks the spelling first).
+Localisation parseLocalisation(const std::string& s);
 /// Splits "a,b,c" and checks each against the method registry (InputErrors naming `where`).
 std::vector<std::string> parseMethodList(const std::string& list, const std::string& where);
 
@@ -130,6 +136,7 @@ struct EvaluateCommands {
     int ensemble = 100;
     int iterations = 15;
     std::string mode = "joint";
+    std::string localisation = "gaspari-cohn";
     int error_dim = 4;
     std::uint64_t seed = 1;
     int threads = 0;

@@ -21,3 +21,9 @@ foreach(scene ${SCENES})
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${stem}-direct
             -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
 endforeach()
+
+# A small sweep through GNU parallel (skipped, exit 77, when `parallel` is not installed).
+add_test(NAME cli/sweep-through-gnu-parallel
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_parallel.sh $<TARGET_FILE:autorvo>
+          ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
+set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES SKIP_RETURN_CODE 77)

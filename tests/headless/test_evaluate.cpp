@@ -1,0 +1,215 @@
+// `autorvo evaluate`, `autorvo calibrate` and `--params FILE` as a user runs them, on a real CITR
+// clip (../shared/data; the cases are skipped with a message when it is absent).
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("autorvo-eval-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+Result cli(const std::string& args) {
+  static int n = 0;
+  const fs::path d = scratch("io" + std::to_string(n++));
+  const std::string cmd = std::string(AUTORVO_CLI) + " " + args + " >" + (d / "out").string() + " 2>" +
+                          (d / "err").string() + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = readText(d / "out");
+  r.err = readText(d / "err");
+  fs::remove_all(d);
+  return r;
+}
+
+const std::string kData = AUTORVO_SOURCE_DIR "/../shared/data";
+
+/// The CITR front clip imported once per process (frames 129..334, 9 agents: 8 pedestrians, a cart).
+std::string citrTracks() {
+  static std::string path;
+  if (!path.empty()) return path;
+  const fs::path d = scratch("citr");
+  const Result r = cli("import citr " + kData + "/citr --clip front_interaction_01 --out " +
+                       (d / "citr-front.csv").string() + " --quiet");
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  path = (d / "citr-front.csv").string();
+  return path;
+}
+
+bool haveData() {
+  if (fs::is_directory(kData + "/citr")) return true;
+  MESSAGE("skipped: ../shared/data/citr is not present");
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("evaluate: a Table-1 report on a real window in Markdown, CSV and JSON") {
+  if (!haveData()) return;
+  const fs::path out = scratch("report");
+  const Result r = cli("evaluate " + citrTracks() + " --windows 150:12 --method orca,cnd --ensemble 4 "
+                       "--iterations 2 --threads 1 --out " + out.string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto j = nlohmann::json::parse(readText(out / "evaluation.json"));
+  REQUIRE(j["windows"].size() == 1);
+  const auto& w = j["windows"][0];
+  CHECK(w["scenario"] == "citr vci_front/front_interaction_01");
+  CHECK(w["start"] == 150);
+  CHECK(w["frames"] == 12);
+  CHECK(w["vehicles"] == 1);
+  CHECK(w["pedestrians"] == 8);
+  CHECK(w["types"] == "golf_cart, pedestrian");
+  for (const char* m : {"orca", "cnd"}) {
+    CAPTURE(m);
+    const auto& s = w["methods"][m];
+    CHECK(std::isfinite(s["entropy"]["nats"].get<double>()));
+    CHECK(s["entropy"]["em_iterations"].get<int>() >= 1);
+    CHECK(s["open_loop"]["ade_m"].get<double>() > 0.0);
+    CHECK(s["open_loop"]["fde_m"].get<double>() >= 0.0);
+    CHECK(s["free_run"]["agents"] == 9);
+    CHECK(s["free_run"]["collision_pairs"].get<int>() >= 0);
+  }
+  CHECK(j["settings"]["ensemble"] == 4);
+  CHECK(j["settings"]["mode"] == "joint");
+  const std::string md = readText(out / "evaluation.md");
+  CHECK(md.find("| H orca | H cnd |") != std::string::npos);
+  CHECK(md.find("| citr vci_front/front_interaction_01 | 150:12 | 1 | 8 | golf_cart, pedestrian |") !=
+        std::string::npos);
+  CHECK(md.find("**") != std::string::npos);  // the best entropy is marked
+  const std::string csv = readText(out / "evaluation.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);  // header + 2 methods
+  CHECK(csv.rfind("scenario,dataset,clip,start,frames", 0) == 0);
+  CHECK(r.out.find("Lowest entropy:") != std::string::npos);
+}
+
+TEST_CASE("evaluate: auto:N spaces windows over the clip and --no-entropy skips the metric") {
+  if (!haveData()) return;
+  const fs::path out = scratch("auto");
+  const Result r = cli("evaluate " + citrTracks() + " --windows auto:3:10 --method orca --no-entropy "
+                       "--threads 1 --quiet --out " + out.string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto j = nlohmann::json::parse(readText(out / "evaluation.json"));
+  REQUIRE(j["windows"].size() == 3);
+  CHECK(j["windows"][0]["start"] == 129);        // first frame
+  CHECK(j["windows"][2]["start"] == 334 - 10 + 1);  // the last window ends on the last frame
+  CHECK(j["windows"][1]["start"] == 129 + (325 - 129) / 2);
+  CHECK_FALSE(j["windows"][0]["methods"]["orca"].contains("entropy"));
+  CHECK(j["windows"][0]["methods"]["orca"].contains("open_loop"));
+}
+
+TEST_CASE("evaluate: bad input exits 3 naming the file, the option or the pointer") {
+  if (!haveData()) return;
+  const std::string t = citrTracks();
+  struct Case {
+    std::string args, expect;
+  };
+  const fs::path d = scratch("bad");
+  std::ofstream(d / "bad-params.json") << R"({"autorvo.a": -1, "orca.tau": 2})";
+  std::ofstream(d / "broken.csv") << "frame,t,id,type,x,y,heading,speed,steer\n0,0,1,pedestrian,abc,0,0,0,0\n";
+  const Case cases[] = {
+      {"evaluate /nonexistent/tracks.csv --windows 0", "/nonexistent/tracks.csv"},
+      {"evaluate " + (d / "broken.csv").string() + " --windows 0", "broken.csv"},
+      {"evaluate " + t + " --windows 10:50", "outside the data"},
+      {"evaluate " + t + " --windows 150:1", "FRAMES >= 2"},
+      {"evaluate " + t + " --windows abc", "expected START[:FRAMES]"},
+      {"evaluate " + t + " --windows auto:0", "auto:N"},
+      {"evaluate " + t + " --windows 150:12 --method autorvo,orcaa", "unknown method 'orcaa'"},
+      {"evaluate " + t + " --windows 150:12 --params " + (d / "bad-params.json").string(), "/autorvo.a"},
+      {"evaluate " + t + " --windows 150:12 --params " + (d / "bad-params.json").string(),
+       "/orca.tau: unknown parameter"},
+      {"evaluate " + t + " --windows 150:12 --set autorvo.zz=1", "--set autorvo.zz"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.args);
+    const Result r = cli(c.args + " --threads 1 --no-entropy");
+    CHECK(r.rc == 3);
+    CHECK_MESSAGE(r.err.find(c.expect) != std::string::npos, r.err);
+  }
+}
+
+TEST_CASE("--params: run and evaluate load a parameter file, --set still wins") {
+  const fs::path d = scratch("params");
+  std::ofstream(d / "p.json") << R"({"$comment": "test", "autorvo.a": 2.5, "autorvo.e": 0.25})";
+  const std::string scene = std::string(AUTORVO_SOURCE_DIR) + "/scenes/head-on.json";
+  const Result r = cli("run " + scene + " --method direct --steps 3 --quiet --params " +
+                       (d / "p.json").string() + " --set autorvo.e=0.5 --out " + (d / "run").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto run = nlohmann::json::parse(readText(d / "run" / "run.json"));
+  CHECK(run["params"]["autorvo.a"] == 2.5);
+  CHECK(run["params"]["autorvo.e"] == 0.5);
+  std::ofstream(d / "bad.json") << "{\"autorvo.a\": 1e9}";
+  const Result bad = cli("run " + scene + " --steps 3 --quiet --params " + (d / "bad.json").string());
+  CHECK(bad.rc == 3);
+  CHECK(bad.err.find("bad.json") != std::string::npos);
+  CHECK(bad.err.find("/autorvo.a") != std::string::npos);
+  if (!haveData()) return;
+  const Result e = cli("evaluate " + citrTracks() + " --windows 150:8 --method orca --no-entropy --quiet "
+                       "--threads 1 --params " + (d / "p.json").string() + " --out " + (d / "ev").string());
+  REQUIRE_MESSAGE(e.rc == 0, e.err);
+  const auto j = nlohmann::json::parse(readText(d / "ev" / "evaluation.json"));
+  CHECK(j["params_changed"]["autorvo.a"] == "2.5");
+}
+
+TEST_CASE("calibrate: refuses held-out DUT windows for training") {
+  if (!haveData() || !fs::is_directory(kData + "/dut")) return;
+  const fs::path d = scratch("dut");
+  const std::string dut = (d / "dut-i14.csv").string();
+  REQUIRE(cli("import dut " + kData + "/dut --clip intersection_14 --out " + dut + " --quiet").rc == 0);
+  const Result r = cli("calibrate --train " + dut + "@20:10 --test " + citrTracks() + "@150:10 --threads 1");
+  CHECK(r.rc == 3);
+  CHECK(r.err.find("dut") != std::string::npos);
+  CHECK(r.err.find("held out") != std::string::npos);
+  const Result no_at = cli("calibrate --train " + citrTracks() + " --test " + dut + "@20:10");
+  CHECK(no_at.rc == 3);
+  CHECK(no_at.err.find("TRACKS.csv@SPEC") != std::string::npos);
+}
+
+TEST_CASE("calibrate: improves the train objective and writes a parameter file run accepts") {
+  if (!haveData()) return;
+  const fs::path d = scratch("cal");
+  const std::string t = citrTracks();
+  const Result r = cli("calibrate --train " + t + "@150:10 --test " + t + "@250:10 --objective open-loop "
+                       "--keys autorvo.a,autorvo.e --max-evals 5 --ensemble 3 --iterations 1 --threads 1 "
+                       "--params-out " + (d / "cal.json").string() + " --out " + (d / "out").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto j = nlohmann::json::parse(readText(d / "out" / "calibration.json"));
+  CHECK(j["evaluations"].get<int>() >= 2);
+  CHECK(j["objective_calibrated"].get<double>() <= j["objective_default"].get<double>());
+  CHECK(j["train"].size() == 1);
+  CHECK(j["test"].size() == 1);
+  CHECK(std::isfinite(j["mean_entropy"]["test_calibrated"].get<double>()));
+  CHECK(readText(d / "out" / "calibration.md").find("| test |") != std::string::npos);
+  const auto p = nlohmann::json::parse(readText(d / "cal.json"));
+  CHECK(p.contains("autorvo.a"));
+  CHECK(p.contains("$comment"));
+  const Result run = cli("run " + std::string(AUTORVO_SOURCE_DIR) + "/scenes/head-on.json --method direct "
+                         "--steps 2 --quiet --params " + (d / "cal.json").string() + " --out " + (d / "run").string());
+  CHECK_MESSAGE(run.rc == 0, run.err);
+}

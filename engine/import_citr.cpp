@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -12,6 +13,7 @@
 
 #include "engine/import.hpp"
 #include "engine/io.hpp"
+#include "engine/trajectory_csv.hpp"
 
 namespace arvo {
 
@@ -167,6 +169,18 @@ void finishTracks(std::vector<Track>& tracks, const std::string& file, Errors& e
       if (t.samples[i].frame == t.samples[i - 1].frame)
         errors.add(file, 0, "agent " + std::to_string(t.id) + ": two rows for frame " +
                                 std::to_string(t.samples[i].frame));
+    // The trajectories CSV this becomes must load again (engine/trajectory_csv.hpp).
+    for (const TrackSample& s : t.samples) {
+      if (errors.full()) break;
+      const Vec2 p = s.position;
+      if (!(std::fabs(p.x) <= kMaxTrajectoryCoordinate && std::fabs(p.y) <= kMaxTrajectoryCoordinate)) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "agent %lld at frame %lld: position (%.6g, %.6g) m is beyond +-%g m",
+                      static_cast<long long>(t.id), static_cast<long long>(s.frame), p.x, p.y,
+                      kMaxTrajectoryCoordinate);
+        errors.add(file, 0, msg);
+      }
+    }
   }
 }
 

@@ -206,8 +206,8 @@ TEST_CASE("gui end to end: place an agent, drag its goal, set weight a, run, sav
   s.click(s.widget("button:store-params"));
   // 4. Run some frames: Play, wait, Pause.
   s.click(s.widget("button:play"));
-  sleepMs(1200);
-  s.refresh();
+  // At least 30 steps, however slow the machine (frames advance 2 steps each while playing).
+  for (int i = 0; i < 100 && s.layout["step"].get<int>() < 30; ++i) s.refresh(2);
   s.click(s.widget("button:play"));
   CHECK(s.layout["step"].get<int>() > 10);
   // 5. Save, screenshot, quit.

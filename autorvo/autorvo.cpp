@@ -104,6 +104,16 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "half-angle of a pedestrian's fan spaces about its heading"),
       realSpec("autorvo.ped_escape_speed", p.ped_escape_speed, 0, 2.5, "m/s",
                "a walker whose preferred heading allows less takes the best sampled heading"),
+      boolSpec("autorvo.reverse", p.reverse,
+               "a boxed-in vehicle backs out (types with v_reverse > 0; beyond the paper)"),
+      realSpec("autorvo.reverse_trigger", p.reverse_trigger, 0, 10, "m",
+               "a stopped vehicle reverses when no reachable arc has this much free road"),
+      realSpec("autorvo.reverse_resume", p.reverse_resume, 0, 20, "m",
+               "a reversing vehicle stops reversing once a reachable arc has this much free road"),
+      realSpec("autorvo.reverse_speed_factor", p.reverse_speed_factor, 0, 1, "1",
+               "preferred reverse speed as a fraction of the type's v_reverse"),
+      realSpec("autorvo.reverse_margin", p.reverse_margin, 0, 2, "m",
+               "extra separation a backing vehicle keeps (capped at the room it has now)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -185,6 +195,11 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.ped_heading_span = get("autorvo.ped_heading_span", p.ped_heading_span);
   p.ped_fan_span = std::clamp(get("autorvo.ped_fan_span", p.ped_fan_span), 1e-3, kPi / 2);
   p.ped_escape_speed = get("autorvo.ped_escape_speed", p.ped_escape_speed);
+  p.reverse = getBool("autorvo.reverse", p.reverse);
+  p.reverse_trigger = get("autorvo.reverse_trigger", p.reverse_trigger);
+  p.reverse_resume = get("autorvo.reverse_resume", p.reverse_resume);
+  p.reverse_speed_factor = get("autorvo.reverse_speed_factor", p.reverse_speed_factor);
+  p.reverse_margin = get("autorvo.reverse_margin", p.reverse_margin);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -530,9 +545,10 @@ void predictionBuffer(const AgentType& t, const AgentState& s, double tau, doubl
   const double up = std::tan(std::min(t.phi_max, phi + step)) - std::tan(phi);
   const double down = std::tan(phi) - std::tan(std::max(-t.phi_max, phi - step));
   const double dkappa = std::max(std::abs(up), std::abs(down)) / t.wheelbase;
-  const double dtheta = 0.5 * s.v * tau * dkappa;
+  const double speed = std::abs(s.v);  // reversing vehicles swing the same way
+  const double dtheta = 0.5 * speed * tau * dkappa;
   now = 0.0;
-  at_tau = dv + dtheta * (0.5 * s.v * tau + reach);
+  at_tau = dv + dtheta * (0.5 * speed * tau + reach);
 }
 
 double neighbourRangeFor(const AutoRvoParams& p, const AgentType& t) {
@@ -560,7 +576,7 @@ class AutoRvoMethod final : public Method {
       for (const AgentType& t : *snap.types) templates_.push_back(makeTemplate(t.shape));
     max_speed_ = 0.0;
     if (snap.agents != nullptr)
-      for (const Agent& a : *snap.agents) max_speed_ = std::max(max_speed_, a.state.v);
+      for (const Agent& a : *snap.agents) max_speed_ = std::max(max_speed_, std::abs(a.state.v));
     const std::size_t n = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
     obstacle_edges_.resize(n);
     obstacle_fast_.resize(n);
@@ -628,7 +644,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // within the check horizon is rolled out by the filter: safety never depends on K.
   const double approach_cap = p.range_approach ? p.reaction_time * max_speed_ : 0.0;
   const double horizon = std::max(tau, p.horizon);
-  const double my_reach = (s0.v + T.a_max * tau) * horizon;
+  const double my_reach = (std::abs(s0.v) + std::max(T.a_max, T.b_max) * tau) * horizon;
   const double query =
       std::max(range + approach_cap, my_reach + max_speed_ * horizon + 0.5);
   findNeighbours(snap, i, query, -1, range, S.found);
@@ -640,7 +656,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     bool neighbour = true;
     if (n.kind == Neighbour::Kind::Agent) {
       const Agent& B = (*snap.agents)[static_cast<std::size_t>(n.index)];
-      const double reach = my_reach + std::max(0.0, B.state.v) * horizon + 0.5;
+      const double reach = my_reach + std::abs(B.state.v) * horizon + 0.5;
       neighbour = agents_kept < static_cast<std::size_t>(p.k_max) && n.gap <= range;
       if (!neighbour && agents_kept < static_cast<std::size_t>(p.k_max) && p.range_approach) {
         const Vec2 away = normalized(footprintCentreOf(snap.typeOf(B), B.state) - centre);
@@ -862,10 +878,49 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   v_pref = std::min(v_pref, arrival_cap);
   if (A.reached_goal) v_pref = 0.0;
 
+  // [choice, beyond the paper] Backing out: the paper's cars never reverse, so a vehicle that
+  // stopped with its nose against a body (no reachable arc has reverse_trigger of free road)
+  // stays there for good. It reverses instead, steering against the goal side so the nose swings
+  // towards the goal, until some reachable arc has reverse_resume of free road.
+  bool reversing = false;
+  if (!ped && p.reverse && T.v_reverse > 0.0 && !A.reached_goal && !waited) {
+    const bool stopped = std::abs(s0.v) < 0.05;
+    const bool backing = s0.v <= -0.05;
+    if (stopped || backing) {
+      const Window sw = steeringWindow(T, s0.phi, tau);
+      double room = 0.0;
+      for (int k = 0; k < 5; ++k) room = std::max(room, arcFreeDistance(gridValue(sw, k, 5)));
+      reversing = room < (stopped ? p.reverse_trigger : p.reverse_resume);
+    }
+  }
+  if (reversing) {
+    v_pref = -p.reverse_speed_factor * T.v_reverse;
+    phi_pref = -std::clamp(goal_rel, -T.phi_max, T.phi_max);
+  }
+
   // ---- 6. Sampling box T x S, the grid, (v°, phi°) and (v_min, phi').
   Window speed_w = speedWindow(T, p.literal_window ? v_pref : s0.v, tau);
   // "It will choose to stop moving in the next state update" (paper 4.1.3).
   if (waited && p.wait_brake) speed_w.hi = speed_w.lo;
+  // Backward speeds: while reversing down to -v_reverse; after it, only the slowing backward
+  // motion is reachable (the forward gear never speeds up a backward motion).
+  if (!ped && (reversing || s0.v < 0.0)) {
+    const double v_back = reversing ? -T.v_reverse : std::min(0.0, s0.v);
+    speed_w.lo = std::max(v_back, s0.v - T.b_max * tau);
+    speed_w.hi = std::max(speed_w.lo, std::min(T.v_max, s0.v + T.a_max * tau));
+    if (waited && p.wait_brake) speed_w.hi = std::max(speed_w.lo, std::min(0.0, speed_w.hi));
+  }
+  // The arrival cap bounds the samples too (not only v°): otherwise f5 pulls an agent into the
+  // goal zone faster than it can stop inside it.
+  if (!reversing) speed_w.hi = std::max(speed_w.lo, std::min(speed_w.hi, arrival_cap));
+  // At the goal: brake hard, so an agent entering the goal zone at the arrival cap stops within
+  // a quarter of the tolerance instead of rolling out of it again.
+  if (A.reached_goal) {
+    if (speed_w.lo >= 0.0)
+      speed_w.hi = speed_w.lo;
+    else
+      speed_w.lo = speed_w.hi = std::min(0.0, speed_w.hi);
+  }
   Window steer_w;
   if (ped) {
     steer_w = {theta_pref - p.ped_heading_span, theta_pref + p.ped_heading_span};
@@ -973,6 +1028,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     } else {
       u.u_phi = steerFor(T, c.steer);
       u.heading = s0.theta;
+      u.reverse = c.v < 0.0;
     }
     return u;
   };
@@ -998,9 +1054,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       } else {
         const double dt = S.times[k] - tau;
         if (p.brake_after_tau) {
-          const double t_stop = s_tau.v / T.b_max;
-          const double tt = std::min(dt, t_stop);
-          const double dist = s_tau.v * tt - 0.5 * T.b_max * tt * tt;
+          const double speed = std::abs(s_tau.v);
+          const double tt = std::min(dt, speed / T.b_max);
+          const double dist =
+              std::copysign(speed * tt - 0.5 * T.b_max * tt * tt, s_tau.v);
           st = integrateArc(s_tau, T.wheelbase, 1.0, s_tau.phi, dist);
         } else {
           st = integrateArc(s_tau, T.wheelbase, s_tau.v, s_tau.phi, dt);
@@ -1010,9 +1067,13 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       const double ramp = std::min(1.0, S.times[k] / tau);
       for (std::size_t n = 0; n < n_slots; ++n) {
         const Slot& sl = S.slots[n];
+        // Backing up keeps reverse_margin more (never more than the room it has now): two
+        // agents may start backing towards each other in the same instant.
+        const double back = c.v < 0.0 ? p.reverse_margin : 0.0;
         const double required =
             sl.margin +
-            (use_buffer ? std::min(sl.buffer_now + ramp * sl.buffer_tau, sl.buffer_cap) : 0.0);
+            std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0) + back,
+                     use_buffer || back > 0.0 ? sl.buffer_cap : 0.0);
         const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
                                              : S.future_fast[n * stride + 1 + k];
         const double lower =
@@ -1167,7 +1228,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       const Candidate& c = S.cands[k];
       if (std::min(0.0, c.min_clearance_obstacles) < best_obst - 1e-9) continue;
       if (c.min_clearance < best - 0.01) continue;
-      if (chosen < 0 || c.v < S.cands[static_cast<std::size_t>(chosen)].v) chosen = static_cast<int>(k);
+      if (chosen < 0 || std::abs(c.v) < std::abs(S.cands[static_cast<std::size_t>(chosen)].v))
+        chosen = static_cast<int>(k);
     }
   }
 
@@ -1178,6 +1240,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   const double turn = ped ? wrapAngle(theta_pref - s0.theta) : phi_pref;
   if (waited)
     out.behaviour = Behaviour::Wait;
+  else if (reversing || pick.v < 0.0)
+    out.behaviour = Behaviour::Reverse;
   else if (turn > p.turn_label_threshold)
     out.behaviour = Behaviour::Left;
   else if (turn < -p.turn_label_threshold)

@@ -80,6 +80,12 @@ struct AutoRvoParams {
   double ped_heading_span = kPi / 2;  ///< rad, pedestrians sample theta° +- this
   /// m/s: a walker whose v_max(theta°) is below this takes the best sampled heading instead
   double ped_escape_speed = 0.1;
+  // Backing out of a jam (beyond the paper; vehicles whose type has v_reverse > 0).
+  bool reverse = true;              ///< a boxed-in vehicle may reverse
+  double reverse_trigger = 0.6;     ///< m: stopped and no sampled arc has more free road: reverse
+  double reverse_resume = 3.0;      ///< m: a reversing vehicle stops once an arc has this much
+  double reverse_speed_factor = 0.5;  ///< v° = -factor x v_reverse while reversing
+  double reverse_margin = 0.3;      ///< m: extra separation kept by backward samples
   // Collision filter.
   double horizon = 1.0;          ///< s, H_c = max(tau, horizon)
   double check_step = 0.1;       ///< s, check spacing after tau

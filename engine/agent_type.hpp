@@ -25,6 +25,9 @@ struct AgentType {
   double v_max = 13.9;              ///< v_max3: type speed cap (m/s), > 0
   double a_max = 2.5;               ///< max acceleration (m/s^2), > 0
   double b_max = 6.0;               ///< max braking deceleration (m/s^2), > 0
+  /// Max reverse speed (m/s), >= 0; 0 = cannot reverse (the paper's cars). Beyond the paper:
+  /// lets a vehicle back out of a jam (docs/kinematics.md).
+  double v_reverse = 0.0;
   double phi_max = 0.61;            ///< max steering angle (rad), (0, pi/2)
   double phi_rate_max = 0.6;        ///< max steering rate (rad/s), > 0
   int type_code = 4;                ///< C_type for the cost term f3 (pedestrian 1 .. car 4)

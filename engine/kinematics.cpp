@@ -44,13 +44,20 @@ bool finiteState(const AgentState& s) {
   return isFinite(s.p) && std::isfinite(s.theta) && std::isfinite(s.v) && std::isfinite(s.phi);
 }
 
-// Speed ramp: throttle ramps up towards v_max at a, braking ramps down towards 0 at |a|, so the
-// model never reverses and never exceeds v_max.
-RampResult speedRamp(const AgentType& type, double v0, double u_t, double dt) {
-  const double v_start = std::clamp(v0, 0.0, type.v_max);
+// Speed ramp. Forward gear: throttle ramps up towards v_max at a, braking down towards 0 (or
+// holds a backward speed). Reverse gear: braking continues down to -v_reverse, throttle ramps the
+// backward speed up towards 0. The speed stays in [-v_reverse, v_max]; pedestrians never reverse.
+RampResult speedRamp(const AgentType& type, double v0, double u_t, bool reverse, double dt) {
+  const double v_back = type.motion == MotionModel::Pedestrian ? 0.0 : type.v_reverse;
+  const double v_start = std::clamp(v0, -v_back, type.v_max);
   const double a = accelerationFor(type, u_t);
   if (a == 0.0) return {v_start, v_start};
-  return ramp(v_start, a > 0.0 ? type.v_max : 0.0, std::abs(a), dt);
+  double target;
+  if (reverse && v_back > 0.0)
+    target = a > 0.0 ? std::max(0.0, v_start) : -v_back;
+  else
+    target = a > 0.0 ? type.v_max : std::min(0.0, v_start);
+  return ramp(v_start, target, std::abs(a), dt);
 }
 
 }  // namespace
@@ -103,9 +110,9 @@ double steerFor(const AgentType& type, double phi_target) {
 AgentState stepAgent(const AgentType& type, const AgentState& s, const Controls& u, double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt) || !finiteState(s) || !std::isfinite(u.u_t)) return s;
 
-  RampResult speed = speedRamp(type, s.v, u.u_t, dt);
+  RampResult speed = speedRamp(type, s.v, u.u_t, u.reverse, dt);
   // Speeds this small are rest: snapping avoids denormals (slow, and noise in outputs).
-  if (speed.end < 1e-9) speed.end = 0.0;
+  if (std::abs(speed.end) < 1e-9) speed.end = 0.0;
   if (type.motion == MotionModel::Pedestrian) {
     if (!std::isfinite(u.heading)) return s;
     AgentState out = s;

@@ -9,7 +9,7 @@ namespace arvo {
 struct AgentState {
   Vec2 p;              ///< rear-axle midpoint (cars) or centre (pedestrians), metres
   double theta = 0.0;  ///< heading (rad), direction p_r -> p_f
-  double v = 0.0;      ///< forward speed (m/s), >= 0
+  double v = 0.0;      ///< signed speed along the heading (m/s), in [-v_reverse, v_max]
   double phi = 0.0;    ///< steering angle (rad), |phi| <= phi_max; 0 for pedestrians
 };
 
@@ -18,6 +18,10 @@ struct Controls {
   double u_t = 0.0;      ///< [-1, 1]: -1 full brake (-b_max) .. +1 full throttle (+a_max)
   double u_phi = 0.0;    ///< [-1, 1]: steering target in units of phi_max (cars)
   double heading = 0.0;  ///< heading command (rad), pedestrians only: they turn instantly
+  /// Reverse gear (vehicles with v_reverse > 0): braking continues below zero down to
+  /// -v_reverse and throttle slows the backward motion. Forward gear never goes below
+  /// min(0, v): a car braking to a stop stays stopped.
+  bool reverse = false;
 };
 
 /// Holonomic command used by the no-dynamics baselines (ORCA, CND): the agent takes this velocity

@@ -59,7 +59,8 @@ bool MetricsRecorder::checkKinematics(const AgentType& type, const Track& track,
       any = true;
     }
   };
-  count(exceeds(now.v, type.v_max), by_kind_.speed);
+  const double v_back = car ? type.v_reverse : 0.0;
+  count(exceeds(now.v, type.v_max) || exceeds(-now.v, v_back), by_kind_.speed);
   if (car) count(exceeds(std::fabs(now.phi), type.phi_max), by_kind_.steer);
   if (!track.has_prev || !(dt > 0.0)) return any;
 
@@ -92,14 +93,14 @@ void MetricsRecorder::observe(const World& world, bool advance) {
     Track& track = tracks_[a.id];
     if (advance) {
       if (checkKinematics(type, track, a.state, dt)) ++violating_agent_steps_;
-      speed_sum_ += a.state.v;
+      speed_sum_ += std::fabs(a.state.v);
       ++speed_samples_;
     }
     const double goal_dist = norm(footprintCentreOf(type, a.state) - a.goal);
     track.at_goal = goal_dist <= a.goal_tolerance;
     if (a.reached_goal || track.at_goal) track.reached = true;
     if (advance) {
-      if (a.state.v < kStillSpeed && !track.reached) {
+      if (std::fabs(a.state.v) < kStillSpeed && !track.reached) {
         ++track.still_steps;
         // Counting whole steps keeps "more than T seconds" free of accumulated rounding.
         if (static_cast<double>(track.still_steps) * dt > gridlock_time_ + 1e-9)

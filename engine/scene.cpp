@@ -88,6 +88,7 @@ struct Field {
   double AgentType::*member = nullptr;  ///< numeric AgentType field this key sets
   bool degrees = false;               ///< file value in degrees, stored in radians
   bool car_only = false;              ///< AgentType field unused by pedestrian motion
+  bool optional = false;              ///< may be omitted even without a base (AgentType default)
 };
 
 Field field(const char* key, Kind kind, const char* units, const char* doc, Range range = {},
@@ -108,6 +109,11 @@ Field typeNumber(const char* key, const char* units, const char* doc, Range rang
   f.member = member;
   f.degrees = degrees;
   f.car_only = car_only;
+  return f;
+}
+
+Field optionalField(Field f) {
+  f.optional = true;
   return f;
 }
 
@@ -192,6 +198,9 @@ const std::vector<Field>& typeFields() {
       typeNumber("v_max", "m/s", "type speed cap", kPositive, &AgentType::v_max),
       typeNumber("a_max", "m/s^2", "maximum acceleration", kPositive, &AgentType::a_max),
       typeNumber("b_max", "m/s^2", "maximum braking deceleration", kPositive, &AgentType::b_max),
+      optionalField(typeNumber("v_reverse", "m/s",
+                               "maximum reverse speed (0 = cannot reverse; default 0)",
+                               kNonNegative, &AgentType::v_reverse, false, true)),
       typeNumber("phi_max_deg", "deg",
                  "maximum steering angle, in (0, 90) for car motion (unused by pedestrians)",
                  Range{0, false, 90, true}, &AgentType::phi_max, true, true),
@@ -639,7 +648,7 @@ bool isPedestrianMotion(const Json& obj) {
 void requireEveryTypeField(Reader& rd, const Json& obj, const std::string& ptr, const char* why) {
   const bool pedestrian = isPedestrianMotion(obj);
   for (const Field& f : typeFields()) {
-    if (obj.contains(f.key) || (pedestrian && f.car_only)) continue;
+    if (obj.contains(f.key) || (pedestrian && f.car_only) || f.optional) continue;
     rd.error(join(ptr, f.key), std::string("missing key '") + f.key + "' (" + why + ")");
   }
 }

@@ -15,6 +15,7 @@ const char* behaviourName(Behaviour b) {
     case Behaviour::Left: return "left";
     case Behaviour::Right: return "right";
     case Behaviour::Wait: return "wait";
+    case Behaviour::Reverse: return "reverse";
     case Behaviour::None: break;
   }
   return "none";

@@ -18,7 +18,8 @@ namespace arvo {
 using AgentId = std::int64_t;  ///< stable id, never reused within a world
 
 /// Behaviour label recorded per agent per control step (AutoRVO's b).
-enum class Behaviour : std::uint8_t { Ahead = 0, Left, Right, Wait, None };
+/// Reverse (backing out of a jam) is beyond the paper's four labels.
+enum class Behaviour : std::uint8_t { Ahead = 0, Left, Right, Wait, None, Reverse };
 const char* behaviourName(Behaviour b);
 
 /// How an agent is created (scene files map 1:1 onto this). Defaults are documented per field.

@@ -154,23 +154,50 @@ def clear_of_obstacles(discs, obstacles, margin):
     return True
 
 
-class Placer:
-    """Rejection sampler: random poses that overlap neither placed agents nor obstacles."""
+# Free road ahead at the start (m): a vehicle whose nose starts against another body cannot
+# escape without reversing, which the paper's car model (and ours) does not allow.
+LOOKAHEAD = {"car": 6.0, "tricycle": 4.0, "bicycle": 3.0, "pedestrian": 1.0}
 
-    def __init__(self, seed, obstacles=(), margin=0.4):
+
+def corridor_discs(typ, pos, heading_deg):
+    """The footprint swept straight ahead over LOOKAHEAD[typ] metres."""
+    th = math.radians(heading_deg)
+    out = []
+    n = max(2, int(LOOKAHEAD[typ] / 0.5))
+    for k in range(1, n + 1):
+        d = LOOKAHEAD[typ] * k / n
+        out.extend(footprint_discs(typ, (pos[0] + d * math.cos(th), pos[1] + d * math.sin(th)),
+                                   heading_deg))
+    return out
+
+
+class Placer:
+    """Rejection sampler: random poses that overlap neither placed agents nor obstacles, with a
+    free corridor ahead of every agent that no other agent starts in."""
+
+    def __init__(self, seed, obstacles=(), margin=0.8, goal_sep=0.0):
         self.rnd = random.Random(seed)
+        self.goal_sep = goal_sep  # m between goals: an agent parked on its goal blocks a neighbour's
         self.placed = []
+        self.corridors = []
         self.obstacles = [o for o in obstacles]
         self.margin = margin
         self.agents = []
 
     def try_add(self, typ, pos, heading, goal, speed=None):
+        for a in self.agents:
+            if math.hypot(a["goal"][0] - goal[0], a["goal"][1] - goal[1]) < self.goal_sep:
+                return False
         discs = footprint_discs(typ, pos, heading)
         if not clear_of(discs, self.placed, self.margin):
             return False
-        if not clear_of_obstacles(discs, self.obstacles, self.margin):
+        if not clear_of_obstacles(discs, self.obstacles, 0.3):
+            return False
+        ahead = corridor_discs(typ, pos, heading)
+        if not clear_of(ahead, self.placed, 0.3) or not clear_of(discs, self.corridors, 0.3):
             return False
         self.placed.extend(discs)
+        self.corridors.extend(ahead)
         self.agents.append(agent(len(self.agents), typ, pos, heading, goal,
                                  speed=SPEED[typ] if speed is None else speed, tol=TOL[typ]))
         return True
@@ -198,7 +225,7 @@ def rect(cx, cy, w, h, angle_deg=0.0):
 def traffic(k, cars, tricycles, bicycles, pedestrians, seed):
     """Dense lane-free shared space like the paper's drone scenes: crossing flows in a 40 m
     square, vehicles crossing it in all four directions, pedestrians crossing shorter spans."""
-    pl = Placer(seed)
+    pl = Placer(seed, goal_sep=5.0)
     half = 20.0
 
     def side_point(rnd, side, inset):
@@ -248,8 +275,8 @@ def narrow_street():
     obstacles.append(rect(0, -7.5, 70, 1.0))
     pl = Placer(11, [[tuple(p) for p in o] for o in obstacles])
     flows = [("car", (-30, 1.8), 0, (30, 1.8)), ("car", (30, -1.8), 180, (-30, -1.8)),
-             ("bicycle", (-24, -2.5), 0, (30, -2.5)), ("car", (-38, 1.8), 0, (30, 1.8)),
-             ("bicycle", (24, 2.5), 180, (-30, 2.5)), ("tricycle", (36, -1.8), 180, (-30, -1.8)),
+             ("bicycle", (-24, -2.5), 0, (30, -2.5)), ("car", (-42, 1.8), 0, (30, 1.8)),
+             ("bicycle", (24, 2.5), 180, (-30, 2.5)), ("tricycle", (40, -1.8), 180, (-30, -1.8)),
              ("pedestrian", (-5, 3.6), -90, (-5, -3.6)), ("pedestrian", (6, -3.6), 90, (6, 3.6)),
              ("pedestrian", (-14, -3.8), 0, (14, -3.8)), ("car", (44, 1.5), 180, (-30, 0))]
     for typ, pos, h, goal in flows:
@@ -276,7 +303,7 @@ def intersection():
             typ = types[(k + rep) % len(types)]
             k += 1
             th = math.radians(h)
-            back = 7.0 * rep
+            back = 11.0 * rep  # a car plus its free road ahead
             lateral = rnd.uniform(-4, 4) if typ != "pedestrian" else rnd.choice((-5.5, 5.5))
             pos = (start[0] - math.cos(th) * back - math.sin(th) * lateral,
                    start[1] - math.sin(th) * back + math.cos(th) * lateral)
@@ -288,7 +315,7 @@ def intersection():
                 goal = (pos[0] + math.cos(th) * 30, pos[1] + math.sin(th) * 30)
             heading = h
             assert pl.try_add(typ, pos, heading, goal), (typ, pos)
-    return scene("intersection", pl.agents, duration=60, bounds=60, obstacles=blocks,
+    return scene("intersection", pl.agents, duration=60, bounds=70, obstacles=blocks,
                  description="An unsignalised four-way intersection of 14 m wide roads between "
                              "building blocks; mixed traffic from every arm to every other arm.")
 
@@ -306,21 +333,21 @@ def roundabout():
             typ = types[(k + rep) % len(types)]
             k += 1
             th = math.radians(ang)
-            r0 = 22 + 7 * rep
+            r0 = 22 + 11 * rep  # a car plus its free road ahead
             lateral = rnd.uniform(-3, 3)
             pos = (r0 * math.cos(th) - lateral * math.sin(th), r0 * math.sin(th) + lateral * math.cos(th))
             tgt = math.radians(arms[(ai + rnd.choice((1, 2, 3))) % 4])
             goal = (30 * math.cos(tgt), 30 * math.sin(tgt))
             heading = math.degrees(th + math.pi)
             assert pl.try_add(typ, pos, heading, goal), (typ, pos)
-    return scene("roundabout", pl.agents, duration=80, bounds=45, obstacles=[island],
+    return scene("roundabout", pl.agents, duration=80, bounds=60, obstacles=[island],
                  description="A shared-space roundabout: a 12 m island, four arms, every agent "
                              "leaving by another arm.")
 
 
 def bottleneck():
     walls = [rect(0, 13, 1.0, 20), rect(0, -13, 1.0, 20)]  # 6 m gap at the origin
-    pl = Placer(19, [[tuple(p) for p in o] for o in walls])
+    pl = Placer(19, [[tuple(p) for p in o] for o in walls], goal_sep=3.0)
     rnd = random.Random(3)
     types = ["pedestrian", "bicycle", "pedestrian", "car", "pedestrian", "tricycle"]
     k = 0
@@ -329,7 +356,7 @@ def bottleneck():
         k += 1
         for _ in range(200):
             pos = (rnd.uniform(-28, -6), rnd.uniform(-10, 10))
-            goal = (rnd.uniform(14, 24), rnd.uniform(-6, 6))
+            goal = (rnd.uniform(12, 28), rnd.uniform(-9, 9))
             h = math.degrees(math.atan2(goal[1] - pos[1], goal[0] - pos[0]))
             if pl.try_add(typ, pos, h, goal):
                 break
@@ -338,7 +365,7 @@ def bottleneck():
 
 
 def dense_200():
-    pl = Placer(23, margin=0.5)
+    pl = Placer(23, goal_sep=3.0)
     rnd = pl.rnd
     types = ["car", "tricycle", "bicycle", "pedestrian"]
     half = 45.0

@@ -664,3 +664,63 @@ TEST_CASE("mixed crossing: cars, a walker and a pillar obstacle stay collision-f
   for (const Agent& a : w.agents()) arrived += a.reached_goal ? 1 : 0;
   CHECK(arrived >= 3);
 }
+
+namespace {
+// A car with its nose 0.3 m from a wall and its goal behind it on the left: forward, no arc has
+// room, so only backing out can free it.
+struct BoxedInCar {
+  World world;
+  Polygon wall;
+  explicit BoxedInCar(bool reverse, double v_reverse)
+      : world(WorldConfig{}, {withReverse(carType(), v_reverse)}, params(reverse)) {
+    wall.vertices = {{4.0, -6.0}, {5.0, -6.0}, {5.0, 6.0}, {4.0, 6.0}};
+    world.addObstacle(wall);
+    AgentDef a;
+    a.type = "car";
+    a.position = {4.0 - 0.3 - 4.5 / 2, 0.0};  // footprint centre: body front 0.3 m off the wall
+    a.heading = 0.0;
+    a.speed = 0.0;
+    a.goal = {-12.0, 8.0};
+    world.addAgent(a);
+    world.setMethod(makeAutoRvo());
+  }
+  static AgentType withReverse(AgentType t, double v) {
+    t.v_reverse = v;
+    return t;
+  }
+  static ParamSet params(bool reverse) {
+    ensureParams();
+    ParamSet p = ParamSet::defaults();
+    REQUIRE_FALSE(p.set("autorvo.reverse", reverse ? 1.0 : 0.0));
+    return p;
+  }
+};
+}  // namespace
+
+TEST_CASE("a car boxed in against a wall backs out and reaches its goal behind it") {
+  BoxedInCar box(true, 2.0);
+  double min_obstacle = std::numeric_limits<double>::infinity();
+  double min_v = 0.0;
+  bool labelled_reverse = false;
+  for (int k = 0; k < 30 * 40 && !box.world.agents()[0].reached_goal; ++k) {
+    box.world.step();
+    const Agent& a = box.world.agents()[0];
+    min_v = std::min(min_v, a.state.v);
+    labelled_reverse = labelled_reverse || a.behaviour == Behaviour::Reverse;
+    min_obstacle = std::min(min_obstacle, shapePolygonSignedDistance(box.world.shapes()[0], box.wall));
+  }
+  CHECK(min_v < -0.3);      // it really drove backwards
+  CHECK(min_v >= -2.0);     // within the type's v_reverse
+  CHECK(labelled_reverse);
+  CHECK(min_obstacle > 0.0);
+  CHECK(box.world.agents()[0].reached_goal);
+}
+
+TEST_CASE("without reverse (the paper's cars) the boxed-in car stays stuck") {
+  for (const bool reverse : {false, true}) {
+    BoxedInCar box(reverse, reverse ? 0.0 : 2.0);  // parameter off, or a type that cannot reverse
+    for (int k = 0; k < 30 * 20; ++k) box.world.step();
+    CHECK(box.world.agents()[0].state.v >= 0.0);
+    CHECK_FALSE(box.world.agents()[0].reached_goal);
+  }
+}

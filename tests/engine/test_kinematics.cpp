@@ -460,3 +460,46 @@ TEST_CASE("stepHolonomic follows the commanded velocity, capped at v_max") {
   out = stepHolonomic(car, s, c, 0.0);
   CHECK(out.p == s.p);
 }
+
+TEST_CASE("reverse gear: braking continues below zero down to -v_reverse, forward gear stops at 0") {
+  AgentType car = carType();
+  car.v_reverse = 2.0;
+  AgentState s;
+  s.v = 0.3;
+  Controls brake;
+  brake.u_t = -1.0;
+  // Forward gear: b_max = 6 stops 0.3 m/s within the 0.1 s step and holds zero.
+  AgentState f = stepAgent(car, s, brake, 0.1);
+  CHECK(f.v == 0.0);
+  f = stepAgent(car, f, brake, 0.1);
+  CHECK(f.v == 0.0);
+  CHECK(f.p.x == doctest::Approx(0.3 * 0.05 / 2.0).epsilon(1e-9));  // 0.3^2 / (2 * 6)
+  // Reverse gear: through zero at b_max, then backwards, capped at -v_reverse.
+  brake.reverse = true;
+  AgentState r = stepAgent(car, s, brake, 0.1);
+  CHECK(r.v == doctest::Approx(0.3 - 0.6));
+  for (int k = 0; k < 20; ++k) r = stepAgent(car, r, brake, 0.1);
+  CHECK(r.v == doctest::Approx(-2.0));
+  CHECK(r.p.x < 0.0);  // it moved backwards along the heading
+  // Throttle in reverse gear slows the backward motion towards 0 and no further.
+  Controls gas;
+  gas.u_t = 1.0;
+  gas.reverse = true;
+  for (int k = 0; k < 20; ++k) r = stepAgent(car, r, gas, 0.1);
+  CHECK(r.v == 0.0);
+  // A type without v_reverse never goes backwards, even in reverse gear.
+  AgentState n = stepAgent(carType(), s, brake, 0.5);
+  CHECK(n.v == 0.0);
+}
+
+TEST_CASE("reverse gear: steering while backing turns the heading the other way") {
+  AgentType car = carType();
+  car.v_reverse = 2.0;
+  const AgentState s0 = integrateArc(AgentState{}, car.wheelbase, -1.0, 0.3, 1.0);
+  CHECK(s0.theta < 0.0);  // backing with left steering swings the heading clockwise
+  CHECK(s0.p.x < 0.0);
+  // The exact arc keeps |R| to the turning centre for negative speed too.
+  const double R = car.wheelbase / std::tan(0.3);
+  const Vec2 centre{0.0, R};
+  CHECK(norm(s0.p - centre) == doctest::Approx(R).epsilon(1e-12));
+}

@@ -250,7 +250,10 @@ int CalibrateCommands::dispatch() const {
     lb[i] = std::log(lo);
     ub[i] = std::log(std::max(hi, lo * 1.0001));
     x[i] = std::clamp(std::log(std::max(base.get(keys[i]), 1e-12)), lb[i], ub[i]);
-    dx[i] = std::min(opt.step, 0.5 * (ub[i] - lb[i]));
+    // BOBYQA moves a start point nearer than its step to a bound; a smaller step keeps the
+    // first evaluation at the start values, so "objective_default" is the default.
+    const double room = std::min(x[i] - lb[i], ub[i] - x[i]);
+    dx[i] = std::min(opt.step, room > 1e-3 ? 0.99 * room : 0.5 * (ub[i] - lb[i]));
   }
   nlopt_opt nl = nlopt_create(algorithmOf(opt.algorithm), n);
   nlopt_set_lower_bounds(nl, lb.data());

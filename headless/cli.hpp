@@ -125,6 +125,23 @@ struct ImportCommands {
   int dispatch() const;
 };
 
+/// `autorvo figures`: the paper's figures from a manifest (headless/figures_command.cpp).
+struct FigureCommands {
+  struct Options {
+    std::string manifest = "figures/manifest.json";
+    std::string out = "out/figures";
+    std::string only;                 ///< comma list of figure ids; "" = all
+    std::string data;                 ///< real-data root; "" = the manifest's data_root
+    int threads = 1;
+    bool list = false;
+    bool quiet = false;
+  } opt;
+  CLI::App* cmd = nullptr;
+  void add(CLI::App& app);
+  /// Runs the parsed subcommand; returns -1 when it was not given.
+  int dispatch() const;
+};
+
 /// Prints every error of an InputErrors to stderr, one per line.
 void printInputErrors(const InputErrors& e);
 

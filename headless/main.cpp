@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
   render_cmds.add(app);
   cli::ImportCommands import_cmds;
   import_cmds.add(app);
+  cli::FigureCommands figure_cmds;
+  figure_cmds.add(app);
   cli::EvaluateCommands evaluate_cmds;
   evaluate_cmds.add(app, command_line);
   cli::CalibrateCommands calibrate_cmds;
@@ -88,6 +90,7 @@ int main(int argc, char** argv) {
     if (*schema_cmd) return cli::schemaCommand();
     if (const int rc = render_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = import_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = figure_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = evaluate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = calibrate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = sweep_cmds.dispatch(); rc >= 0) return rc;

@@ -37,6 +37,8 @@ void RenderScene::clearFrame() {
   overlay_lines.clear();
   overlay_points.clear();
   overlay_labels.clear();
+  overlay_polygons_top.clear();
+  overlay_lines_top.clear();
   std::fill(type_present.begin(), type_present.end(), false);
 }
 
@@ -188,6 +190,80 @@ void buildFrame(const World& world, const TrailHistory* trails, const OverlayOpt
   }
   if (trails) trails->appendTo(scene.time, scene);
   addAgentOverlays(scene, world.types(), overlays);
+}
+
+std::vector<Tyre> tyreLayout(const AgentType& type) {
+  std::vector<Tyre> out;
+  if (type.motion != MotionModel::Car) return out;
+  const double L = type.wheelbase;
+  const double len = std::clamp(0.25 * L, 0.35, 0.7);
+  const double w = std::clamp(0.3 * len, 0.08, 0.22);
+  // Tyres just inside the body's side, like the paper's drawing.
+  const double side = std::max(0.0, 0.5 * type.width - 0.5 * w - 0.05);
+  if (type.name == "bicycle") {
+    out.push_back({{0.0, 0.0}, len, w, false});
+    out.push_back({{L, 0.0}, len, w, true});
+  } else if (type.name == "tricycle") {
+    out.push_back({{0.0, side}, len, w, false});
+    out.push_back({{0.0, -side}, len, w, false});
+    out.push_back({{L, 0.0}, len, w, true});
+  } else {
+    for (double y : {side, -side}) {
+      out.push_back({{0.0, y}, len, w, false});
+      out.push_back({{L, y}, len, w, true});
+    }
+  }
+  return out;
+}
+
+void addTyres(RenderScene& scene, const AgentType& type, Vec2 centre, double heading, double steer,
+              const Rgba& colour) {
+  const Pose pose{centre - rotate(type.footprintCentre(), heading), heading};
+  for (const Tyre& t : tyreLayout(type)) {
+    const double a = heading + (t.steered ? steer : 0.0);
+    const Vec2 u{std::cos(a), std::sin(a)}, n{-u.y, u.x};
+    const Vec2 c = pose.apply(t.centre);
+    const Vec2 hu = u * (0.5 * t.length), hn = n * (0.5 * t.width);
+    scene.overlay_polygons_top.push_back({{c - hu - hn, c + hu - hn, c + hu + hn, c - hu + hn}, colour});
+  }
+}
+
+void addArrow(RenderScene& scene, Vec2 from, Vec2 to, const Rgba& colour, float width_px,
+              double head_m, bool top) {
+  auto& lines = top ? scene.overlay_lines_top : scene.overlay_lines;
+  const Vec2 d = to - from;
+  const double len = norm(d);
+  if (!(len > 1e-9)) return;
+  const Vec2 u = d * (1.0 / len);
+  const double h = std::min(head_m, 0.5 * len);
+  lines.push_back({from, to, colour, width_px});
+  lines.push_back({to, to - rotate(u, 0.4887) * h, colour, width_px});
+  lines.push_back({to, to - rotate(u, -0.4887) * h, colour, width_px});
+}
+
+void addPolyline(RenderScene& scene, const std::vector<Vec2>& points, const Rgba& colour,
+                 float width_px, bool top) {
+  auto& lines = top ? scene.overlay_lines_top : scene.overlay_lines;
+  for (std::size_t i = 1; i < points.size(); ++i)
+    lines.push_back({points[i - 1], points[i], colour, width_px});
+}
+
+std::vector<std::pair<int, int>> overlappingDisks(const RenderScene& scene,
+                                                  const std::vector<AgentType>& types) {
+  std::vector<std::pair<int, int>> out;
+  auto radiusOf = [&](const RenderAgent& a) {
+    return (a.type_index >= 0 && static_cast<std::size_t>(a.type_index) < types.size())
+               ? types[a.type_index].bounding_radius
+               : 0.0;
+  };
+  for (std::size_t i = 0; i < scene.agents.size(); ++i)
+    for (std::size_t j = i + 1; j < scene.agents.size(); ++j) {
+      const RenderAgent& a = scene.agents[i];
+      const RenderAgent& b = scene.agents[j];
+      if (norm(b.centre - a.centre) < radiusOf(a) + radiusOf(b))
+        out.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    }
+  return out;
 }
 
 ViewRect fitAgentsAndGoals(const World& world, const ViewRect& fallback) {

@@ -9,6 +9,7 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/agent_type.hpp"
@@ -86,7 +87,8 @@ struct TrailPoint {
 struct OverlayDisk {
   Circle circle;
   Rgba colour;
-  bool filled = false;  ///< false: a 1.5 px ring
+  bool filled = false;  ///< false: a ring of ring_px
+  float ring_px = 1.5f; ///< ring width (px), > 0
 };
 struct OverlayLine {
   Vec2 a, b;
@@ -107,6 +109,7 @@ struct OverlayLabel {
   Vec2 p;               ///< anchor (m): the label's top-left corner
   std::string text;
   Rgba colour;
+  float scale = 0.f;    ///< stb_easy_font scale; 0 = one step below the HUD text
 };
 
 struct RenderScene {
@@ -127,6 +130,9 @@ struct RenderScene {
   std::vector<OverlayLine> overlay_lines;
   std::vector<OverlayPoint> overlay_points;
   std::vector<OverlayLabel> overlay_labels;
+  // Drawn over the agents (tyres, figure arrows): polygons first, then lines.
+  std::vector<OverlayPolygon> overlay_polygons_top;
+  std::vector<OverlayLine> overlay_lines_top;
 
   /// Empties the per-frame parts, keeping types, obstacles, bounds and storage.
   void clearFrame();
@@ -188,6 +194,37 @@ void addAgentOverlays(RenderScene& scene, const std::vector<AgentType>& types,
 /// first) and adds every agent, the trails and the overlays.
 void buildFrame(const World& world, const TrailHistory* trails, const OverlayOptions& overlays,
                 RenderScene& scene);
+
+/// Where a vehicle type's tyres sit, in its body frame (x forward, y left; m). Layout by type
+/// name: "bicycle" two in line, "tricycle" one front and two rear, any other vehicle two axles of
+/// two; pedestrians none. Axles: rear at x = 0, front at x = wheelbase. Sizes scale with the
+/// wheelbase (length clamp(0.25 L, 0.35, 0.7) m, width clamp(0.3 length, 0.08, 0.22) m).
+struct Tyre {
+  Vec2 centre;          ///< body frame (m)
+  double length = 0.0;  ///< along the wheel's heading (m)
+  double width = 0.0;   ///< m
+  bool steered = false; ///< front tyres turn with the steering angle
+};
+std::vector<Tyre> tyreLayout(const AgentType& type);
+
+/// Tyres of an agent given its footprint centre, heading and steering angle (rad), as filled
+/// rectangles in overlay_polygons_top (drawn over the body).
+void addTyres(RenderScene& scene, const AgentType& type, Vec2 centre, double heading, double steer,
+              const Rgba& colour);
+
+/// An arrow from `from` to `to` (m): shaft plus two head strokes of head_m metres at +-28 deg.
+/// top = drawn over the agents.
+void addArrow(RenderScene& scene, Vec2 from, Vec2 to, const Rgba& colour, float width_px,
+              double head_m, bool top = false);
+
+/// A polyline through `points` (m), as round-capped segments of width_px.
+void addPolyline(RenderScene& scene, const std::vector<Vec2>& points, const Rgba& colour,
+                 float width_px, bool top = false);
+
+/// Index pairs (i < j) of scene agents whose bounding disks (types[].bounding_radius about the
+/// footprint centres) overlap: centre distance < r_i + r_j.
+std::vector<std::pair<int, int>> overlappingDisks(const RenderScene& scene,
+                                                  const std::vector<AgentType>& types);
 
 /// A stable default view: every agent's start position and goal plus the obstacles, padded by
 /// the largest bounding radius and 5 % of the extent. Falls back to `fallback` when empty.

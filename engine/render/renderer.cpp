@@ -413,7 +413,7 @@ void Renderer::draw(const RenderScene& scene, const Camera& camera, const Render
   for (const OverlayDisk& d : scene.overlay_disks) {
     const auto c = m.px(d.circle.c);
     const float r = static_cast<float>(d.circle.r) * ppm;
-    m.shapePx(c[0], c[1], c[0], c[1], r, r, d.colour, 0.f, d.filled ? 0.f : 1.5f);
+    m.shapePx(c[0], c[1], c[0], c[1], r, r, d.colour, 0.f, d.filled ? 0.f : std::max(0.5f, d.ring_px));
   }
   for (const OverlayLine& l : scene.overlay_lines) m.line(l.a, l.b, l.width_px, l.colour);
 
@@ -495,6 +495,21 @@ void Renderer::draw(const RenderScene& scene, const Camera& camera, const Render
                goal_red);
     }
   }
+  // Over the agents: tyres and figure marks, then the overlay points.
+  if (!scene.overlay_polygons_top.empty()) {
+    m.useSolids();
+    for (const OverlayPolygon& poly : scene.overlay_polygons_top) {
+      if (poly.vertices.size() < 3) continue;
+      const auto p0 = m.px(poly.vertices[0]);
+      for (std::size_t i = 1; i + 1 < poly.vertices.size(); ++i)
+        m.triangle(p0, m.px(poly.vertices[i]), m.px(poly.vertices[i + 1]), poly.colour);
+    }
+  }
+  if (!scene.overlay_lines_top.empty()) {
+    m.useShapes();
+    for (const OverlayLine& l : scene.overlay_lines_top) m.line(l.a, l.b, l.width_px, l.colour);
+  }
+  m.useShapes();
   for (const OverlayPoint& p : scene.overlay_points) {
     const auto c = m.px(p.p);
     m.shapePx(c[0], c[1], c[0], c[1], p.radius_px, p.radius_px, p.colour);
@@ -504,7 +519,8 @@ void Renderer::draw(const RenderScene& scene, const Camera& camera, const Render
   m.useSolids();
   for (const OverlayLabel& l : scene.overlay_labels) {
     const auto p = m.px(l.p);
-    m.text(p[0] + 2.f, p[1] - 4.f * ts, l.text, std::max(1.f, ts - 1.f), l.colour);
+    const float ls = l.scale > 0.f ? l.scale : std::max(1.f, ts - 1.f);
+    m.text(p[0] + 2.f, p[1] - 4.f * ls, l.text, ls, l.colour);
   }
   const float pad = 6.f * ts, row = 11.f * ts;
   std::vector<int> legend_rows;

@@ -27,3 +27,9 @@ add_test(NAME cli/sweep-through-gnu-parallel
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_parallel.sh $<TARGET_FILE:autorvo>
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
 set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES SKIP_RETURN_CODE 77)
+
+# scripts/figures end to end on a fast subset (Fig. 3, Fig. 4, Fig. 7 from a quick bench run when
+# `autorvo bench` exists); --check fails unless each has a non-blank PNG and a CSV.
+add_test(NAME figures/script
+  COMMAND ${CMAKE_SOURCE_DIR}/scripts/figures --bin $<TARGET_FILE:autorvo> --only fig3,fig4,fig7
+          --quick --check --threads 1 --out ${CMAKE_CURRENT_BINARY_DIR}/figures-script)

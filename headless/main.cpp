@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "autorvo/registry.hpp"
+#include "headless/bench_command.hpp"
 #include "headless/cli.hpp"
 #include "headless/calibrate_command.hpp"
 #include "headless/evaluate_command.hpp"
@@ -64,6 +65,8 @@ int main(int argc, char** argv) {
   render_cmds.add(app);
   cli::ImportCommands import_cmds;
   import_cmds.add(app);
+  cli::BenchCommands bench_cmds;
+  bench_cmds.add(app);
   cli::FigureCommands figure_cmds;
   figure_cmds.add(app);
   cli::EvaluateCommands evaluate_cmds;
@@ -90,6 +93,7 @@ int main(int argc, char** argv) {
     if (*schema_cmd) return cli::schemaCommand();
     if (const int rc = render_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = import_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = bench_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = figure_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = evaluate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = calibrate_cmds.dispatch(); rc >= 0) return rc;

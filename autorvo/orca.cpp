@@ -415,6 +415,171 @@ std::vector<ParamSpec> orcaParamSpecs() {
 
 namespace {
 
+// ORCA's neighbour search, built once per step in prepare(): the same result as
+// findNeighbours() (autorvo/neighbours.hpp: K nearest by bounding-circle gap, ties by id, then
+// obstacles) but with a grid sized to the query and exact hypot gaps only where they can decide
+// the outcome. Candidates are screened by a sqrt distance (within eps of hypot); only those near
+// the range limit or among the K nearest get the exact gap. RVO2's per agent-step figure needs
+// this: the generic search spends most of an ORCA step in hypot (docs/performance.md).
+class NeighbourGrid {
+ public:
+  struct Entry {
+    int index;
+    double gap;
+    bool exact;
+  };
+
+  // Returns false (grid unusable: the caller uses findNeighbours) for non-finite bounds or a
+  // grid that would not fit its cell budget.
+  bool build(const Snapshot& snap, double agent_range) {
+    ok_ = false;
+    agents_ = snap.agents;
+    step_ = snap.step;
+    time_ = snap.time;
+    if (snap.agents == nullptr || !(agent_range >= 0.0) || !std::isfinite(agent_range)) return false;
+    const std::size_t n = snap.agents->size();
+    bounds_.resize(n);
+    use_index_ = snap.index != nullptr && snap.index->items().size() == n;
+    max_r_ = 0.0;
+    Vec2 lo{kInf, kInf}, hi{-kInf, -kInf};
+    for (std::size_t j = 0; j < n; ++j) {
+      Circle b;
+      if (snap.index != nullptr && j < snap.index->items().size())
+        b = snap.index->items()[j];
+      else if (snap.shapes != nullptr && j < snap.shapes->size())
+        b = (*snap.shapes)[j].bound;
+      if (!isFinite(b.c) || !std::isfinite(b.r) || b.r < 0.0) return false;
+      bounds_[j] = b;
+      max_r_ = std::max(max_r_, b.r);
+      lo = {std::min(lo.x, b.c.x), std::min(lo.y, b.c.y)};
+      hi = {std::max(hi.x, b.c.x), std::max(hi.y, b.c.y)};
+    }
+    if (n == 0) return false;
+    cell_ = std::max(0.5 * (agent_range + 2.0 * max_r_), 1e-3);
+    const double budget = 4.0 * static_cast<double>(n) + 1024.0;
+    const double cx = std::floor((hi.x - lo.x) / cell_) + 1.0, cy = std::floor((hi.y - lo.y) / cell_) + 1.0;
+    if (!(cx * cy <= budget)) return false;
+    nx_ = static_cast<int>(cx);
+    ny_ = static_cast<int>(cy);
+    origin_ = lo;
+    start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+    cell_of_.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      cell_of_[j] = cellIndex(bounds_[j].c);
+      ++start_[static_cast<std::size_t>(cell_of_[j]) + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    items_.resize(n);
+    fill_.assign(start_.begin(), start_.end() - 1);
+    for (std::size_t j = 0; j < n; ++j) items_[static_cast<std::size_t>(fill_[cell_of_[j]]++)] = static_cast<int>(j);
+    ok_ = true;
+    return true;
+  }
+
+  bool validFor(const Snapshot& snap) const {
+    return ok_ && snap.agents == agents_ && snap.step == step_ && snap.time == time_ &&
+           snap.agents->size() == bounds_.size();
+  }
+
+  // findNeighbours(snap, i, agent_range, k_max, obstacle_range, out) for a snapshot validFor().
+  void find(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
+            double obstacle_range, std::vector<Entry>& pool, std::vector<Neighbour>& out) const {
+    out.clear();
+    const std::vector<Agent>& agents = *snap.agents;
+    const Circle self = bounds_[i];
+    if (k_max != 0 && agent_range >= 0.0) {
+      pool.clear();
+      const double query_r = agent_range + self.r;  // findNeighbours' index query radius
+      const double reach = query_r + max_r_;
+      const int x0 = coord(self.c.x - reach, origin_.x, nx_), x1 = coord(self.c.x + reach, origin_.x, nx_);
+      const int y0 = coord(self.c.y - reach, origin_.y, ny_), y1 = coord(self.c.y + reach, origin_.y, ny_);
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const int cell = y * nx_ + x;
+          for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
+            const int j = items_[static_cast<std::size_t>(k)];
+            if (static_cast<std::size_t>(j) == i) continue;
+            const Circle& other = bounds_[static_cast<std::size_t>(j)];
+            const Vec2 d = other.c - self.c;
+            const double d2 = d.x * d.x + d.y * d.y;
+            // Clearly beyond the range (no sqrt needed): gap > agent_range whatever the rounding.
+            const double lim = query_r + other.r;
+            const double outer = lim + 4e-9 * (1.0 + lim);
+            if (d2 > outer * outer) continue;
+            const double dist = std::sqrt(d2);
+            const double eps = 1e-9 * (1.0 + dist);  // |sqrt form - hypot| is a few ulp
+            const double approx = dist - self.r - other.r;
+            if (approx > agent_range + eps) continue;
+            if (approx >= agent_range - eps) {
+              // Near the limit: findNeighbours' own predicates, exactly.
+              const double h = norm(d);
+              if (use_index_ && !(h <= query_r + other.r)) continue;
+              const double gap = h - self.r - other.r;
+              if (gap > agent_range) continue;
+              pool.push_back({j, gap, true});
+            } else {
+              pool.push_back({j, approx, false});
+            }
+          }
+        }
+      }
+      // Only entries whose screened gap is within 2 eps of the K-th smallest can be among the
+      // K nearest by exact gap; the others never need one.
+      if (k_max > 0 && pool.size() > static_cast<std::size_t>(k_max)) {
+        std::nth_element(pool.begin(), pool.begin() + (k_max - 1), pool.end(),
+                         [](const Entry& a, const Entry& b) { return a.gap < b.gap; });
+        const double kth = pool[static_cast<std::size_t>(k_max - 1)].gap;
+        const double cut = kth + 2e-9 * (1.0 + std::abs(kth) + self.r + max_r_ + agent_range);
+        pool.erase(std::remove_if(pool.begin(), pool.end(), [cut](const Entry& e) { return e.gap > cut; }),
+                   pool.end());
+      }
+      for (Entry& e : pool) {
+        if (e.exact) continue;
+        const Circle& other = bounds_[static_cast<std::size_t>(e.index)];
+        e.gap = norm(other.c - self.c) - self.r - other.r;
+      }
+      for (const Entry& e : pool) out.push_back({Neighbour::Kind::Agent, e.index, e.gap});
+      const auto nearer = [&agents](const Neighbour& a, const Neighbour& b) {
+        if (a.gap != b.gap) return a.gap < b.gap;
+        return agents[a.index].id < agents[b.index].id;
+      };
+      if (k_max > 0 && out.size() > static_cast<std::size_t>(k_max)) {
+        std::nth_element(out.begin(), out.begin() + (k_max - 1), out.end(), nearer);
+        out.resize(static_cast<std::size_t>(k_max));
+      }
+      std::sort(out.begin(), out.end(), nearer);
+    }
+    if (snap.obstacles != nullptr && obstacle_range >= 0.0) {
+      const std::vector<Polygon>& polys = *snap.obstacles;
+      for (std::size_t k = 0; k < polys.size(); ++k) {
+        if (polys[k].vertices.empty()) continue;
+        const double gap = polygonSignedDistance(polys[k], self.c) - self.r;
+        if (gap <= obstacle_range) out.push_back({Neighbour::Kind::Obstacle, static_cast<int>(k), gap});
+      }
+    }
+  }
+
+ private:
+  int coord(double v, double origin, int n) const {
+    const double f = std::floor((v - origin) / cell_);
+    if (!(f > 0.0)) return 0;
+    if (f >= n - 1) return n - 1;
+    return static_cast<int>(f);
+  }
+  int cellIndex(Vec2 c) const { return coord(c.y, origin_.y, ny_) * nx_ + coord(c.x, origin_.x, nx_); }
+
+  bool ok_ = false;
+  const std::vector<Agent>* agents_ = nullptr;
+  std::uint64_t step_ = 0;
+  double time_ = 0.0;
+  bool use_index_ = false;
+  std::vector<Circle> bounds_;
+  double max_r_ = 0.0, cell_ = 1.0;
+  Vec2 origin_;
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_, fill_, items_, cell_of_;
+};
+
 class OrcaMethod final : public Method {
  public:
   std::string name() const override { return "orca"; }
@@ -428,6 +593,12 @@ class OrcaMethod final : public Method {
     speed_factor_ = p.get("orca.speed_factor");
     slowdown_distance_ = p.get("orca.slowdown_distance");
     pivot_disks_ = p.getChoice("orca.disk_centre") == "pivot";
+    // Every agent's disk once per step: each agent is ~10 others' neighbour, and a disk costs
+    // two cos/sin pairs. decide() uses an entry only while the agent's state is unchanged.
+    cache_.clear();
+    if (snap.agents != nullptr && snap.types != nullptr)
+      for (const Agent& a : *snap.agents) cache_.push_back({a.state, a.type_index, diskOf(a, snap.typeOf(a))});
+    grid_.build(snap, neighbour_dist_);
     // Obstacles may change between steps (editor); rebuilding the chains is cheap.
     vertices_.clear();
     first_vertex_.clear();
@@ -447,7 +618,7 @@ class OrcaMethod final : public Method {
     const Agent& a = agents[i];
     const AgentType& type = snap.typeOf(a);
 
-    const OrcaDisk self = diskOf(a, type);
+    const OrcaDisk self = diskFor(snap, i);
     const Vec2 centre = footprintCentreOf(type, a.state);
     OrcaSettings settings;
     settings.time_horizon = time_horizon_;
@@ -468,14 +639,18 @@ class OrcaMethod final : public Method {
     thread_local std::vector<OrcaDisk> disks;
     thread_local std::vector<int> edges;
     thread_local OrcaScratch scratch;
-    findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range),
-                   found);
+    thread_local std::vector<NeighbourGrid::Entry> pool;
+    if (grid_.validFor(snap))
+      grid_.find(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range), pool,
+                 found);
+    else
+      findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range),
+                     found);
     disks.clear();
     edges.clear();
     for (const Neighbour& n : found) {
       if (n.kind == Neighbour::Kind::Agent) {
-        const Agent& b = agents[n.index];
-        disks.push_back(diskOf(b, snap.typeOf(b)));
+        disks.push_back(diskFor(snap, static_cast<std::size_t>(n.index)));
       } else if (first_vertex_[n.index] >= 0) {
         collectObstacleEdges(self.position, obstacle_range, vertices_, first_vertex_[n.index],
                              vertex_count_[n.index], edges);
@@ -508,6 +683,23 @@ class OrcaMethod final : public Method {
   }
 
  private:
+  struct CachedDisk {
+    AgentState state;
+    int type_index = -1;
+    OrcaDisk disk;
+  };
+  // Agent j's disk: from the prepare() cache when its state is the one cached, else computed.
+  OrcaDisk diskFor(const Snapshot& snap, std::size_t j) const {
+    const Agent& a = (*snap.agents)[j];
+    if (j < cache_.size()) {
+      const CachedDisk& c = cache_[j];
+      if (c.type_index == a.type_index && c.state.p == a.state.p && c.state.theta == a.state.theta &&
+          c.state.v == a.state.v)
+        return c.disk;
+    }
+    return diskOf(a, snap.typeOf(a));
+  }
+
   // The world turns a holonomic agent about its pose origin (the rear axle of a car) to face
   // its velocity; a disk about that origin stays put when it turns.
   OrcaDisk diskOf(const Agent& agent, const AgentType& type) const {
@@ -528,6 +720,8 @@ class OrcaMethod final : public Method {
   std::vector<OrcaObstacleVertex> vertices_;
   std::vector<int> first_vertex_;  ///< per polygon, -1 if it has fewer than 2 vertices
   std::vector<int> vertex_count_;
+  std::vector<CachedDisk> cache_;  ///< per agent of the prepared snapshot
+  NeighbourGrid grid_;              ///< neighbour search of the prepared snapshot
 };
 
 }  // namespace

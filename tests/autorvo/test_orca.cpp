@@ -496,3 +496,44 @@ TEST_CASE("orca method: cars head-on, footprint and pivot disks") {
   MESSAGE("head-on cars: min separation " << footprint_sep << " m (footprint disks), "
                                           << pivot_sep << " m (pivot disks)");
 }
+
+TEST_CASE("orca method: the prepared neighbour grid decides exactly as findNeighbours") {
+  registerAll();
+  ParamTable& table = ParamTable::instance();
+  if (table.find("orca.time_horizon") == nullptr) table.add(orcaParamSpecs());
+  AgentType disk;
+  disk.name = "disk";
+  disk.motion = MotionModel::Pedestrian;
+  disk.shape.circles = {Circle{{0, 0}, 0.5}};
+  disk.bounding_radius = 0.5;
+  disk.v_max = 2.0;
+  for (int k_max : {3, 10}) {
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("orca.max_neighbours", k_max).has_value());
+    World world(WorldConfig{}, {carType(), disk}, params);
+    world.setMethod(makeOrca());
+    // An exact 3 m lattice (many equal gaps: ties broken by id) plus a few cars.
+    for (int k = 0; k < 120; ++k) {
+      AgentDef a;
+      a.type = k % 10 == 0 ? "car" : "disk";
+      a.position = {3.0 * (k % 12) - 16.5 + (k % 10 == 0 ? 0.3 : 0.0), 3.0 * (k / 12) - 13.5};
+      a.goal = {-a.position.x, -a.position.y};
+      a.heading = std::atan2(a.goal.y - a.position.y, a.goal.x - a.position.x);
+      world.addAgent(a);
+    }
+    for (int step = 0; step < 4; ++step) {
+      for (int s = 0; s < 3; ++s) world.step();  // one control step: the index is current
+      const Snapshot snap = world.snapshot();
+      std::unique_ptr<Method> m = makeOrca();
+      m->prepare(snap);
+      Snapshot other = snap;
+      other.time += 1.0;  // not the prepared snapshot: decide() falls back to findNeighbours
+      for (std::size_t i = 0; i < world.agents().size(); ++i) {
+        const Decision a = m->decide(snap, i, nullptr);
+        const Decision b = m->decide(other, i, nullptr);
+        CHECK(a.command.velocity.x == b.command.velocity.x);
+        CHECK(a.command.velocity.y == b.command.velocity.y);
+      }
+    }
+  }
+}

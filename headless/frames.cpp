@@ -21,6 +21,7 @@
 
 #include <stb_image_write.h>
 
+#include "engine/io.hpp"
 #include "engine/kinematics.hpp"
 #include "autorvo/inspection_overlay.hpp"
 #include "autorvo/registry.hpp"
@@ -35,6 +36,12 @@ namespace arvo::cli {
 // FrameWriter
 
 namespace {
+/// Where ffmpeg writes the video until it is complete: a hidden name in the same directory.
+std::string videoTempPath(const std::string& video) {
+  const fs::path p(video);
+  return (p.parent_path() / ("." + p.filename().string() + ".tmp." + std::to_string(::getpid()))).string();
+}
+
 /// CPU time of the calling thread (s): PNG cost without the waiting a busy machine adds.
 double threadCpuSeconds() {
   timespec ts{};
@@ -99,7 +106,7 @@ FrameWriter::FrameWriter(int width, int height, const std::string& dir, const st
                                      // GL rows are bottom-up; x264 needs even sides.
                                      "-vf", "vflip,pad=ceil(iw/2)*2:ceil(ih/2)*2",
                                      "-c:v", "libx264", "-pix_fmt", "yuv420p",
-                                     "-movflags", "+faststart", video_};
+                                     "-movflags", "+faststart", "-f", "mp4", videoTempPath(video_)};
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -202,12 +209,26 @@ void FrameWriter::pngWorker() {
     }
     const std::string path = framePath(dir_, job->index);
     const double t0 = threadCpuSeconds();
-    const int ok = stbi_write_png(path.c_str(), width_, height_, 3, rgb.data(),
-                                  static_cast<int>(stride));
+    // Encoded in memory, then written atomically (a killed run leaves no truncated frame).
+    std::string png;
+    const int ok = stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+          static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size);
+        },
+        &png, width_, height_, 3, rgb.data(), static_cast<int>(stride));
+    std::string write_error;
+    if (ok) {
+      try {
+        writeFileAtomic(path, png);
+      } catch (const std::exception& e) {
+        write_error = e.what();
+      }
+    }
     const double spent = threadCpuSeconds() - t0;
     std::unique_lock<std::mutex> lock(mutex_);
     png_seconds_ += spent;
-    if (!ok && error_.empty()) error_ = "cannot write " + path;
+    if ((!ok || !write_error.empty()) && error_.empty())
+      error_ = write_error.empty() ? "cannot write " + path : write_error;
     release(job);
   }
 }
@@ -258,6 +279,13 @@ void FrameWriter::finish() {
     if ((!WIFEXITED(status) || WEXITSTATUS(status) != 0) && error_.empty())
       error_ = "ffmpeg failed writing " + video_ +
                (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? " (could not start it)" : "");
+    // ffmpeg wrote a temporary name next to the video: renamed only when complete.
+    std::error_code ec;
+    if (error_.empty()) {
+      fs::rename(videoTempPath(video_), video_, ec);
+      if (ec) error_ = "cannot write " + video_ + ": " + ec.message();
+    }
+    if (!error_.empty()) fs::remove(videoTempPath(video_), ec);
   }
   if (!error_.empty()) throw std::runtime_error(error_);
 }

@@ -676,8 +676,18 @@ struct App {
       ImGui::Text("agent %lld", static_cast<long long>(id));
       std::string type = a->type.substr(0, a->type.find('#'));
       if (typeCombo("type", type, false)) {
-        editor.clearAgentOverride(id);
-        editor.editAgent(id, "type", [&](AgentDef& d) { d.type = type; });
+        // One undo step: the new type, and the per-agent type (overrides) dropped.
+        editor.editScene("type", [&](Scene& sc) {
+          for (AgentDef& d : sc.agents) {
+            if (d.id != id) continue;
+            const std::string own = d.type;
+            d.type = type;
+            if (own.find('#') != std::string::npos)
+              sc.types.erase(std::remove_if(sc.types.begin(), sc.types.end(),
+                                            [&](const AgentType& t) { return t.name == own; }),
+                             sc.types.end());
+          }
+        });
       }
       double pos[2] = {a->position.x, a->position.y};
       if (ImGui::DragScalarN("position (m)", ImGuiDataType_Double, pos, 2, 0.05f))

@@ -251,155 +251,25 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------
 // [SECTION] fast CTMAT kernels
-// The rollout evaluates thousands of tuple pairs per decision, so it uses its own copy of the
-// spec 2.5 closed forms with the per-tuple constants (axis, length, taper angle) computed once per
-// agent type and only rotated when a shape is placed, and sqrt instead of the slower hypot.
+// The rollout evaluates thousands of tuple pairs per decision, so it uses the prepared form of the
+// spec 2.5 closed forms (engine/geometry.hpp: per-tuple constants computed once per agent type and
+// only rotated when a shape is placed, sqrt instead of hypot). Local names for readability.
 
-struct FastTuple {
-  Vec2 a, b;            // end-circle centres; b == a for a disc (one circle holds the other)
-  double ra = 0.0, rb = 0.0;
-  Vec2 u{1.0, 0.0};     // unit axis a -> b
-  double len = 0.0;     // |b - a|
-  double sinb = 0.0, cosb = 1.0;  // taper: sin = (ra - rb) / len
-  bool disc = false;
-  Vec2 mid;             // centre of the tuple's bounding disc
-  double bound_r = 0.0; // its radius
-};
+using FastTuple = PreparedTuple;
+using FastShape = PreparedShape;
 
-struct FastShape {
-  std::vector<FastTuple> t;
-  Circle bound;  // whole-shape bounding disc (the engine's PlacedShape::bound)
-};
-
-FastTuple makeFastTuple(const Circle& c1, const Circle& c2) {
-  FastTuple f;
-  const double len = norm(c2.c - c1.c);
-  if (len <= std::abs(c1.r - c2.r)) {
-    const Circle& big = c1.r >= c2.r ? c1 : c2;
-    f.a = f.b = f.mid = big.c;
-    f.ra = f.rb = f.bound_r = big.r;
-    f.disc = true;
-    return f;
-  }
-  f.a = c1.c;
-  f.b = c2.c;
-  f.ra = c1.r;
-  f.rb = c2.r;
-  f.len = len;
-  f.u = (c2.c - c1.c) / len;
-  f.sinb = (c1.r - c2.r) / len;
-  f.cosb = std::sqrt(std::max(0.0, 1.0 - f.sinb * f.sinb));
-  f.mid = (c1.c + c2.c) * 0.5;
-  f.bound_r = 0.5 * len + std::max(c1.r, c2.r);
-  return f;
+inline FastShape makeTemplate(const CtmatShape& shape) { return prepareShape(shape); }
+inline FastShape makeEdges(const Polygon& poly) { return preparePolygonEdges(poly); }
+inline void placeFast(const FastShape& body, const Pose& pose, FastShape& out) {
+  placePrepared(body, pose, out);
 }
-
-// A type's shape in its body frame, ready to be placed.
-FastShape makeTemplate(const CtmatShape& shape) {
-  FastShape out;
-  for (const Tuple& t : shape.tuples()) out.t.push_back(makeFastTuple(t.a, t.b));
-  out.bound = shape.boundingCircle();
-  return out;
+inline double fastNorm(Vec2 v) { return detail::sqrtNorm(v); }
+inline double fastSeparation(const FastShape& a, const FastShape& b, double need) {
+  return preparedShapeSeparation(a, b, need);
 }
-
-// Polygon edges as zero-radius tuples.
-FastShape makeEdges(const Polygon& poly) {
-  FastShape out;
-  const std::size_t n = poly.vertices.size();
-  const std::size_t edges = n >= 3 ? n : (n == 2 ? 1 : 0);
-  Vec2 lo = n ? poly.vertices[0] : Vec2{}, hi = lo;
-  for (std::size_t k = 0; k < edges; ++k)
-    out.t.push_back(makeFastTuple({poly.vertices[k], 0.0}, {poly.vertices[(k + 1) % n], 0.0}));
-  for (const Vec2& v : poly.vertices) {
-    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
-    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
-  }
-  out.bound.c = (lo + hi) * 0.5;
-  for (const Vec2& v : poly.vertices) out.bound.r = std::max(out.bound.r, norm(v - out.bound.c));
-  return out;
-}
-
-// Rigid placement of a template (no allocation once `out` has the capacity).
-void placeFast(const FastShape& body, const Pose& pose, FastShape& out) {
-  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  const auto rot = [c, s](Vec2 v) { return Vec2{c * v.x - s * v.y, s * v.x + c * v.y}; };
-  out.t.resize(body.t.size());
-  for (std::size_t k = 0; k < body.t.size(); ++k) {
-    const FastTuple& f = body.t[k];
-    FastTuple& g = out.t[k];
-    g = f;
-    g.a = pose.p + rot(f.a);
-    g.b = pose.p + rot(f.b);
-    g.u = rot(f.u);
-    g.mid = pose.p + rot(f.mid);
-  }
-  out.bound = {pose.p + rot(body.bound.c), body.bound.r};
-}
-
-// |v| via sqrt: std::hypot (Vec2 norm) guards against overflow and is several times slower.
-inline double fastNorm(Vec2 v) { return std::sqrt(v.x * v.x + v.y * v.y); }
-
-// Signed distance from x to the tuple (spec 2.5 tapered-capsule form).
-double fastSd(const FastTuple& t, Vec2 x) {
-  const Vec2 rel = x - t.a;
-  if (t.disc) return std::sqrt(normSq(rel)) - t.ra;
-  const double a = dot(rel, t.u);
-  const double b = std::abs(cross(t.u, rel));
-  const double k = a * t.cosb - b * t.sinb;
-  if (k < 0.0) return std::sqrt(a * a + b * b) - t.ra;
-  if (k > t.len * t.cosb) {
-    const double d = a - t.len;
-    return std::sqrt(d * d + b * b) - t.rb;
-  }
-  return a * t.sinb + b * t.cosb - t.ra;
-}
-
-// Tuple-tuple separation: exact gap when apart, <= 0 when overlapping (engine semantics).
-double fastTupleSep(const FastTuple& p, const FastTuple& q) {
-  const double d = std::min(std::min(fastSd(p, q.a) - q.ra, fastSd(p, q.b) - q.rb),
-                            std::min(fastSd(q, p.a) - p.ra, fastSd(q, p.b) - p.rb));
-  if (!segmentsIntersect(p.a, p.b, q.a, q.b)) return d;
-  const Vec2 dp = p.b - p.a, dq = q.b - q.a;
-  const double den = cross(dp, dq);
-  if (den == 0.0) return std::min(d, 0.0);
-  const Vec2 r = q.a - p.a;
-  const double sp = std::clamp(cross(r, dq) / den, 0.0, 1.0);
-  const double tq = std::clamp(cross(r, dp) / den, 0.0, 1.0);
-  return std::min(d, -(p.ra + sp * (p.rb - p.ra)) - (q.ra + tq * (q.rb - q.ra)));
-}
-
-// Shape separation where only values up to `need` (m) matter: exact whenever the separation is
-// <= need, otherwise some value > need (a tuple-bound lower bound). Tuple pairs whose bounds are
-// farther apart than `need` are never evaluated exactly.
-double fastSeparation(const FastShape& a, const FastShape& b, double need) {
-  double best = kInf;
-  for (const FastTuple& p : a.t) {
-    const double lower_p = fastNorm(p.mid - b.bound.c) - p.bound_r - b.bound.r;
-    if (lower_p > need) {
-      best = std::min(best, lower_p);
-      continue;
-    }
-    for (const FastTuple& q : b.t) {
-      const double lower = fastNorm(p.mid - q.mid) - p.bound_r - q.bound_r;
-      if (lower > need) {
-        best = std::min(best, lower);
-        continue;
-      }
-      if (lower >= best) continue;
-      best = std::min(best, fastTupleSep(p, q));
-    }
-  }
-  return best;
-}
-
-// Shape-polygon separation with the same contract; a shape wholly inside the polygon is
-// reported as overlapping (negative).
-double fastPolygonSeparation(const FastShape& a, const FastShape& edges, const Polygon& poly,
-                             double need) {
-  const double sep = fastSeparation(a, edges, need);
-  if (sep > 0.0 && !a.t.empty() && poly.vertices.size() >= 3 && pointInPolygon(poly, a.t[0].a))
-    return -sep;
-  return sep;
+inline double fastPolygonSeparation(const FastShape& a, const FastShape& edges, const Polygon& poly,
+                                    double need) {
+  return preparedPolygonSeparation(a, edges, poly, need);
 }
 
 // ---------------------------------------------------------------------------------------------

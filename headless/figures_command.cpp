@@ -23,6 +23,7 @@
 #include <stb_image_write.h>
 
 #include "autorvo/inspection.hpp"
+#include "autorvo/inspection_overlay.hpp"
 #include "autorvo/registry.hpp"
 #include "engine/contact_check.hpp"
 #include "engine/import.hpp"
@@ -863,6 +864,17 @@ void figFans(Context& cx, const json& fig, const std::string& ptr, const std::st
     for (std::size_t o = 0; o < ins.occlusions.size(); ++o)
       csv += std::to_string(ci) + ",occlusion," + std::to_string(o) + "," +
              fmt(radToDeg(ins.occlusions[o].lo), 2) + "," + fmt(radToDeg(ins.occlusions[o].hi), 2) + ",,,\n";
+    // The decision's neighbours and sampled candidates (coloured by cost, the chosen one ringed)
+    // from the shared inspection overlay; fans and arrows in the paper's colours are ours.
+    {
+      InspectionOverlayOptions o;
+      o.fans = false;
+      o.directions = false;
+      o.neighbours = true;
+      o.samples = true;
+      o.chosen = true;
+      addInspectionOverlay(ins, snap, o, rs);
+    }
     // Arrows: a (heading) black, h (goal direction) red, d° (preferred) green.
     const double L = 0.75 * R;
     const Rgba d_green = rgb(0.0f, 0.55f, 0.15f);
@@ -893,7 +905,8 @@ void figFans(Context& cx, const json& fig, const std::string& ptr, const std::st
     panels.push_back(cx.paint().paint(rs, render::Camera::fit(view, w, h), style));
     facts.push_back({{"scene", scene.path}, {"agent", agent}, {"goal_free", ins.goal_free_now},
                      {"detour", ins.detour}, {"gaps", ins.gaps.size()},
-                     {"free_width_m", ins.free_width}});
+                     {"free_width_m", ins.free_width}, {"candidates", ins.candidates.size()},
+                     {"feasible", ins.feasible_count}});
     if (c.contains("expect_detour") && c["expect_detour"].is_boolean() &&
         c["expect_detour"].get<bool>() != ins.detour)
       std::fprintf(stderr, "autorvo: warning: %s case %zu: expected detour = %s, AutoRVO gives %s\n",

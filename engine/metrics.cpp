@@ -138,12 +138,17 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
     if (c.depth > collision_depth_) {
       AgentId a = idAt(c.a, c.id_a), b = idAt(c.b, c.id_b);
       if (b < a) std::swap(a, b);
-      collision_pairs_.insert({a, b});
+      const auto [it, fresh] = collision_pairs_.try_emplace({a, b}, ContactEvent{sim_time_, 0.0});
+      it->second.max_depth = std::max(it->second.max_depth, c.depth);
     }
   }
   for (const ObstacleContact& c : report.obstacle_hits) {
     max_obstacle_penetration_ = std::max(max_obstacle_penetration_, c.depth);
-    if (c.depth > collision_depth_) obstacle_collisions_.insert({idAt(c.agent, c.agent_id), c.obstacle});
+    if (c.depth > collision_depth_) {
+      const auto [it, fresh] = obstacle_collisions_.try_emplace(
+          {idAt(c.agent, c.agent_id), c.obstacle}, ContactEvent{sim_time_, 0.0});
+      it->second.max_depth = std::max(it->second.max_depth, c.depth);
+    }
   }
   min_separation_ = std::min(min_separation_, report.min_separation);
 }
@@ -163,6 +168,16 @@ nlohmann::json MetricsRecorder::result() const {
   j["wall_s"] = wall_s_;
   j["collision_pairs"] = collision_pairs_.size();
   j["obstacle_collisions"] = obstacle_collisions_.size();
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& [ids, e] : collision_pairs_)
+    pairs.push_back({{"a", ids.first}, {"b", ids.second}, {"first_t", e.first_t},
+                     {"max_depth_m", e.max_depth}});
+  j["collisions"] = std::move(pairs);
+  nlohmann::json hits = nlohmann::json::array();
+  for (const auto& [key, e] : obstacle_collisions_)
+    hits.push_back({{"agent", key.first}, {"obstacle", key.second}, {"first_t", e.first_t},
+                    {"max_depth_m", e.max_depth}});
+  j["obstacle_contacts"] = std::move(hits);
   j["max_penetration_m"] = max_penetration_;
   j["max_obstacle_penetration_m"] = max_obstacle_penetration_;
   // JSON has no infinity: null means no pair ever came within the broad-phase margin.

@@ -44,6 +44,8 @@ struct KinematicViolationCounts {
 ///   Pedestrians are checked for speed, acceleration and braking only.
 /// * gridlocked: distinct agents that stood still (v < 0.05 m/s) for more than
 ///   metrics.gridlock_time (s) in a row without having reached their goal.
+/// * collisions / obstacle_contacts: one entry per colliding pair (ids, first time, deepest
+///   depth), so a user can find the moment in trajectories.csv.
 /// * mean_update_us: mean of World::lastMeanDecisionMicros() over control steps with agents.
 class MetricsRecorder {
  public:
@@ -82,8 +84,13 @@ class MetricsRecorder {
   static constexpr double kStillSpeed = 0.05;  ///< m/s, "stood still" threshold
 
   std::map<AgentId, Track> tracks_;  ///< ordered: deterministic iteration
-  std::set<std::pair<AgentId, AgentId>> collision_pairs_;
-  std::set<std::pair<AgentId, int>> obstacle_collisions_;
+  /// First time (s since begin) and deepest penetration (m) of one colliding pair.
+  struct ContactEvent {
+    double first_t = 0.0;
+    double max_depth = 0.0;
+  };
+  std::map<std::pair<AgentId, AgentId>, ContactEvent> collision_pairs_;
+  std::map<std::pair<AgentId, int>, ContactEvent> obstacle_collisions_;
   KinematicViolationCounts by_kind_;
   std::int64_t violating_agent_steps_ = 0;
   std::int64_t steps_ = 0;

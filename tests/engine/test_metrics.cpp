@@ -106,7 +106,7 @@ TEST_CASE("metrics: result has exactly the documented keys") {
       "agents", "steps", "sim_time_s", "wall_s", "collision_pairs", "obstacle_collisions",
       "max_penetration_m", "min_separation_m", "reached_goal", "kinematic_violations",
       "mean_update_us", "gridlocked", "mean_speed_mps", "kinematic_violations_by_kind",
-      "max_obstacle_penetration_m", "reached_goal_ever"};
+      "max_obstacle_penetration_m", "reached_goal_ever", "collisions", "obstacle_contacts"};
   CHECK(keys == expected);
   std::set<std::string> kinds;
   for (auto it = m["kinematic_violations_by_kind"].begin();
@@ -135,6 +135,13 @@ TEST_CASE("metrics: two cars overlapping by 0.3 m are one collision pair") {
   CHECK(m["reached_goal"] == 0);
   CHECK(m["kinematic_violations"] == 0);
   CHECK(m["agents"] == 3);
+  // The event list names the pair (lower id first), when it began and how deep it got.
+  REQUIRE(m["collisions"].size() == 1);
+  const nlohmann::json& e = m["collisions"][0];
+  CHECK(e["a"].get<std::int64_t>() < e["b"].get<std::int64_t>());
+  CHECK(e["first_t"].get<double>() == doctest::Approx(1.0 / 30.0));
+  CHECK(e["max_depth_m"].get<double>() == doctest::Approx(0.3).epsilon(1e-3));
+  CHECK(m["obstacle_contacts"].empty());
 }
 
 TEST_CASE("metrics: an overlap below metrics.collision_depth is no collision") {
@@ -156,6 +163,10 @@ TEST_CASE("metrics: an agent overlapping an obstacle counts once per obstacle") 
   CHECK(m["obstacle_collisions"] == 1);
   CHECK(m["collision_pairs"] == 0);
   CHECK(m["max_obstacle_penetration_m"].get<double>() == doctest::Approx(0.25).epsilon(1e-2));
+  REQUIRE(m["obstacle_contacts"].size() == 1);
+  CHECK(m["obstacle_contacts"][0]["obstacle"] == 0);
+  CHECK(m["obstacle_contacts"][0]["max_depth_m"].get<double>() ==
+        doctest::Approx(0.25).epsilon(1e-2));
 }
 
 TEST_CASE("metrics: reached_goal counts agents at their goal at the end, reached_goal_ever any time") {

@@ -11,12 +11,14 @@ add_custom_command(OUTPUT ${EMBED_OUT}
   COMMENT "Embedding agent-type assets" VERBATIM)
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
-add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT})
+# Version and build type in one generated file: configure_file rewrites it only when it changes.
+set(BUILD_INFO_OUT ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in ${BUILD_INFO_OUT} @ONLY)
+
+add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT} ${BUILD_INFO_OUT})
 target_include_directories(arvo_engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(arvo_engine PUBLIC box2d::box2d nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto Threads::Threads Eigen3::Eigen)
-target_compile_definitions(arvo_engine PRIVATE
-  AUTORVO_VERSION="${AUTORVO_GIT_DESCRIBE}" AUTORVO_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 
 if(AUTORVO_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)

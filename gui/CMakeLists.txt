@@ -29,4 +29,3 @@ endif()
 add_executable(autorvo-gui ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app.cpp)
 target_link_libraries(autorvo-gui PRIVATE arvo_gui_model arvo_render PkgConfig::IMGUI
   PkgConfig::STB glfw OpenGL::GL ${CMAKE_DL_LIBS})
-target_compile_definitions(autorvo-gui PRIVATE AUTORVO_VERSION="${AUTORVO_GIT_DESCRIBE}")

@@ -1,4 +1,5 @@
 // `autorvo bench [--suite fig7|steps|orca|kernels|all]... [--csv FIG7.csv] [--json FILE]`
+#include "engine/build_info.hpp"
 #include "headless/bench_command.hpp"
 
 #include <CLI/CLI.hpp>
@@ -18,12 +19,6 @@
 #include "headless/bench_scenarios.hpp"
 #include "headless/cli.hpp"
 
-#ifndef AUTORVO_VERSION
-#define AUTORVO_VERSION "unknown"
-#endif
-#ifndef AUTORVO_BUILD_TYPE
-#define AUTORVO_BUILD_TYPE "unknown"
-#endif
 
 namespace arvo::cli {
 
@@ -341,13 +336,13 @@ int benchRun(const BenchCommands::Options& o) {
   root["machine"] = Json{{"cpu", cpuModel()},
                          {"hardware_threads", std::thread::hardware_concurrency()},
                          {"load_average_at_start", loadAverage()}};
-  root["build"] = Json{{"version", AUTORVO_VERSION},
-                       {"build_type", AUTORVO_BUILD_TYPE},
+  root["build"] = Json{{"version", buildVersion()},
+                       {"build_type", buildType()},
                        {"compiler", __VERSION__}};
   root["quick"] = o.quick;
   if (!o.quiet)
     std::printf("autorvo bench  %s  build %s  %s, %u hardware threads, load %s\n",
-                AUTORVO_VERSION, AUTORVO_BUILD_TYPE, cpuModel().c_str(),
+                buildVersion(), buildType(), cpuModel().c_str(),
                 std::thread::hardware_concurrency(), loadAverage().c_str());
   std::vector<Fig7Row> rows;
   if (suites.count("kernels")) root["kernels"] = runKernels(o);

@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 
+#include "engine/build_info.hpp"
 #include "headless/cli.hpp"
 
 #ifdef AUTORVO_HAVE_RENDERER
@@ -1010,8 +1011,8 @@ int FigureCommands::dispatch() const {
           "fan-spaces, sequence, trajectories or timing)");
   }
   json summary{{"manifest", opt.manifest},
-               {"version", AUTORVO_VERSION},
-               {"build_type", AUTORVO_BUILD_TYPE},
+               {"version", buildVersion()},
+               {"build_type", buildType()},
                {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
                {"figures", cx.summary}};
   fs::create_directories(cx.out);

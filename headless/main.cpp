@@ -3,6 +3,7 @@
 #include <iostream>
 #include <thread>
 
+#include "engine/build_info.hpp"
 #include "autorvo/registry.hpp"
 #include "headless/bench_command.hpp"
 #include "headless/cli.hpp"
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
   }
 
   CLI::App app{"autorvo: dense lane-free heterogeneous traffic (AutoRVO, CND, ORCA)"};
-  app.set_version_flag("--version", AUTORVO_VERSION);
+  app.set_version_flag("--version", buildVersion());
   app.require_subcommand(1);
 
   cli::RunOptions run;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "engine/build_info.hpp"
 #include "autorvo/registry.hpp"
 #include "engine/contact_check.hpp"
 #include "engine/io.hpp"
@@ -122,8 +123,8 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
       {"duration", world.time()},
       {"threads", opt.scene.threads},
       {"record_every", opt.record_every},
-      {"version", AUTORVO_VERSION},
-      {"build_type", AUTORVO_BUILD_TYPE},
+      {"version", buildVersion()},
+      {"build_type", buildType()},
       {"command", command_line},
       {"assets", opt.scene.assets_dir.empty() ? "built-in" : opt.scene.assets_dir},
   };

@@ -1,5 +1,6 @@
 # Hardening (issue 8): bad-input corpora, fuzz regressions, kills mid-write, determinism, soak.
-# Labels: "soak" (10^6 agent-steps; the asan test preset excludes it), "hardening" (all of these).
+# Labels: "soak" (the 10^6 agent-steps test; the asan test preset excludes it), "hardening" (the
+# rest). One label each: doctest_discover_tests splits a quoted list into separate properties.
 
 # The fuzz harnesses of fuzz/ compiled under their own entry names: regressions and kept corpora
 # replay through exactly the code libFuzzer ran.
@@ -18,7 +19,7 @@ doctest_discover_tests(test_hardening TEST_PREFIX "hardening/" PROPERTIES LABELS
 add_executable(test_hardening_soak test_soak.cpp)
 target_link_libraries(test_hardening_soak PRIVATE arvo_test_main arvo_methods arvo_engine doctest::doctest)
 target_compile_definitions(test_hardening_soak PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-doctest_discover_tests(test_hardening_soak TEST_PREFIX "hardening/" PROPERTIES LABELS "hardening;soak"
+doctest_discover_tests(test_hardening_soak TEST_PREFIX "hardening/" PROPERTIES LABELS soak
   TIMEOUT 3600)
 
 if(AUTORVO_BUILD_HEADLESS)

@@ -30,6 +30,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// m: "no closer than now" tolerates this much, so a still pose (same numbers) passes; small
+/// enough that repeated holds cannot ratchet into contact (1e-6 m per control step).
+constexpr double kHoldSlack = 1e-6;
 
 // ---------------------------------------------------------------------------------------------
 // [SECTION] parameters
@@ -78,6 +81,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "look-ahead of the wait / speed-up prediction"),
       realSpec("autorvo.right_bias", p.right_bias, 0, 1, "rad",
                "keep-right bias: a detour gap left of the goal must be this much nearer to win"),
+      boolSpec("autorvo.hold_level", p.hold_level,
+               "no sample keeps the margin: allow those that never get closer than now to any body "
+               "(off: the safest sample)"),
       boolSpec("autorvo.wait_brake", p.wait_brake,
                "Wait brakes: only the lowest reachable speed is sampled (off: v° = 0 only)"),
       choiceSpec("autorvo.free_distance", p.arc_free_distance ? 0 : 1, kFreeDistances,
@@ -181,6 +187,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.kappa = get("autorvo.kappa", p.kappa);
   p.right_bias = get("autorvo.right_bias", p.right_bias);
   p.wait_brake = getBool("autorvo.wait_brake", p.wait_brake);
+  p.hold_level = getBool("autorvo.hold_level", p.hold_level);
   p.arc_free_distance = getInt("autorvo.free_distance", p.arc_free_distance ? 0 : 1) == 0;
   p.mu = get("autorvo.mu", p.mu);
   p.reaction_time = get("autorvo.reaction_time", p.reaction_time);
@@ -287,6 +294,7 @@ struct Slot {
   double buffer_now = 0.0;         // prediction buffer from the first check on (m)
   double buffer_tau = 0.0;         // further buffer reached linearly at t = tau (m)
   double buffer_cap = 1e300;       // the buffer never exceeds the current excess over margin
+  double sep_now = 1e300;          // current separation, exact below margin + buffers (m)
   double weight = 1.0;             // f3 type weight
 };
 
@@ -600,6 +608,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                                     full)
             : fastSeparation(S.me, other, full);
     sl.buffer_cap = std::max(0.0, sep_now - sl.margin - 0.005);
+    sl.sep_now = sep_now;
   }
 
   // ---- 2. Fan spaces from the reference point and the preferred direction d°.
@@ -907,7 +916,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // along the arc reached (or holding it, brake_after_tau off). Returns true when every check
   // keeps separation > margin; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
   // the first violation (min_clearance is then partial).
-  auto rollout = [&](Candidate& c, bool early_exit, bool use_buffer, double& f4_sum) {
+  auto rollout = [&](Candidate& c, bool early_exit, bool use_buffer, bool hold, double& f4_sum) {
     const Controls u = controlsFor(c);
     AgentState s = s0;
     AgentState s_tau = s0;
@@ -924,10 +933,12 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       } else {
         const double dt = S.times[k] - tau;
         if (p.brake_after_tau) {
+          // A backward motion slows at the reverse gear's throttle rate (engine/kinematics).
           const double speed = std::abs(s_tau.v);
-          const double tt = std::min(dt, speed / T.b_max);
+          const double decel = s_tau.v < 0.0 ? T.a_max : T.b_max;
+          const double tt = std::min(dt, speed / decel);
           const double dist =
-              std::copysign(speed * tt - 0.5 * T.b_max * tt * tt, s_tau.v);
+              std::copysign(speed * tt - 0.5 * decel * tt * tt, s_tau.v);
           st = integrateArc(s_tau, T.wheelbase, 1.0, s_tau.phi, dist);
         } else {
           st = integrateArc(s_tau, T.wheelbase, s_tau.v, s_tau.phi, dt);
@@ -940,10 +951,12 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         // Backing up keeps reverse_margin more (never more than the room it has now): two
         // agents may start backing towards each other in the same instant.
         const double back = c.v < 0.0 ? p.reverse_margin : 0.0;
+        // hold: inside the margin already, only "never closer than now" is asked.
         const double required =
-            sl.margin +
-            std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0) + back,
-                     use_buffer || back > 0.0 ? sl.buffer_cap : 0.0);
+            hold ? std::min(sl.margin, sl.sep_now - kHoldSlack)
+                 : sl.margin +
+                       std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0) + back,
+                                use_buffer || back > 0.0 ? sl.buffer_cap : 0.0);
         const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
                                              : S.future_fast[n * stride + 1 + k];
         const double lower =
@@ -980,7 +993,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   };
 
   // Filters every candidate and scores the survivors; returns how many survived.
-  auto filterAndScore = [&](bool use_buffer) {
+  auto filterAndScore = [&](bool use_buffer, bool hold) {
     int count = 0;
     for (Candidate& c : S.cands) {
       c.feasible = false;
@@ -993,7 +1006,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         continue;
       }
       double f4_sum = 0.0;
-      if (!rollout(c, true, use_buffer, f4_sum)) {
+      if (!rollout(c, true, use_buffer, hold, f4_sum)) {
         c.reason = RejectReason::Collision;
         continue;
       }
@@ -1026,10 +1039,16 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // Level 1: margin plus prediction buffer. Level 2 (relaxed): the margin only, so the buffer
   // stays a soft requirement. Level 3 (fallback): nothing keeps the margin.
   bool relaxed = false;
-  int feasible_count = filterAndScore(true);
+  int feasible_count = filterAndScore(true, false);
   if (feasible_count == 0 && p.prediction_buffer > 0.0) {
     relaxed = true;
-    feasible_count = filterAndScore(false);
+    feasible_count = filterAndScore(false, false);
+  }
+  // Level 2b (hold): an agent already inside some margin keeps every separation at least where
+  // it is, and the cost still chooses; this lets it slide or back away instead of freezing.
+  if (feasible_count == 0 && p.hold_level) {
+    relaxed = true;
+    feasible_count = filterAndScore(false, true);
   }
 
   int chosen = -1;
@@ -1076,18 +1095,32 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       if (sl.obstacle) continue;
       const FastShape& tpl = (*templates)[static_cast<std::size_t>(
           (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
-      const double v = std::max(0.0, sl.state.v), b = sl.type->b_max;
+      // Backing neighbours slow at their reverse gear's throttle rate (engine/kinematics).
+      const double v = std::abs(sl.state.v);
+      const double b = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
       for (std::size_t k = 0; k < nt; ++k) {
-        const double t = std::min(S.times[k], v / b);
+        const double t = b > 0.0 ? std::min(S.times[k], v / b) : S.times[k];
         const AgentState st = integrateArc(sl.state, sl.type->wheelbase, 1.0, sl.state.phi,
-                                           v * t - 0.5 * b * t * t);
+                                           std::copysign(v * t - 0.5 * b * t * t, sl.state.v));
         placeFast(tpl, poseOf(st), S.future_fast[sl_i * stride + 1 + k]);
       }
+    }
+    // A window that spans both directions (backing, or just out of reverse) holds no exact stop
+    // on the grid. Without it a boxed-in vehicle takes the grid speed nearest zero, forward then
+    // back, and the unequal steps ratchet it into a neighbour (0.13 m in 35 s on the roundabout).
+    // Only the emergency gets it: as an ordinary sample it wins on f2 and stalls manoeuvres.
+    if (speed_w.lo < 0.0 && speed_w.hi > 0.0) {
+      Candidate c;
+      c.v = 0.0;
+      c.steer = ped ? s0.theta : std::clamp(s0.phi, steer_w.lo, steer_w.hi);
+      c.column = nc + 1;
+      c.v_limit = S.column_limit[static_cast<std::size_t>(c.column)];
+      S.cands.push_back(c);
     }
     double best_obst = -kInf;
     for (Candidate& c : S.cands) {
       double unused = 0.0;
-      rollout(c, false, false, unused);
+      rollout(c, false, false, false, unused);
       best_obst = std::max(best_obst, std::min(0.0, c.min_clearance_obstacles));
     }
     double best = -kInf;

@@ -63,6 +63,7 @@ struct AutoRvoParams {
   double ped_fan_span = kPi / 2; ///< rad, pedestrians' fan half-angle
   double right_bias = 0.05;      ///< rad, a left detour gap must be this much nearer to win
   bool wait_brake = true;        ///< Wait samples only the lowest reachable speed ("stop")
+  bool hold_level = true;        ///< inside a margin: allow samples that get no closer (beyond the paper)
   // Speed bounds.
   double mu = 0.7;               ///< friction coefficient
   double reaction_time = 1.5;    ///< s, t in v_max2

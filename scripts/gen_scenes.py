@@ -274,11 +274,12 @@ def narrow_street():
     obstacles.append(rect(0, 7.5, 70, 1.0))                        # building lines
     obstacles.append(rect(0, -7.5, 70, 1.0))
     pl = Placer(11, [[tuple(p) for p in o] for o in obstacles])
+    # Goals at least 5 m apart: an agent holding its goal must not sit on another's.
     flows = [("car", (-30, 1.8), 0, (30, 1.8)), ("car", (30, -1.8), 180, (-30, -1.8)),
-             ("bicycle", (-24, -2.5), 0, (30, -2.5)), ("car", (-42, 1.8), 0, (30, 1.8)),
-             ("bicycle", (24, 2.5), 180, (-30, 2.5)), ("tricycle", (40, -1.8), 180, (-30, -1.8)),
+             ("bicycle", (-24, -2.5), 0, (36, -2.5)), ("car", (-42, 1.8), 0, (42, 1.8)),
+             ("bicycle", (24, 2.5), 180, (-36, 2.5)), ("tricycle", (40, -1.8), 180, (-42, -1.8)),
              ("pedestrian", (-5, 3.6), -90, (-5, -3.6)), ("pedestrian", (6, -3.6), 90, (6, 3.6)),
-             ("pedestrian", (-14, -3.8), 0, (14, -3.8)), ("car", (44, 1.5), 180, (-30, 0))]
+             ("pedestrian", (-14, -3.8), 0, (14, -3.8)), ("car", (44, 1.5), 180, (-24, 0))]
     for typ, pos, h, goal in flows:
         assert pl.try_add(typ, pos, h, goal), (typ, pos)
     return scene("narrow-street", pl.agents, duration=60, bounds=50, obstacles=obstacles,
@@ -293,7 +294,7 @@ def intersection():
         for sy in (-1, 1):
             cx, cy = sx * (w + 15), sy * (w + 15)
             blocks.append(rect(cx, cy, 30, 30))
-    pl = Placer(13, [[tuple(p) for p in o] for o in blocks])
+    pl = Placer(13, [[tuple(p) for p in o] for o in blocks], goal_sep=5.0)
     arms = [((-40, 0), 0), ((40, 0), 180), ((0, -40), 90), ((0, 40), -90)]
     rnd = random.Random(5)
     types = ["car", "car", "bicycle", "tricycle", "car", "pedestrian"]
@@ -309,12 +310,19 @@ def intersection():
                    start[1] - math.sin(th) * back + math.cos(th) * lateral)
             target_arm = rnd.choice([a for a in range(4) if a != ai])
             tx, ty = arms[target_arm][0]
-            goal = (tx * 1.1 + (rnd.uniform(-3, 3) if tx == 0 else 0),
-                    ty * 1.1 + (rnd.uniform(-3, 3) if ty == 0 else 0))
-            if typ == "pedestrian":
-                goal = (pos[0] + math.cos(th) * 30, pos[1] + math.sin(th) * 30)
             heading = h
-            assert pl.try_add(typ, pos, heading, goal), (typ, pos)
+            # Goals spread along and across the exit arm, 5 m apart (pl.goal_sep).
+            for _ in range(200):
+                depth = 1.0 + rnd.uniform(-0.15, 0.4)
+                goal = (tx * depth + (rnd.uniform(-4, 4) if tx == 0 else 0),
+                        ty * depth + (rnd.uniform(-4, 4) if ty == 0 else 0))
+                if typ == "pedestrian":
+                    goal = (pos[0] + math.cos(th) * rnd.uniform(26, 34),
+                            pos[1] + math.sin(th) * rnd.uniform(26, 34))
+                if pl.try_add(typ, pos, heading, goal):
+                    break
+            else:
+                raise AssertionError((typ, pos))
     return scene("intersection", pl.agents, duration=60, bounds=70, obstacles=blocks,
                  description="An unsignalised four-way intersection of 14 m wide roads between "
                              "building blocks; mixed traffic from every arm to every other arm.")
@@ -323,7 +331,7 @@ def intersection():
 def roundabout():
     island = [[round(6 * math.cos(2 * math.pi * i / 12), 3), round(6 * math.sin(2 * math.pi * i / 12), 3)]
               for i in range(12)]
-    pl = Placer(17, [[tuple(p) for p in island]])
+    pl = Placer(17, [[tuple(p) for p in island]], goal_sep=5.0)
     rnd = random.Random(9)
     arms = [0, 90, 180, 270]
     types = ["car", "bicycle", "car", "tricycle", "pedestrian", "car"]
@@ -337,9 +345,15 @@ def roundabout():
             lateral = rnd.uniform(-3, 3)
             pos = (r0 * math.cos(th) - lateral * math.sin(th), r0 * math.sin(th) + lateral * math.cos(th))
             tgt = math.radians(arms[(ai + rnd.choice((1, 2, 3))) % 4])
-            goal = (30 * math.cos(tgt), 30 * math.sin(tgt))
             heading = math.degrees(th + math.pi)
-            assert pl.try_add(typ, pos, heading, goal), (typ, pos)
+            # Goals spread along and across the exit arm, 5 m apart (pl.goal_sep).
+            for _ in range(200):
+                rg, lg = rnd.uniform(26, 40), rnd.uniform(-4, 4)
+                goal = (rg * math.cos(tgt) - lg * math.sin(tgt), rg * math.sin(tgt) + lg * math.cos(tgt))
+                if pl.try_add(typ, pos, heading, goal):
+                    break
+            else:
+                raise AssertionError((typ, pos))
     return scene("roundabout", pl.agents, duration=80, bounds=60, obstacles=[island],
                  description="A shared-space roundabout: a 12 m island, four arms, every agent "
                              "leaving by another arm.")

@@ -724,3 +724,68 @@ TEST_CASE("without reverse (the paper's cars) the boxed-in car stays stuck") {
     CHECK_FALSE(box.world.agents()[0].reached_goal);
   }
 }
+
+namespace {
+// A car parked bumper to bumper between two others, `gap` m from each (inside the 0.05 m
+// vehicle margin when gap < 0.05), with its goal straight ahead beyond the front car.
+struct ParkedInCar {
+  World world;
+  explicit ParkedInCar(double gap)
+      : world(WorldConfig{}, {BoxedInCar::withReverse(carType(), 2.0)}, BoxedInCar::params(true)) {
+    const double length = 3.7 + 0.8;
+    for (const double x : {0.0, length + gap, -(length + gap)}) {
+      AgentDef a;
+      a.type = "car";
+      a.position = {x, 0.0};
+      a.heading = 0.0;
+      a.goal = x == 0.0 ? Vec2{30.0, 0.0} : Vec2{x, 0.0};  // the parked ones hold their place
+      world.addAgent(a);
+    }
+    world.setMethod(makeAutoRvo());
+  }
+  double separation(std::size_t other) const {
+    return shapeSeparation(world.shapes()[0], world.shapes()[other]);
+  }
+};
+}  // namespace
+
+TEST_CASE("a car parked in inside the margin never gets closer to either neighbour") {
+  // No sample keeps the margin here, so the hold level and the fallback decide. Before the
+  // exact stop, the grid speed nearest zero (forward, then back) ratcheted such a car into its
+  // neighbour; the roundabout scene measured 0.13 m over 35 s.
+  ParkedInCar park(0.02);
+  const double front0 = park.separation(1), rear0 = park.separation(2);
+  REQUIRE(front0 == doctest::Approx(0.02).epsilon(1e-3));
+  REQUIRE(rear0 == doctest::Approx(0.02).epsilon(1e-3));
+  double front = front0, rear = rear0;
+  for (int k = 0; k < 30 * 20; ++k) {
+    park.world.step();
+    front = std::min(front, park.separation(1));
+    rear = std::min(rear, park.separation(2));
+  }
+  CHECK(front >= front0 - 1e-4);
+  CHECK(rear >= rear0 - 1e-4);
+}
+
+TEST_CASE("a car backing out of a box stops short of the car parked behind it") {
+  // Backing is checked like driving forward, with the reverse gear's slower stop (a_max, not
+  // b_max) and reverse_margin on top of the vehicle margin.
+  BoxedInCar box(true, 2.0);
+  AgentDef parked;
+  parked.type = "car";
+  parked.position = {box.world.agents()[0].state.p.x + 1.45 - 4.5 - 2.0, 0.0};  // 2 m behind
+  parked.heading = 0.0;
+  parked.goal = parked.position;
+  box.world.addAgent(parked);
+  REQUIRE(shapeSeparation(box.world.shapes()[0], box.world.shapes()[1]) ==
+          doctest::Approx(2.0).epsilon(1e-3));
+  double closest = std::numeric_limits<double>::infinity();
+  double min_v = 0.0;
+  for (int k = 0; k < 30 * 20; ++k) {
+    box.world.step();
+    closest = std::min(closest, shapeSeparation(box.world.shapes()[0], box.world.shapes()[1]));
+    min_v = std::min(min_v, box.world.agents()[0].state.v);
+  }
+  CHECK(min_v < -0.3);       // it did back up towards the parked car
+  CHECK(closest > 0.05);     // and kept the vehicle margin
+}

@@ -243,6 +243,9 @@ void registerEngineParams() {
          {}},
         {"world.neighbour_cell", ParamKind::Real, 5.0, 0.5, 100.0, "m",
          "cell size of the spatial index over agents' bounding circles", {}},
+        {"world.remove_at_goal", ParamKind::Bool, 0.0, 0.0, 1.0, "",
+         "an agent leaves the world the step after it reaches its goal (a sink, like an exit of "
+         "a drone clip); off: it stops and holds its goal (the paper)", {}},
     });
   });
 }

@@ -181,6 +181,17 @@ void World::decideAll() {
 }
 
 void World::step() {
+  // Sinks: removed one step after arrival, so observers see every agent at its goal once.
+  if (ParamTable::instance().find("world.remove_at_goal") != nullptr &&
+      params_.getBool("world.remove_at_goal")) {
+    for (std::size_t i = agents_.size(); i-- > 0;) {
+      if (!agents_[i].reached_goal) continue;
+      agents_.erase(agents_.begin() + static_cast<std::ptrdiff_t>(i));
+      shapes_.erase(shapes_.begin() + static_cast<std::ptrdiff_t>(i));
+      // Decisions hold between control steps and are indexed like agents_.
+      if (i < decisions_.size()) decisions_.erase(decisions_.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+  }
   if (step_count_ % static_cast<std::uint64_t>(steps_per_control_) == 0) {
     decideAll();
     for (std::size_t i = 0; i < agents_.size(); ++i) {

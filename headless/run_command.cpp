@@ -87,6 +87,10 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   bool finite = true;
   for (std::int64_t k = 1; k <= steps; ++k) {
     world.step();
+    if (ids.size() != world.agents().size()) {  // world.remove_at_goal took some out
+      ids.clear();
+      for (const Agent& a : world.agents()) ids.push_back(a.id);
+    }
     checker.check(world.shapes(), report, &ids, 0.0);
     metrics.afterStep(world, report);
     if (k % opt.record_every == 0 || k == steps) appendTrajectoryRows(world, k, true, csv);

@@ -21,6 +21,13 @@ def agent(i, typ, pos, heading_deg, goal, speed=0.0, tol=None):
     return a
 
 
+# Scenes of through traffic end at exits: an agent leaves the world the step after it reaches
+# its goal (world.remove_at_goal), as road users leave a drone clip. Otherwise the first to
+# arrive stands on the road for the rest of the run, blocking the goals and paths of the rest.
+SINK_SCENES = {"car-crossing-pedestrians", "narrow-street", "intersection", "roundabout",
+               "bottleneck", "dense-mix", "dense-200"}
+
+
 def scene(name, agents, duration, bounds=50.0, obstacles=None, method="autorvo", seed=1,
           description=""):
     s = {"schema_version": 1, "name": name, "description": description, "seed": seed,
@@ -28,6 +35,8 @@ def scene(name, agents, duration, bounds=50.0, obstacles=None, method="autorvo",
          "bounds": {"min": [-bounds, -bounds], "max": [bounds, bounds]},
          "method": method, "obstacles": [{"polygon": o} for o in (obstacles or [])],
          "agents": agents}
+    if name in SINK_SCENES:
+        s["params"] = {"world.remove_at_goal": True}
     return s
 
 

@@ -5,6 +5,8 @@
 #include <string>
 
 #include "autorvo/registry.hpp"
+#include "engine/contact_check.hpp"
+#include "engine/metrics.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
 
@@ -163,4 +165,50 @@ TEST_CASE("two runs give the same hash") {
     b.step();
   }
   CHECK(a.stateHash() == b.stateHash());
+}
+
+TEST_CASE("world.remove_at_goal: an agent leaves the step after it arrives; metrics still count it") {
+  registerAll();
+  for (const bool sink : {false, true}) {
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("world.remove_at_goal", sink ? 1.0 : 0.0));
+    World w(WorldConfig{}, builtinTypes(), params);
+    w.setMethod(makeMethod("direct"));
+    AgentDef near, far;
+    near.type = far.type = "pedestrian";
+    near.position = {0, 0};
+    near.goal = {1.5, 0};  // arrives within a few seconds
+    near.goal_tolerance = 0.3;
+    far.position = {0, 5};
+    far.goal = {40, 5};  // still walking at the end
+    const AgentId near_id = w.addAgent(near);
+    const AgentId far_id = w.addAgent(far);
+    MetricsRecorder metrics(w.params());
+    metrics.begin(w);
+    ContactChecker checker(w.obstacles());
+    ContactReport report;
+    long arrived_at = -1, gone_at = -1;
+    for (long k = 1; k <= 30 * 8; ++k) {
+      w.step();
+      checker.check(w.shapes(), report, nullptr, 0.0);
+      metrics.afterStep(w, report);
+      const Agent* a = w.find(near_id);
+      if (a != nullptr && a->reached_goal && arrived_at < 0) arrived_at = k;
+      if (a == nullptr && gone_at < 0) gone_at = k;
+      REQUIRE(w.find(far_id) != nullptr);
+    }
+    REQUIRE(arrived_at > 0);
+    if (sink) {
+      CHECK(gone_at == arrived_at + 1);
+      CHECK(w.agents().size() == 1);
+    } else {
+      CHECK(gone_at < 0);
+      CHECK(w.agents().size() == 2);
+    }
+    const nlohmann::json m = metrics.result();
+    CHECK(m["agents"] == 2);
+    CHECK(m["reached_goal"] == 1);
+    CHECK(m["reached_goal_ever"] == 1);
+    CHECK(m["gridlocked"] == 0);
+  }
 }

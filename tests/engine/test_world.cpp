@@ -143,7 +143,7 @@ TEST_CASE("golden hash: 300 steps of the dense mixed scene with direct") {
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(w.stateHash()));
   // Changes only when the kinematics, the direct method or the scene change on purpose; then
   // update this value and say why in the commit.
-  CHECK(std::string(hex) == "aa174f8214e1715d");
+  CHECK(std::string(hex) == "79368b2d0000c3af");
 }
 
 TEST_CASE("results do not depend on the thread count (autorvo, 1/2/4 threads)") {

@@ -15,5 +15,13 @@ if(TARGET autorvo-gui)
   target_compile_definitions(test_gui_e2e PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     AUTORVO_GUI="$<TARGET_FILE:autorvo-gui>")
   add_dependencies(test_gui_e2e autorvo-gui)
-  doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/")
+  if(AUTORVO_SANITIZE)
+    # The GL driver (swrast_dri.so) is dlclose'd before LeakSanitizer symbolises its exit-time
+    # allocations, so no suppression can name them; ASan's other checks stay on. The editor
+    # logic runs under LeakSanitizer in test_gui_editor_model.
+    doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/"
+      PROPERTIES ENVIRONMENT "LSAN_OPTIONS=detect_leaks=0")
+  else()
+    doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/")
+  endif()
 endif()

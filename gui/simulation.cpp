@@ -162,6 +162,8 @@ void Simulation::updateStats(double step_ms) {
   stats_.agents = static_cast<int>(w.agents().size());
   stats_.at_goal = 0;
   for (const Agent& a : w.agents()) stats_.at_goal += a.reached_goal;
+  // Agents only leave the simulated world at their goal (world.remove_at_goal).
+  stats_.at_goal += std::max(0, static_cast<int>(scene_.agents.size()) - stats_.agents);
   stats_.collision_pairs = static_cast<int>(report.agent_pairs.size());
   stats_.obstacle_hits = static_cast<int>(report.obstacle_hits.size());
   for (const PairContact& c : report.agent_pairs) {

@@ -4,6 +4,7 @@
 //   [SECTION] scratch         per-thread buffers (decide() allocates nothing once warm)
 //   [SECTION] method          prepare, decide
 #include "autorvo/autorvo.hpp"
+#include "engine/roadmap.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -81,6 +82,11 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "look-ahead of the wait / speed-up prediction"),
       realSpec("autorvo.right_bias", p.right_bias, 0, 1, "rad",
                "keep-right bias: a detour gap left of the goal must be this much nearer to win"),
+      boolSpec("autorvo.roadmap", p.roadmap,
+               "steer for the next corner of a shortest path round the static obstacles when they "
+               "hide the goal (beyond the paper; off: straight for the goal)"),
+      realSpec("autorvo.roadmap_margin", p.roadmap_margin, 0, 5, "m",
+               "clearance of that path beyond half the agent's width"),
       boolSpec("autorvo.hold_level", p.hold_level,
                "no sample keeps the margin: allow those that never get closer than now to any body "
                "(off: the safest sample)"),
@@ -188,6 +194,8 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.right_bias = get("autorvo.right_bias", p.right_bias);
   p.wait_brake = getBool("autorvo.wait_brake", p.wait_brake);
   p.hold_level = getBool("autorvo.hold_level", p.hold_level);
+  p.roadmap = getBool("autorvo.roadmap", p.roadmap);
+  p.roadmap_margin = get("autorvo.roadmap_margin", p.roadmap_margin);
   p.arc_free_distance = getInt("autorvo.free_distance", p.arc_free_distance ? 0 : 1) == 0;
   p.mu = get("autorvo.mu", p.mu);
   p.reaction_time = get("autorvo.reaction_time", p.reaction_time);
@@ -462,6 +470,28 @@ class AutoRvoMethod final : public Method {
       polygonEdgesInto((*snap.obstacles)[k], obstacle_edges_[k]);
       obstacle_fast_[k] = makeEdges((*snap.obstacles)[k]);
     }
+    // Roadmaps per type: rebuilt only when the obstacles or a clearance change (static worlds
+    // build them once).
+    if (!p_.roadmap || n == 0 || snap.types == nullptr) {
+      roadmaps_.clear();
+      roadmap_key_.clear();
+    } else {
+      std::vector<double> key;
+      for (const Polygon& poly : *snap.obstacles) {
+        key.push_back(static_cast<double>(poly.vertices.size()));
+        for (const Vec2 v : poly.vertices) {
+          key.push_back(v.x);
+          key.push_back(v.y);
+        }
+      }
+      for (const AgentType& t : *snap.types) key.push_back(0.5 * t.width + p_.roadmap_margin);
+      if (key != roadmap_key_) {
+        roadmaps_.clear();
+        for (const AgentType& t : *snap.types)
+          roadmaps_.emplace_back(*snap.obstacles, 0.5 * t.width + p_.roadmap_margin);
+        roadmap_key_ = std::move(key);
+      }
+    }
   }
 
   Decision decide(const Snapshot& snap, std::size_t i, Inspection* ins) const override;
@@ -472,6 +502,8 @@ class AutoRvoMethod final : public Method {
   std::vector<PlacedShape> obstacle_edges_; // polygon edges for ray entries
   std::vector<FastShape> obstacle_fast_;    // the same for the separation kernels
   double max_speed_ = 0.0;  // fastest agent in the snapshot (m/s), bounds the approach range
+  std::vector<Roadmap> roadmaps_;    // per agent type (clearance = half width + roadmap_margin)
+  std::vector<double> roadmap_key_;  // obstacles and clearances the roadmaps were built for
 };
 
 Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* ins) const {
@@ -611,8 +643,13 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     sl.sep_now = sep_now;
   }
 
-  // ---- 2. Fan spaces from the reference point and the preferred direction d°.
-  const Vec2 to_goal = A.goal - apex;
+  // ---- 2. Fan spaces from the reference point and the preferred direction d°. The goal
+  // direction h points at the next waypoint round the obstacles (the goal when it is in sight).
+  Waypoint wp{A.goal, 0.0, true};
+  if (p.roadmap && !A.reached_goal && static_cast<std::size_t>(A.type_index) < roadmaps_.size())
+    wp = roadmaps_[static_cast<std::size_t>(A.type_index)].next(apex, A.goal);
+  const Vec2 target = wp.point;
+  const Vec2 to_goal = target - apex;
   const double goal_dist = norm(to_goal);
   const double goal_rel = goal_dist > 1e-9 ? wrapAngle(angleOf(to_goal) - s0.theta) : 0.0;
   FanFrame fan;
@@ -620,7 +657,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   fan.heading = s0.theta;
   fan.span = ped ? p.ped_fan_span : std::clamp(T.phi_max, 1e-3, kPi / 2);
   fan.range = range;
-  fan.cut = goal_dist;
+  fan.cut = goal_dist + wp.remaining;
   const double free_width = p.sigma * T.width;
   S.occ.clear();
   for (std::size_t k = 0; k < n_slots; ++k) {
@@ -751,7 +788,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                                             : std::min(v_max3, s0.v + T.a_max * tau);
   }
   // Arrive instead of overshooting: v° never exceeds the speed that stops inside the goal zone.
-  const double centre_goal = norm(A.goal - centre);
+  const double centre_goal = norm(target - centre) + wp.remaining;
   const double arrival_cap = std::sqrt(2.0 * p.arrival_decel * T.b_max *
                                        std::max(0.0, centre_goal - 0.5 * A.goal_tolerance));
   v_pref = std::min(v_pref, arrival_cap);
@@ -1031,7 +1068,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       }
       c.f[2] = f3;
       c.f[3] = -f4_sum;
-      c.f[4] = norm(c.pos_tau - A.goal);
+      c.f[4] = norm(c.pos_tau - target) + wp.remaining;  // path length to the goal
     }
     return count;
   };

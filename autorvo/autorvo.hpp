@@ -87,6 +87,8 @@ struct AutoRvoParams {
   double reverse_resume = 3.0;      ///< m: a reversing vehicle stops once an arc has this much
   double reverse_speed_factor = 0.5;  ///< v° = -factor x v_reverse while reversing
   double reverse_margin = 0.3;      ///< m: extra separation kept by backward samples
+  bool roadmap = true;              ///< steer for the next corner of a path round obstacles
+  double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width
   // Collision filter.
   double horizon = 1.0;          ///< s, H_c = max(tau, horizon)
   double check_step = 0.1;       ///< s, check spacing after tau

@@ -789,3 +789,30 @@ TEST_CASE("a car backing out of a box stops short of the car parked behind it") 
   CHECK(min_v < -0.3);       // it did back up towards the parked car
   CHECK(closest > 0.05);     // and kept the vehicle margin
 }
+
+TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the gap") {
+  for (const bool roadmap : {true, false}) {
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.roadmap", roadmap ? 1.0 : 0.0));
+    World w(WorldConfig{}, {pedestrianType()}, params);
+    w.addObstacle(Polygon{{{0, 1.5}, {1, 1.5}, {1, 20}, {0, 20}}});
+    w.addObstacle(Polygon{{{0, -20}, {1, -20}, {1, -1.5}, {0, -1.5}}});
+    AgentDef a;
+    a.type = pedestrianType().name;
+    a.position = {-3.0, 6.0};
+    a.goal = {4.0, 6.0};
+    a.goal_tolerance = 0.5;
+    w.addAgent(a);
+    w.setMethod(makeAutoRvo());
+    double closest_wall = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) {
+      w.step();
+      for (const Polygon& wall : w.obstacles())
+        closest_wall = std::min(closest_wall, shapePolygonSignedDistance(w.shapes()[0], wall));
+    }
+    CHECK(closest_wall > 0.0);
+    // The paper's local rule walks into the wall and stays there; the roadmap finds the gap.
+    CHECK(w.agents()[0].reached_goal == roadmap);
+  }
+}

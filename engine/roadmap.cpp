@@ -1,0 +1,155 @@
+#include "engine/roadmap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace arvo {
+namespace {
+
+double segmentSegmentDistance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return 0.0;
+  return std::min({pointSegmentDistance(a, c, d), pointSegmentDistance(b, c, d),
+                   pointSegmentDistance(c, a, b), pointSegmentDistance(d, a, b)});
+}
+
+double signedArea(const Polygon& p) {
+  double s = 0.0;
+  const std::size_t n = p.vertices.size();
+  for (std::size_t i = 0; i < n; ++i) s += cross(p.vertices[i], p.vertices[(i + 1) % n]);
+  return 0.5 * s;
+}
+
+/// Slack below the clearance a sight line may have (m): roadmap edges run exactly at it.
+constexpr double kSlack = 1e-6;
+
+}  // namespace
+
+Roadmap::Roadmap(const std::vector<Polygon>& obstacles, double clearance)
+    : obstacles_(obstacles), clearance_(clearance) {
+  for (const Polygon& poly : obstacles_) {
+    Box b{{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()},
+          {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}};
+    for (const Vec2 v : poly.vertices) {
+      b.lo = {std::min(b.lo.x, v.x), std::min(b.lo.y, v.y)};
+      b.hi = {std::max(b.hi.x, v.x), std::max(b.hi.y, v.y)};
+    }
+    boxes_.push_back(b);
+  }
+  for (const Polygon& poly : obstacles_) {
+    const std::size_t n = poly.vertices.size();
+    if (n < 3) continue;
+    const double orient = signedArea(poly) >= 0.0 ? 1.0 : -1.0;  // +1: counter-clockwise
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 prev = poly.vertices[(i + n - 1) % n], v = poly.vertices[i],
+                 next = poly.vertices[(i + 1) % n];
+      const Vec2 e1 = v - prev, e2 = next - v;
+      if (orient * cross(e1, e2) <= 0.0) continue;  // reflex (or flat) corner: no way round it
+      const double l1 = norm(e1), l2 = norm(e2);
+      if (l1 < 1e-12 || l2 < 1e-12) continue;
+      // Outward normals: right of each edge for a counter-clockwise polygon.
+      const Vec2 n1 = orient * Vec2{e1.y / l1, -e1.x / l1};
+      const Vec2 n2 = orient * Vec2{e2.y / l2, -e2.x / l2};
+      Vec2 miter = (n1 + n2) * (clearance / (1.0 + dot(n1, n2)));
+      const double m = norm(miter);
+      if (m > 3.0 * clearance) miter = miter * (3.0 * clearance / m);
+      const Vec2 node = v + miter;
+      // A corner inside another obstacle's clearance is no way through.
+      if (pointClearance(node) < clearance - 1e-6) continue;
+      nodes_.push_back(node);
+    }
+  }
+  const std::size_t m = nodes_.size();
+  edge_.assign(m * m, -1.0);
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j)
+      if (visible(nodes_[i], nodes_[j], clearance_)) edge_[i * m + j] = edge_[j * m + i] = norm(nodes_[j] - nodes_[i]);
+}
+
+double Roadmap::pointClearance(Vec2 x) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Polygon& poly : obstacles_) best = std::min(best, polygonSignedDistance(poly, x));
+  return std::max(0.0, best);
+}
+
+double Roadmap::segmentClearance(Vec2 a, Vec2 b) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Polygon& poly : obstacles_) {
+    const std::size_t n = poly.vertices.size();
+    if (n == 0) continue;
+    if (pointInPolygon(poly, a) || pointInPolygon(poly, b)) return 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      best = std::min(best, segmentSegmentDistance(a, b, poly.vertices[i], poly.vertices[(i + 1) % n]));
+  }
+  return best;
+}
+
+bool Roadmap::visible(Vec2 a, Vec2 b, double need) const {
+  const double limit = need - kSlack;
+  const Vec2 lo{std::min(a.x, b.x) - need, std::min(a.y, b.y) - need};
+  const Vec2 hi{std::max(a.x, b.x) + need, std::max(a.y, b.y) + need};
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    const Box& box = boxes_[k];
+    if (box.hi.x < lo.x || box.lo.x > hi.x || box.hi.y < lo.y || box.lo.y > hi.y) continue;
+    const Polygon& poly = obstacles_[k];
+    const std::size_t n = poly.vertices.size();
+    if (pointInPolygon(poly, a) || pointInPolygon(poly, b)) return false;
+    for (std::size_t i = 0; i < n; ++i)
+      if (segmentSegmentDistance(a, b, poly.vertices[i], poly.vertices[(i + 1) % n]) < limit)
+        return false;
+  }
+  return true;
+}
+
+Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
+  Waypoint direct{goal, 0.0, true};
+  if (obstacles_.empty()) return direct;
+  // Near its ends a sight line only needs the room its end point has.
+  const double need_from = std::min(clearance_, 0.9 * pointClearance(from));
+  const double need_goal = std::min(clearance_, 0.9 * pointClearance(goal));
+  if (visible(from, goal, std::min(need_from, need_goal))) return direct;
+  const std::size_t m = nodes_.size();
+  if (m == 0) return direct;
+  // Dijkstra from `from` over the corners to `goal`; index m is the goal.
+  std::vector<double> dist(m + 1, std::numeric_limits<double>::infinity());
+  std::vector<int> first(m + 1, -1);  // first corner on the best path to each node
+  std::vector<double> to_goal(m, -1.0);
+  for (std::size_t j = 0; j < m; ++j)
+    if (visible(nodes_[j], goal, need_goal)) to_goal[j] = norm(goal - nodes_[j]);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  for (std::size_t j = 0; j < m; ++j) {
+    if (!visible(from, nodes_[j], need_from)) continue;
+    dist[j] = norm(nodes_[j] - from);
+    first[j] = static_cast<int>(j);
+    open.push({dist[j], static_cast<int>(j)});
+  }
+  std::vector<char> done(m + 1, 0);
+  while (!open.empty()) {
+    const auto [d, u] = open.top();
+    open.pop();
+    if (done[static_cast<std::size_t>(u)]) continue;
+    done[static_cast<std::size_t>(u)] = 1;
+    if (u == static_cast<int>(m)) break;
+    const std::size_t uu = static_cast<std::size_t>(u);
+    auto relax = [&](std::size_t v, double w) {
+      if (d + w < dist[v] - 1e-12) {
+        dist[v] = d + w;
+        first[v] = first[uu];
+        open.push({dist[v], static_cast<int>(v)});
+      }
+    };
+    for (std::size_t v = 0; v < m; ++v)
+      if (edge_[uu * m + v] >= 0.0) relax(v, edge_[uu * m + v]);
+    if (to_goal[uu] >= 0.0) relax(m, to_goal[uu]);
+  }
+  if (first[m] < 0) return direct;
+  const std::size_t k = static_cast<std::size_t>(first[m]);
+  return {nodes_[k], dist[m] - dist[k], false};
+}
+
+}  // namespace arvo

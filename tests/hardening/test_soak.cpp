@@ -62,6 +62,9 @@ Scene soakScene(int agents, std::uint64_t seed) {
     a.goal_tolerance = 1.5;
     s.agents.push_back(a);
   }
+  // AUTORVO_SOAK_SCENE_OUT=FILE writes the scene, to study it with `autorvo run` (metrics.json
+  // lists every colliding pair).
+  if (const char* out = std::getenv("AUTORVO_SOAK_SCENE_OUT")) std::ofstream(out) << sceneToJson(s);
   // Through the loader: it rejects start overlaps and goals outside the bounds.
   return parseScene(sceneToJson(s), "soak-200.json", builtinTypes());
 }

@@ -299,10 +299,12 @@ def narrow_street():
 def intersection():
     w = 7.0  # half width of each road
     blocks = []
+    # The blocks reach the world's edge (70 m): otherwise a route round a block's outer corner
+    # is open ground and shorter than the junction for every turning agent.
     for sx in (-1, 1):
         for sy in (-1, 1):
-            cx, cy = sx * (w + 15), sy * (w + 15)
-            blocks.append(rect(cx, cy, 30, 30))
+            cx, cy = sx * (w + 70) / 2, sy * (w + 70) / 2
+            blocks.append(rect(cx, cy, 70 - w, 70 - w))
     pl = Placer(13, [[tuple(p) for p in o] for o in blocks], goal_sep=5.0)
     arms = [((-40, 0), 0), ((40, 0), 180), ((0, -40), 90), ((0, 40), -90)]
     rnd = random.Random(5)

@@ -1074,7 +1074,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   };
 
   // Level 1: margin plus prediction buffer. Level 2 (relaxed): the margin only, so the buffer
-  // stays a soft requirement. Level 3 (fallback): nothing keeps the margin.
+  // stays a soft requirement. Level 2b (hold, below). Level 3 (fallback): the safest sample.
   bool relaxed = false;
   int feasible_count = filterAndScore(true, false);
   if (feasible_count == 0 && p.prediction_buffer > 0.0) {

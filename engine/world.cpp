@@ -186,10 +186,9 @@ void World::step() {
       params_.getBool("world.remove_at_goal")) {
     for (std::size_t i = agents_.size(); i-- > 0;) {
       if (!agents_[i].reached_goal) continue;
-      agents_.erase(agents_.begin() + static_cast<std::ptrdiff_t>(i));
-      shapes_.erase(shapes_.begin() + static_cast<std::ptrdiff_t>(i));
       // Decisions hold between control steps and are indexed like agents_.
       if (i < decisions_.size()) decisions_.erase(decisions_.begin() + static_cast<std::ptrdiff_t>(i));
+      removeAgent(agents_[i].id);
     }
   }
   if (step_count_ % static_cast<std::uint64_t>(steps_per_control_) == 0) {

@@ -138,15 +138,17 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
     if (c.depth > collision_depth_) {
       AgentId a = idAt(c.a, c.id_a), b = idAt(c.b, c.id_b);
       if (b < a) std::swap(a, b);
-      const auto [it, fresh] = collision_pairs_.try_emplace({a, b}, ContactEvent{sim_time_, 0.0});
+      const auto it = collision_pairs_.try_emplace({a, b}, ContactEvent{sim_time_, 0.0}).first;
       it->second.max_depth = std::max(it->second.max_depth, c.depth);
     }
   }
   for (const ObstacleContact& c : report.obstacle_hits) {
     max_obstacle_penetration_ = std::max(max_obstacle_penetration_, c.depth);
     if (c.depth > collision_depth_) {
-      const auto [it, fresh] = obstacle_collisions_.try_emplace(
-          {idAt(c.agent, c.agent_id), c.obstacle}, ContactEvent{sim_time_, 0.0});
+      const auto it = obstacle_collisions_
+                          .try_emplace({idAt(c.agent, c.agent_id), c.obstacle},
+                                       ContactEvent{sim_time_, 0.0})
+                          .first;
       it->second.max_depth = std::max(it->second.max_depth, c.depth);
     }
   }

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
+#include <functional>
+#include <utility>
 
 namespace arvo {
 namespace {
@@ -76,18 +77,6 @@ double Roadmap::pointClearance(Vec2 x) const {
   return std::max(0.0, best);
 }
 
-double Roadmap::segmentClearance(Vec2 a, Vec2 b) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Polygon& poly : obstacles_) {
-    const std::size_t n = poly.vertices.size();
-    if (n == 0) continue;
-    if (pointInPolygon(poly, a) || pointInPolygon(poly, b)) return 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      best = std::min(best, segmentSegmentDistance(a, b, poly.vertices[i], poly.vertices[(i + 1) % n]));
-  }
-  return best;
-}
-
 bool Roadmap::visible(Vec2 a, Vec2 b, double need) const {
   const double limit = need - kSlack;
   const Vec2 lo{std::min(a.x, b.x) - need, std::min(a.y, b.y) - need};
@@ -115,23 +104,33 @@ Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
   const std::size_t m = nodes_.size();
   if (m == 0) return direct;
   // Dijkstra from `from` over the corners to `goal`; index m is the goal.
-  std::vector<double> dist(m + 1, std::numeric_limits<double>::infinity());
-  std::vector<int> first(m + 1, -1);  // first corner on the best path to each node
-  std::vector<double> to_goal(m, -1.0);
+  // Per-thread buffers: decide() allocates nothing once warm.
+  thread_local std::vector<double> dist, to_goal;
+  thread_local std::vector<int> first;  // first corner on the best path to each node
+  thread_local std::vector<char> done;
+  dist.assign(m + 1, std::numeric_limits<double>::infinity());
+  first.assign(m + 1, -1);
+  to_goal.assign(m, -1.0);
+  done.assign(m + 1, 0);
   for (std::size_t j = 0; j < m; ++j)
     if (visible(nodes_[j], goal, need_goal)) to_goal[j] = norm(goal - nodes_[j]);
   using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  thread_local std::vector<Item> open;  // min-heap on path length
+  open.clear();
+  auto push = [](Item it) {
+    open.push_back(it);
+    std::push_heap(open.begin(), open.end(), std::greater<Item>{});
+  };
   for (std::size_t j = 0; j < m; ++j) {
     if (!visible(from, nodes_[j], need_from)) continue;
     dist[j] = norm(nodes_[j] - from);
     first[j] = static_cast<int>(j);
-    open.push({dist[j], static_cast<int>(j)});
+    push({dist[j], static_cast<int>(j)});
   }
-  std::vector<char> done(m + 1, 0);
   while (!open.empty()) {
-    const auto [d, u] = open.top();
-    open.pop();
+    std::pop_heap(open.begin(), open.end(), std::greater<Item>{});
+    const auto [d, u] = open.back();
+    open.pop_back();
     if (done[static_cast<std::size_t>(u)]) continue;
     done[static_cast<std::size_t>(u)] = 1;
     if (u == static_cast<int>(m)) break;
@@ -140,7 +139,7 @@ Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
       if (d + w < dist[v] - 1e-12) {
         dist[v] = d + w;
         first[v] = first[uu];
-        open.push({dist[v], static_cast<int>(v)});
+        push({dist[v], static_cast<int>(v)});
       }
     };
     for (std::size_t v = 0; v < m; ++v)

@@ -35,9 +35,6 @@ class Roadmap {
   std::size_t nodeCount() const { return nodes_.size(); }
   const std::vector<Vec2>& nodes() const { return nodes_; }
 
-  /// Smallest distance between the segment a-b and any obstacle (0 if it crosses or enters one).
-  double segmentClearance(Vec2 a, Vec2 b) const;
-
  private:
   double pointClearance(Vec2 x) const;
   bool visible(Vec2 a, Vec2 b, double need) const;

@@ -76,6 +76,6 @@ TEST_CASE("roadmap: a gap narrower than twice the clearance is no way through") 
   // Gap of 0.8 m, clearance 0.5 m: the corners' nodes sit inside each other's clearance.
   const Roadmap map({box(0, 0.4, 1, 20), box(0, -20, 1, -0.4)}, 0.5);
   const Waypoint w = map.next({-3, 6}, {4, 6});
-  // Round the far ends of the wall instead (y = +-20.5), or straight when nothing is found.
-  if (!w.direct) CHECK(std::abs(w.point.y) > 19.0);
+  REQUIRE_FALSE(w.direct);
+  CHECK(w.point.y > 19.0);  // round the wall's upper end: no sight line through the gap
 }

@@ -126,6 +126,11 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "preferred reverse speed as a fraction of the type's v_reverse"),
       realSpec("autorvo.reverse_margin", p.reverse_margin, 0, 2, "m",
                "extra separation a backing vehicle keeps (capped at the room it has now)"),
+      realSpec("autorvo.reverse_reaction_time", p.reverse_reaction_time, 0, 5, "s",
+               "a backward sample stops within the free road behind after this long at the "
+               "reverse gear's rate (the backward v_max2; 0 disables)"),
+      realSpec("autorvo.reverse_stop_margin", p.reverse_stop_margin, 0, 2, "m",
+               "the backward speed limit stops this short of the nearest body behind"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -215,6 +220,8 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_resume = get("autorvo.reverse_resume", p.reverse_resume);
   p.reverse_speed_factor = get("autorvo.reverse_speed_factor", p.reverse_speed_factor);
   p.reverse_margin = get("autorvo.reverse_margin", p.reverse_margin);
+  p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
+  p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -330,6 +337,7 @@ struct Scratch {
   std::vector<double> times;        // check times (s)
   std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
   std::vector<double> column_limit; // v_max per steering column
+  std::vector<double> column_back_limit; // largest backward speed |v| per steering column
   std::vector<Candidate> cands;
   std::vector<PlacedShape> obstacle_edges;    // used only without prepare()
   std::vector<FastShape> obstacle_fast;       // used only without prepare()
@@ -718,12 +726,18 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   double body_reach = 0.0;
   for (const Circle& c : T.shape.circles) body_reach = std::max(body_reach, norm(c.c) + c.r);
   const double l_now = freeDistance(my_shape, unitFromAngle(s0.theta));
-  auto arcFreeDistance = [&](double phi) {
-    if (!p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9) return l_now;
+  double l_back_now = -1.0;  // along -heading, computed when a backward motion needs it
+  // direction +1: forward along the arc, -1: backward.
+  auto arcFreeDistance = [&](double phi, double direction = 1.0) {
+    if (!p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9) {
+      if (direction > 0.0) return l_now;
+      if (l_back_now < 0.0) l_back_now = freeDistance(my_shape, -unitFromAngle(s0.theta));
+      return l_back_now;
+    }
     const double growth = 1.0 + std::abs(std::tan(phi)) / T.wheelbase * body_reach;
     double s = 0.0, s_safe = 0.0;
     for (int it = 0; it < 48; ++it) {
-      const AgentState st = integrateArc(s0, T.wheelbase, 1.0, phi, s);
+      const AgentState st = integrateArc(s0, T.wheelbase, direction, phi, s);
       placeFast(my_template, poseOf(st), S.probe);
       double clear = range;
       for (std::size_t n = 0; n < S.slots.size(); ++n) {
@@ -882,6 +896,27 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
     S.column_limit[static_cast<std::size_t>(col)] = lim;
   }
+  // [choice, beyond the paper] The backward v_max2: v_max2 keeps a forward motion able to stop
+  // short of what is ahead now; nothing did that for a backing vehicle, which then followed a
+  // receding neighbour on its prediction and hit it when it stopped (every soak contact). A
+  // backward sample's |v| may not exceed the speed that, held for reverse_reaction_time and then
+  // braked at the reverse gear's rate a_max, stops reverse_stop_margin short of the nearest body
+  // along its backward arc (measured against the bodies as they are now).
+  S.column_back_limit.assign(static_cast<std::size_t>(nc + 2), kInf);
+  if (!ped && speed_w.lo < 0.0 && p.reverse_reaction_time > 0.0) {
+    for (int col = 0; col < nc + 2; ++col) {
+      const double steer = col < nc ? gridValue(steer_w, col, nc)
+                                    : S.cands[S.cands.size() - 2 + (col - nc)].steer;
+      const double l = arcFreeDistance(steer, -1.0) - p.reverse_stop_margin;
+      S.column_back_limit[static_cast<std::size_t>(col)] =
+          brakingSpeedLimit(l, p.reverse_reaction_time, T.a_max, 1.0);
+    }
+    // The preferred sample backs no faster than its column allows.
+    Candidate& pref = S.cands[S.cands.size() - 2];
+    const double back = S.column_back_limit[static_cast<std::size_t>(nc)];
+    if (v_pref < -back) v_pref = -back;
+    if (pref.v < -back) pref.v = std::min(speed_w.hi, -back);
+  }
 
   // [choice] A walker pressed against a neighbour can find its fan-space direction blocked for
   // its body (the fan is cast from a point): then v° ~ 0 and every term of the cost says "stay".
@@ -1039,6 +1074,12 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       c.v_limit = S.column_limit[static_cast<std::size_t>(c.column)];
       // The strongest braking available is always allowed: it is the only way down to v_max.
       if (c.v > c.v_limit + 1e-9 && c.v > speed_w.lo + 1e-12) {
+        c.reason = RejectReason::SpeedLimit;
+        continue;
+      }
+      // Backward: the slowest backward speed reachable (speed_w.hi) is always allowed.
+      if (c.v < -S.column_back_limit[static_cast<std::size_t>(c.column)] - 1e-9 &&
+          c.v < speed_w.hi - 1e-12) {
         c.reason = RejectReason::SpeedLimit;
         continue;
       }

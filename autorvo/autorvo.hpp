@@ -87,6 +87,10 @@ struct AutoRvoParams {
   double reverse_resume = 3.0;      ///< m: a reversing vehicle stops once an arc has this much
   double reverse_speed_factor = 0.5;  ///< v° = -factor x v_reverse while reversing
   double reverse_margin = 0.3;      ///< m: extra separation kept by backward samples
+  /// s: a backward sample must be able to stop (at the reverse gear's rate) within the free road
+  /// behind after this long; the backward counterpart of v_max2 (0 disables)
+  double reverse_reaction_time = 0.25;
+  double reverse_stop_margin = 0.1;   ///< m: the reverse limit stops this short of a body
   bool roadmap = true;              ///< steer for the next corner of a path round obstacles
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width
   // Collision filter.
@@ -94,7 +98,7 @@ struct AutoRvoParams {
   double check_step = 0.1;       ///< s, check spacing after tau
   bool brake_after_tau = true;   ///< roll out "sample for tau, then brake at b_max"
   double margin_vehicle = 0.05;  ///< m, required separation between two vehicles
-  double margin_other = 0.0;     ///< m, any pair involving a pedestrian or an obstacle
+  double margin_other = 0.02;    ///< m, any pair involving a pedestrian or an obstacle
   /// Scale of the per-neighbour buffer covering its possible re-plan within tau (0 disables).
   double prediction_buffer = 1.0;
   // Neighbours.

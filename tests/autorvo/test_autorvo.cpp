@@ -790,6 +790,39 @@ TEST_CASE("a car backing out of a box stops short of the car parked behind it") 
   CHECK(closest > 0.05);     // and kept the vehicle margin
 }
 
+TEST_CASE("a car backing after a car that drives away stops short when that car stops") {
+  // The soak's contacts: a backing vehicle follows a receding neighbour on its constant-speed
+  // prediction and cannot stop (at the reverse gear's slower rate) when the neighbour brakes.
+  // The backward v_max2 (autorvo.reverse_reaction_time) bounds |v| by the free road behind now.
+  for (const double reaction : {0.25, 0.0}) {
+    BoxedInCar box(true, 2.0);
+    ParamSet params = box.world.params();
+    REQUIRE_FALSE(params.set("autorvo.reverse_reaction_time", reaction));
+    box.world.setParams(params);
+    AgentDef leaver;
+    leaver.type = "car";
+    leaver.heading = kPi;  // facing away from the boxed-in car's rear
+    leaver.position = {box.world.agents()[0].state.p.x + 1.45 - 4.5 - 0.6, 0.0};
+    leaver.goal = {leaver.position.x - 4.0, 0.0};  // drives off and stops 4 m on
+    box.world.addAgent(leaver);
+    const double start = shapeSeparation(box.world.shapes()[0], box.world.shapes()[1]);
+    double closest = std::numeric_limits<double>::infinity();
+    double min_v = 0.0;
+    for (int k = 0; k < 30 * 15; ++k) {
+      box.world.step();
+      closest = std::min(closest, shapeSeparation(box.world.shapes()[0], box.world.shapes()[1]));
+      min_v = std::min(min_v, box.world.agents()[0].state.v);
+    }
+    MESSAGE("reverse_reaction_time " << reaction << ": start " << start << " m, closest "
+                                     << closest << " m, fastest backing " << min_v << " m/s");
+    CHECK(min_v < -0.3);  // it did follow the leaving car
+    if (reaction > 0.0)
+      CHECK(closest > 0.05);  // keeps the vehicle margin
+    else
+      CHECK(closest < 0.05);  // the scenario is a real test: without the limit it closes in
+  }
+}
+
 TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the gap") {
   for (const bool roadmap : {true, false}) {
     ensureParams();

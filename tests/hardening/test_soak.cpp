@@ -127,12 +127,12 @@ TEST_CASE("soak: 200 mixed agents, 10^6 agent-steps of AutoRVO stay finite, apar
           << " MiB");
   CHECK(agent_steps == steps * 200);
   CHECK(non_finite == 0);
-  // AutoRVO does not yet meet this: on 2026-12-14 the run had 4613 steps with a pair deeper than
-  // metrics.collision_depth (max 1.1 m, first at step 380, agents 111/112; docs/hardening.md).
-  // Reported, not asserted, until the method is fixed: turn this WARN into a CHECK then.
-  WARN_MESSAGE(penetrating_steps == 0, penetrating_steps << " steps with penetration; first " << first_contact);
+  // No penetration: every pair stays within metrics.collision_depth (the backward v_max2 of
+  // docs/autorvo-method.md removed the last contacts, all of them from backing vehicles).
+  CHECK_MESSAGE(penetrating_steps == 0, penetrating_steps << " steps with penetration; first " << first_contact);
   // Flat memory: after the first tenth (caches, neighbour lists at full size) the resident set
   // grows by less than 16 MiB over the remaining 9 * 10^5 agent-steps.
+  if (steps < 10) return;  // AUTORVO_SOAK_STEPS too short to sample the resident set
   REQUIRE(rss.size() >= 2);
   const double growth = *std::max_element(rss.begin(), rss.end()) - rss.front();
   CHECK(growth < 16.0 * 1048576);

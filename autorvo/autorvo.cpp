@@ -126,6 +126,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "preferred reverse speed as a fraction of the type's v_reverse"),
       realSpec("autorvo.reverse_margin", p.reverse_margin, 0, 2, "m",
                "extra separation a backing vehicle keeps (capped at the room it has now)"),
+      boolSpec("autorvo.orbit_breaker", p.orbit_breaker,
+               "a vehicle whose goal lies inside its tightest turning circle drives straight "
+               "until it can turn onto it (beyond the paper)"),
       realSpec("autorvo.reverse_reaction_time", p.reverse_reaction_time, 0, 5, "s",
                "a backward sample stops within the free road behind after this long at the "
                "reverse gear's rate (the backward v_max2; 0 disables)"),
@@ -220,6 +223,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_resume = get("autorvo.reverse_resume", p.reverse_resume);
   p.reverse_speed_factor = get("autorvo.reverse_speed_factor", p.reverse_speed_factor);
   p.reverse_margin = get("autorvo.reverse_margin", p.reverse_margin);
+  p.orbit_breaker = getBool("autorvo.orbit_breaker", p.orbit_breaker);
   p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
   p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
   p.horizon = get("autorvo.horizon", p.horizon);
@@ -689,6 +693,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // ---- 3. Preferred steering phi° (vehicles) or heading theta° (pedestrians).
   double phi_pref = 0.0;
   double theta_pref = s0.theta;
+  bool orbiting = false;  // the orbit breaker drives straight: f5 would pull it back in
   if (ped) {
     theta_pref = d_abs;
   } else {
@@ -700,6 +705,21 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     q.lookahead_gain = p.k_la;
     q.lookahead_min = lookaheadMinFor(p, T);
     phi_pref = steeringLaws()[static_cast<std::size_t>(p.steering_law)].fn(q);
+    // [choice, beyond the paper] A goal inside the tightest turning circle on its side cannot be
+    // reached by steering towards it: the footprint centre circles it for good (the roundabout's
+    // tricycle orbited its goal for 70 s). Drive straight until the goal is outside that circle
+    // by less than the goal tolerance, then turn in.
+    if (p.orbit_breaker && !A.reached_goal && wp.remaining <= 0.0 && std::tan(T.phi_max) > 1e-9) {
+      const double radius = T.wheelbase / std::tan(T.phi_max);
+      const double side = goal_rel >= 0.0 ? 1.0 : -1.0;
+      const Vec2 fc = T.footprintCentre();
+      const Vec2 turn_centre = poseOf(s0).apply(Vec2{0.0, side * radius});
+      const double traced = std::hypot(fc.x, fc.y - side * radius);
+      if (norm(A.goal - turn_centre) < traced - A.goal_tolerance) {
+        phi_pref = 0.0;
+        orbiting = true;
+      }
+    }
   }
 
   // ---- 4. Speed bounds. l = free distance of the whole shape along a direction.
@@ -1109,7 +1129,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       }
       c.f[2] = f3;
       c.f[3] = -f4_sum;
-      c.f[4] = norm(c.pos_tau - target) + wp.remaining;  // path length to the goal
+      c.f[4] = orbiting ? 0.0 : norm(c.pos_tau - target) + wp.remaining;  // path to the goal
     }
     return count;
   };

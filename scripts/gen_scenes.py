@@ -28,8 +28,33 @@ SINK_SCENES = {"car-crossing-pedestrians", "narrow-street", "intersection", "rou
                "bottleneck", "dense-mix", "dense-200"}
 
 
+# Free cruising speed of each type: v° = v_max / 2 (autorvo.pref_speed_factor) of assets/types.
+def cruise_speeds():
+    here = os.path.dirname(os.path.abspath(__file__))
+    types = os.path.join(here, "..", "assets", "types")
+    out = {}
+    for f in os.listdir(types):
+        t = json.load(open(os.path.join(types, f)))
+        out[t["name"]] = 0.5 * t["v_max"]
+    return out
+
+
+# Every agent must be able to arrive in time: the duration is at least 1.5 x the longest
+# straight-line start-to-goal time at the type's cruising speed, rounded up to 10 s (dense-mix's
+# outer walkers need 62 s alone, so its former 60 s made 95 % arrivals impossible for any method).
+DURATION_SLACK = 1.5
+
+
+def min_duration(agents):
+    speed = cruise_speeds()
+    worst = max(math.hypot(a["goal"][0] - a["position"][0], a["goal"][1] - a["position"][1]) /
+                speed[a["type"]] for a in agents)
+    return int(10 * math.ceil(DURATION_SLACK * worst / 10.0))
+
+
 def scene(name, agents, duration, bounds=50.0, obstacles=None, method="autorvo", seed=1,
           description=""):
+    duration = max(duration, min_duration(agents))
     s = {"schema_version": 1, "name": name, "description": description, "seed": seed,
          "dt": 1.0 / 30.0, "control_interval": 0.1, "duration": duration,
          "bounds": {"min": [-bounds, -bounds], "max": [bounds, bounds]},

@@ -823,6 +823,29 @@ TEST_CASE("a car backing after a car that drives away stops short when that car 
   }
 }
 
+TEST_CASE("a car whose goal is inside its turning circle drives straight, then turns onto it") {
+  // Without the orbit breaker the footprint centre circles such a goal for good.
+  for (const bool breaker : {true, false}) {
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.orbit_breaker", breaker ? 1.0 : 0.0));
+    const AgentType car = carType();
+    World w(WorldConfig{}, {car}, params);
+    AgentDef a;
+    a.type = "car";
+    a.position = {0.0, 0.0};
+    a.heading = 0.0;
+    a.speed = 3.0;
+    const double radius = car.wheelbase / std::tan(car.phi_max);
+    a.goal = {car.footprintCentre().x, 0.8 * radius};  // well inside the left turning circle
+    a.goal_tolerance = 0.5;
+    w.addAgent(a);
+    w.setMethod(makeAutoRvo());
+    for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) w.step();
+    CHECK(w.agents()[0].reached_goal == breaker);
+  }
+}
+
 TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the gap") {
   for (const bool roadmap : {true, false}) {
     ensureParams();

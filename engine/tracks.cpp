@@ -367,11 +367,6 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
   if (!(o.min_scale > 0 && o.min_scale <= 1)) throw std::invalid_argument("--min-scale must be in (0, 1]");
   if (!(o.smooth_seconds > 0)) throw std::invalid_argument("--smooth must be > 0");
 
-  SceneWindow w;
-  w.fps = o.fps > 0 ? o.fps : (meta && meta->fps > 0 ? meta->fps : inferFps(tracks));
-  if (!(w.fps > 0) || !std::isfinite(w.fps))
-    throw std::invalid_argument("cannot tell the frame rate of " + tracks_file +
-                                " (no meta file and no track with two samples): give --fps");
   std::int64_t first = 0, last = 0;
   bool any = false;
   for (const Track& t : tracks)
@@ -380,7 +375,13 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
       last = any ? std::max(last, t.samples.back().frame) : t.samples.back().frame;
       any = true;
     }
-  if (!any) throw std::invalid_argument(tracks_file + " holds no rows");
+  // An empty file is bad input (exit 3), not a usage error.
+  if (!any) throw InputErrors({metaError(tracks_file, "", "the tracks CSV has no rows")});
+  SceneWindow w;
+  w.fps = o.fps > 0 ? o.fps : (meta && meta->fps > 0 ? meta->fps : inferFps(tracks));
+  if (!(w.fps > 0) || !std::isfinite(w.fps))
+    throw std::invalid_argument("cannot tell the frame rate of " + tracks_file +
+                                " (no meta file and no track with two samples): give --fps");
   w.last_frame = o.start + o.frames - 1;
   const std::string range = " (the tracks cover frames " + std::to_string(first) + ".." +
                             std::to_string(last) + ")";

@@ -104,6 +104,8 @@ std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std
   bool have_header = false, with_behaviour = false;
   while (std::getline(in, line)) {
     ++lineno;
+    // Spreadsheet exports start with a UTF-8 byte-order mark (the importers accept it too).
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     const std::vector<std::string> cells = splitCsvLine(line);

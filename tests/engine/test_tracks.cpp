@@ -344,6 +344,15 @@ TEST_CASE("sceneFromTracks: windows outside the data, bad options and unknown ty
   std::vector<Track> odd = {makeTrack(1, "unicycle", samples, 10.0)};
   CHECK_THROWS_WITH_AS(sceneFromTracks(odd, nullptr, windowOptions(), builtinTypes(), "odd.csv"),
                        doctest::Contains("unknown type 'unicycle'"), InputErrors);
+  // A header-only file is bad input (exit 3 in the CLI) naming the file, even without --fps.
+  try {
+    sceneFromTracks({}, nullptr, windowOptions(), builtinTypes(), "empty.csv");
+    FAIL("no error for an empty tracks file");
+  } catch (const InputErrors& e) {
+    REQUIRE(e.errors().size() == 1);
+    CHECK(e.errors()[0].file == "empty.csv");
+    CHECK(e.errors()[0].message.find("no rows") != std::string::npos);
+  }
 }
 
 TEST_CASE("windowSidecarJson: where the real data are, and every agent's goal rule") {

@@ -93,6 +93,8 @@ TEST_CASE("bad importer input corpus: each file fails naming its file and line")
 TEST_CASE("trajectories CSV: ids below 0 and coordinates beyond 1e6 m are rejected, the limits load") {
   const std::string header = trajectoryCsvHeader(false) + "\n";
   CHECK_NOTHROW(parseTrajectoryCsv(header + "0,0,0,car,1e6,-1e6,0,0,0\n", "ok.csv"));
+  // A UTF-8 byte-order mark (spreadsheet exports) is skipped, as the importers skip it.
+  CHECK(parseTrajectoryCsv("\xEF\xBB\xBF" + header + "0,0,0,car,1,2,0,0,0\n", "bom.csv").size() == 1);
   const auto errors = errorsOf([&] {
     parseTrajectoryCsv(header + "0,0,-1,car,0,0,0,0,0\n1,0,2,car,0,-1000000.5,0,0,0\n", "bad.csv");
   });

@@ -1273,6 +1273,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.occlusions = S.occ;
     r.gaps = S.gaps;
     r.goal_direction = wrapAngle(s0.theta + goal_rel);
+    r.target = target;
+    r.path_remaining = wp.remaining;
+    r.orbit_breaker = orbiting;
     r.goal_free_now = free_now;
     r.detour = pd.detour && !A.reached_goal;
     r.chosen_gap = pd.gap;

@@ -62,6 +62,9 @@ struct Inspection {
   std::vector<Occlusion> occlusions; ///< merged occluded intervals now
   std::vector<FanGap> gaps;          ///< fan spaces now (width, free flag)
   double goal_direction = 0.0;       ///< world angle of h (towards the goal, rad)
+  Vec2 target;                       ///< the point h aims at: the goal, or the next roadmap corner (m)
+  double path_remaining = 0.0;       ///< roadmap path length beyond `target` (m); 0: target = goal
+  bool orbit_breaker = false;        ///< goal inside the turning circle: phi° = 0 and f5 dropped
   bool goal_free_now = false;        ///< h lies in a free fan space
   bool detour = false;               ///< d° was rotated into another free space
   int chosen_gap = -1;               ///< index into gaps of d°'s space (-1: none)

@@ -132,6 +132,11 @@ void addInspectionOverlay(const Inspection& ins, const Snapshot& snap,
 
   if (o.directions && radius > 0.0) {
     out.overlay_lines.push_back({f.apex, f.apex + radius * dirOf(ins.goal_direction), kGoalRay, 2.0f});
+    // Routed round obstacles: the corner h aims at, joined to the agent.
+    if (ins.path_remaining > 0.0) {
+      out.overlay_lines.push_back({f.apex, ins.target, kGoalRay, 1.0f});
+      out.overlay_disks.push_back({Circle{ins.target, 0.3}, kGoalRay, false, 2.0f});
+    }
     out.overlay_lines.push_back(
         {f.apex, f.apex + 0.85 * radius * dirOf(ins.preferred_direction), kPreferredRay, 2.5f});
   }

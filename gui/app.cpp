@@ -1156,6 +1156,9 @@ struct App {
     ImGui::Text("h %.1f deg  d %.1f deg%s%s%s%s", in.goal_direction * kDeg, in.preferred_direction * kDeg,
                 in.detour ? "  detour" : "", in.waited ? "  wait" : "", in.sped_up ? "  speed-up" : "",
                 in.escaped ? "  escape" : "");
+    if (in.path_remaining > 0.0)
+      ImGui::Text("routed: h aims at (%.1f, %.1f), +%.1f m", in.target.x, in.target.y, in.path_remaining);
+    if (in.orbit_breaker) ImGui::Text("orbit breaker: goal inside turning circle");
     ImGui::Text("v_max1 %s  v_max2 %.2f  v_max3 %.2f  -> v %.2f m/s",
                 std::isfinite(in.v_max1) ? std::to_string(in.v_max1).substr(0, 5).c_str() : "inf",
                 in.v_max2, in.v_max3, in.preferred_speed);

@@ -841,6 +841,15 @@ TEST_CASE("a car whose goal is inside its turning circle drives straight, then t
     a.goal_tolerance = 0.5;
     w.addAgent(a);
     w.setMethod(makeAutoRvo());
+    {
+      std::unique_ptr<Method> m = makeAutoRvo();
+      const Snapshot snap = w.snapshot();
+      m->prepare(snap);
+      Inspection ins;
+      m->decide(snap, 0, &ins);
+      CHECK(ins.orbit_breaker == breaker);
+      if (breaker) CHECK(ins.preferred_steer == 0.0);
+    }
     for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) w.step();
     CHECK(w.agents()[0].reached_goal == breaker);
   }
@@ -861,6 +870,22 @@ TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the 
     a.goal_tolerance = 0.5;
     w.addAgent(a);
     w.setMethod(makeAutoRvo());
+    {
+      // The inspector shows where h aims: the gap's corner with the roadmap, the goal without.
+      std::unique_ptr<Method> m = makeAutoRvo();
+      const Snapshot snap = w.snapshot();
+      m->prepare(snap);
+      Inspection ins;
+      m->decide(snap, 0, &ins);
+      if (roadmap) {
+        CHECK(ins.path_remaining > 1.0);
+        CHECK(ins.target.x < 0.0);                 // a corner on the walker's side of the wall
+        CHECK(std::abs(ins.target.y) < 2.0);       // beside the gap (|y| < 1.5 + clearance)
+      } else {
+        CHECK(ins.path_remaining == 0.0);
+        CHECK(norm(ins.target - a.goal) < 1e-12);
+      }
+    }
     double closest_wall = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) {
       w.step();

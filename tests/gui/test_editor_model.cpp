@@ -290,6 +290,26 @@ TEST_CASE("simulation: the copied CLI command names method, seed, steps and chan
   CHECK(sim.cliCommand("my scene.json").find("'my scene.json'") != std::string::npos);
 }
 
+TEST_CASE("inspection overlay: an agent routed round the bottleneck's wall shows its corner") {
+  Editor ed;
+  ed.open(scenePath("bottleneck.json"));
+  Simulation sim;
+  sim.load(ed.scene());
+  int routed = 0;
+  for (std::size_t i = 0; i < sim.world().agents().size(); ++i) {
+    Inspection ins;
+    REQUIRE(sim.inspect(sim.world().agents()[i].id, ins));
+    render::RenderScene rs;
+    addInspectionOverlay(ins, sim.world().snapshot(), InspectionOverlayOptions{}, rs);
+    const bool ring = std::any_of(rs.overlay_disks.begin(), rs.overlay_disks.end(), [&](const auto& d) {
+      return norm(d.circle.c - ins.target) < 1e-9;
+    });
+    CHECK(ring == (ins.path_remaining > 0.0));  // a ring at the corner exactly when routed
+    routed += ins.path_remaining > 0.0 ? 1 : 0;
+  }
+  CHECK(routed > 0);  // some start with the wall between them and their goal
+}
+
 TEST_CASE("inspection overlay: fans, candidates coloured by cost and the chosen sample") {
   Editor ed;
   ed.open(scenePath("head-on.json"));

@@ -129,6 +129,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       boolSpec("autorvo.orbit_breaker", p.orbit_breaker,
                "a vehicle whose goal lies inside its tightest turning circle drives straight "
                "until it can turn onto it (beyond the paper)"),
+      realSpec("autorvo.turn_round_angle", p.turn_round_angle, 0, kPi, "rad",
+               "a vehicle whose target is farther behind than this leaves f5 out (pi: never; "
+               "beyond the paper)"),
       realSpec("autorvo.reverse_reaction_time", p.reverse_reaction_time, 0, 5, "s",
                "a backward sample stops within the free road behind after this long at the "
                "reverse gear's rate (the backward v_max2; 0 disables)"),
@@ -223,6 +226,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_resume = get("autorvo.reverse_resume", p.reverse_resume);
   p.reverse_speed_factor = get("autorvo.reverse_speed_factor", p.reverse_speed_factor);
   p.reverse_margin = get("autorvo.reverse_margin", p.reverse_margin);
+  p.turn_round_angle = get("autorvo.turn_round_angle", p.turn_round_angle);
   p.orbit_breaker = getBool("autorvo.orbit_breaker", p.orbit_breaker);
   p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
   p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
@@ -694,6 +698,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   double phi_pref = 0.0;
   double theta_pref = s0.theta;
   bool orbiting = false;  // the orbit breaker drives straight: f5 would pull it back in
+  bool turning_round = false;  // target behind beyond turn_round_angle
   if (ped) {
     theta_pref = d_abs;
   } else {
@@ -720,6 +725,11 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         orbiting = true;
       }
     }
+    // [choice, beyond the paper] With its target far behind, any forward motion of a vehicle
+    // first moves it away: the distance term f5 then rates standing still best and outweighs v°
+    // (the bottleneck's bicycle stood beside the wall for 75 s with v° = 0.7 m/s). f5 is left out
+    // until the target is within turn_round_angle of the heading.
+    if (!A.reached_goal && std::abs(goal_rel) > p.turn_round_angle) turning_round = true;
   }
 
   // ---- 4. Speed bounds. l = free distance of the whole shape along a direction.
@@ -779,6 +789,12 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
     return s;
   };
+  // Turning round, either lock gets there; pure pursuit's side (the sign of the angle) may face
+  // a wall. Take the other lock when its arc has more free road by a wheelbase.
+  if (turning_round) {
+    const double lock = phi_pref >= 0.0 ? T.phi_max : -T.phi_max;
+    if (arcFreeDistance(-lock) > arcFreeDistance(lock) + T.wheelbase) phi_pref = -lock;
+  }
   const double l_pref = ped ? pedFreeDistance(theta_pref) : arcFreeDistance(phi_pref);
   const double v_max1 =
       ped ? kInf : centripetalSpeedLimit(turningRadius(phi_pref, T.wheelbase), p.gravity, p.mu);
@@ -1129,7 +1145,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       }
       c.f[2] = f3;
       c.f[3] = -f4_sum;
-      c.f[4] = orbiting ? 0.0 : norm(c.pos_tau - target) + wp.remaining;  // path to the goal
+      // Backing out, the target behind is where the motion goes: f5 stays.
+      const bool f5_off = orbiting || (turning_round && !reversing);
+      c.f[4] = f5_off ? 0.0 : norm(c.pos_tau - target) + wp.remaining;  // path to the goal
     }
     return count;
   };

@@ -91,6 +91,8 @@ struct AutoRvoParams {
   /// behind after this long; the backward counterpart of v_max2 (0 disables)
   double reverse_reaction_time = 0.25;
   double reverse_stop_margin = 0.1;   ///< m: the reverse limit stops this short of a body
+  /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
+  double turn_round_angle = 2.6179938779914944;  // 150 degrees
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle
   bool roadmap = true;              ///< steer for the next corner of a path round obstacles
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width

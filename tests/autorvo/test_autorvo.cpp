@@ -855,6 +855,29 @@ TEST_CASE("a car whose goal is inside its turning circle drives straight, then t
   }
 }
 
+TEST_CASE("a car beside a wall with its goal behind it turns round instead of standing") {
+  // Any forward motion first takes it farther from the goal, so the distance term f5 rated
+  // standing still best (the bottleneck's bicycle stood beside the wall for 75 s).
+  for (const double angle : {2.6179938779914944, kPi}) {  // the default, and never
+    // Pure pursuit turns it right, into the wall; it must take the left lock round.
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.turn_round_angle", angle));
+    World w(WorldConfig{}, {carType()}, params);
+    w.addObstacle(Polygon{{{1.6, -40}, {2.6, -40}, {2.6, 40}, {1.6, 40}}});  // on its right
+    AgentDef a;
+    a.type = "car";
+    a.position = {0.0, 0.0};
+    a.heading = 0.5 * kPi;  // north, parallel to the wall
+    a.goal = {0.3, -25.0};  // behind it, a little to the wall's side
+    a.goal_tolerance = 1.5;
+    w.addAgent(a);
+    w.setMethod(makeAutoRvo());
+    for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) w.step();
+    CHECK(w.agents()[0].reached_goal == (angle < kPi));
+  }
+}
+
 TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the gap") {
   for (const bool roadmap : {true, false}) {
     ensureParams();

@@ -130,6 +130,15 @@ Snapshot World::snapshot() const {
   s.agents = &agents_;
   s.shapes = &shapes_;
   s.obstacles = &obstacles_;
+  // The neighbour index is rebuilt for every snapshot: between steps the shapes have moved and
+  // sinks may have removed agents (the index holds positions into agents_), so an inspector's
+  // snapshot with the index of the last decide found the wrong neighbours.
+  std::vector<Circle> bounds(shapes_.size());
+  for (std::size_t i = 0; i < shapes_.size(); ++i) bounds[i] = shapes_[i].bound;
+  double cell = 5.0;
+  if (ParamTable::instance().find("world.neighbour_cell") != nullptr)
+    cell = params_.get("world.neighbour_cell");
+  index_.build(bounds, cell);
   s.index = &index_;
   s.params = &params_;
   s.seed = cfg_.seed;
@@ -138,15 +147,6 @@ Snapshot World::snapshot() const {
 }
 
 void World::decideAll() {
-  std::vector<Circle> bounds(shapes_.size());
-  for (std::size_t i = 0; i < shapes_.size(); ++i) bounds[i] = shapes_[i].bound;
-  double cell = 5.0;
-  if (const ParamSpec* spec = ParamTable::instance().find("world.neighbour_cell")) {
-    (void)spec;
-    cell = params_.get("world.neighbour_cell");
-  }
-  index_.build(bounds, cell);
-
   decisions_.assign(agents_.size(), Decision{});
   if (!method_ || agents_.empty()) {
     last_decide_us_ = 0.0;

@@ -146,7 +146,8 @@ class World {
   const Method* method() const { return method_.get(); }
   double time() const { return static_cast<double>(step_count_) * cfg_.dt; }
   std::uint64_t stepCount() const { return step_count_; }
-  /// Builds a snapshot of the current state (used by step() and by inspectors).
+  /// Builds a snapshot of the current state (used by step() and by inspectors), with a neighbour
+  /// index of the current shapes. Not thread-safe: call from one thread, between steps.
   Snapshot snapshot() const;
   /// FNV-1a hash of all agents' ids and state bits (determinism tests).
   std::uint64_t stateHash() const;
@@ -163,7 +164,7 @@ class World {
   std::vector<Agent> agents_;            ///< ordered by id
   std::vector<PlacedShape> shapes_;
   std::vector<Polygon> obstacles_;
-  SpatialIndex index_;
+  mutable SpatialIndex index_;  ///< rebuilt by snapshot()
   std::unique_ptr<Method> method_;
   std::vector<Decision> decisions_;
   std::uint64_t step_count_ = 0;

@@ -1,7 +1,10 @@
 // World: stable ids, two-phase step, determinism (golden hash and thread-count invariance).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <memory>
+#include <vector>
 #include <string>
 
 #include "autorvo/registry.hpp"
@@ -211,4 +214,34 @@ TEST_CASE("world.remove_at_goal: an agent leaves the step after it arrives; metr
     CHECK(m["reached_goal_ever"] == 1);
     CHECK(m["gridlocked"] == 0);
   }
+}
+
+TEST_CASE("a snapshot between steps decides exactly as the next step does, after sinks removed agents") {
+  // Inspectors (GUI, figures) decide on world.snapshot() between steps. Its neighbour index was
+  // the one of the last decide, built before integration and before sinks removed agents, so
+  // they found the wrong neighbours (dense-200 at 60 s: far agents instead of touching ones).
+  World w = denseMixWorld("autorvo", 1);
+  const std::size_t start = w.agents().size();
+  auto pending = [&] {
+    return std::any_of(w.agents().begin(), w.agents().end(), [](const Agent& a) { return a.reached_goal; });
+  };
+  int guard = 0;
+  while (!(w.agents().size() + 3 <= start && w.stepCount() % 3 == 0 && !pending()) && guard++ < 30 * 120)
+    w.step();
+  REQUIRE(w.agents().size() + 3 <= start);
+  REQUIRE(w.stepCount() % 3 == 0);
+  std::unique_ptr<Method> fresh = makeMethod("autorvo");
+  const Snapshot snap = w.snapshot();
+  fresh->prepare(snap);
+  std::vector<Decision> expected;
+  for (std::size_t i = 0; i < w.agents().size(); ++i) expected.push_back(fresh->decide(snap, i, nullptr));
+  w.step();
+  REQUIRE(w.agents().size() == expected.size());
+  int same = 0;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const Controls& got = w.agents()[i].last_controls;
+    same += got.u_t == expected[i].controls.u_t && got.u_phi == expected[i].controls.u_phi &&
+            got.heading == expected[i].controls.heading && got.reverse == expected[i].controls.reverse;
+  }
+  CHECK(same == static_cast<int>(expected.size()));
 }

@@ -11,12 +11,21 @@ add_custom_command(OUTPUT ${EMBED_OUT}
   COMMENT "Embedding agent-type assets" VERBATIM)
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
-# Version and build type in one generated file: configure_file rewrites it only when it changes.
+# Version and build type in one generated file, refreshed at every build (build_info.cmake
+# rewrites it only when the commit or the build type changes).
 set(BUILD_INFO_OUT ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in ${BUILD_INFO_OUT} @ONLY)
+add_custom_target(arvo_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DFALLBACK=${PROJECT_VERSION}
+          -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in -DOUT=${BUILD_INFO_OUT}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
+  BYPRODUCTS ${BUILD_INFO_OUT}
+  COMMENT "Refreshing the build's version string" VERBATIM)
 
 add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT} ${BUILD_INFO_OUT})
 target_include_directories(arvo_engine PUBLIC ${CMAKE_SOURCE_DIR})
+add_dependencies(arvo_engine arvo_build_info)
 target_link_libraries(arvo_engine PUBLIC box2d::box2d nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto Threads::Threads Eigen3::Eigen)
 

@@ -4,6 +4,7 @@
 
 #include "autorvo/autorvo.hpp"
 #include "autorvo/cnd.hpp"
+#include "autorvo/constant_velocity.hpp"
 #include "autorvo/direct.hpp"
 #include "autorvo/orca.hpp"
 
@@ -23,6 +24,8 @@ void registerAll() {
     methods.add({"cnd", "CND: CTMAT shapes and Minkowski-sum checks, no dynamics (holonomic)", &makeCnd});
     methods.add({"orca", "ORCA with bounding disks (holonomic, heading = velocity)", &makeOrca});
     methods.add({"direct", "pure pursuit to the goal, no avoidance (sanity baseline)", &makeDirect});
+    methods.add({"cv", "constant velocity: every agent keeps its speed and heading, no avoidance "
+                       "(reference model for the Entropy metric)", &makeConstantVelocity});
   });
 }
 

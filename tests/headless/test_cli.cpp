@@ -179,7 +179,7 @@ TEST_CASE("usage errors exit 2; --help lists the flags") {
 TEST_CASE("list-methods and list-params print the registry and the table") {
   const CliResult m = runCli("list-methods");
   CHECK(m.rc == 0);
-  for (const char* name : {"autorvo", "cnd", "orca", "direct"})
+  for (const char* name : {"autorvo", "cnd", "orca", "direct", "cv"})
     CHECK(m.out.find(name) != std::string::npos);
   const CliResult p = runCli("list-params --json");
   REQUIRE(p.rc == 0);

@@ -23,7 +23,9 @@ constexpr double kMinChord = 1e-6;
 MetricsRecorder::MetricsRecorder(const ParamSet& params)
     : collision_depth_(paramOr(params, "metrics.collision_depth", 0.01)),
       kinematic_tolerance_(paramOr(params, "metrics.kinematic_tolerance", 1e-6)),
-      gridlock_time_(paramOr(params, "metrics.gridlock_time", 10.0)) {}
+      gridlock_time_(paramOr(params, "metrics.gridlock_time", 10.0)),
+      stall_time_(paramOr(params, "metrics.stall_time", 20.0)),
+      stall_progress_(paramOr(params, "metrics.stall_progress", 1.0)) {}
 
 void MetricsRecorder::begin(const World& world) {
   tracks_.clear();
@@ -108,6 +110,16 @@ void MetricsRecorder::observe(const World& world, bool advance) {
       } else {
         track.still_steps = 0;
       }
+      // Progress clock: reset whenever the agent gets stall_progress closer than its best.
+      if (!track.has_best || goal_dist < track.best_goal_dist - stall_progress_) {
+        track.best_goal_dist = goal_dist;
+        track.has_best = true;
+        track.steps_without_progress = 0;
+      } else if (!track.reached) {
+        ++track.steps_without_progress;
+        if (static_cast<double>(track.steps_without_progress) * dt > stall_time_ + 1e-9)
+          track.stalled = true;
+      }
     }
     track.prev = a.state;
     track.has_prev = true;
@@ -156,12 +168,13 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
 }
 
 nlohmann::json MetricsRecorder::result() const {
-  std::int64_t reached = 0, at_goal = 0, gridlocked = 0;
+  std::int64_t reached = 0, at_goal = 0, gridlocked = 0, stalled = 0;
   for (const auto& [id, track] : tracks_) {
     (void)id;
     reached += track.reached ? 1 : 0;
     at_goal += track.at_goal ? 1 : 0;
     gridlocked += track.gridlocked ? 1 : 0;
+    stalled += track.stalled ? 1 : 0;
   }
   nlohmann::json j;
   j["agents"] = tracks_.size();
@@ -196,6 +209,7 @@ nlohmann::json MetricsRecorder::result() const {
   j["mean_update_us"] =
       control_steps_ > 0 ? update_us_sum_ / static_cast<double>(control_steps_) : 0.0;
   j["gridlocked"] = gridlocked;
+  j["stalled"] = stalled;
   j["mean_speed_mps"] =
       speed_samples_ > 0 ? speed_sum_ / static_cast<double>(speed_samples_) : 0.0;
   return j;

@@ -44,6 +44,9 @@ struct KinematicViolationCounts {
 ///   Pedestrians are checked for speed, acceleration and braking only.
 /// * gridlocked: distinct agents that stood still (v < 0.05 m/s) for more than
 ///   metrics.gridlock_time (s) in a row without having reached their goal.
+/// * stalled: distinct agents, not at their goal, whose straight-line distance to it did not
+///   fall metrics.stall_progress (m) below its best so far for more than metrics.stall_time (s),
+///   moving or not: a livelock (backing out and creeping in again) counts, gridlock too.
 /// * collisions / obstacle_contacts: one entry per colliding pair (ids, first time, deepest
 ///   depth), so a user can find the moment in trajectories.csv.
 /// * mean_update_us: mean of World::lastMeanDecisionMicros() over control steps with agents.
@@ -72,6 +75,10 @@ class MetricsRecorder {
     bool reached = false;
     bool at_goal = false;  ///< within tolerance in the latest observed state
     bool gridlocked = false;
+    double best_goal_dist = 0.0;          ///< m, smallest distance to the goal at the last reset
+    bool has_best = false;
+    std::uint64_t steps_without_progress = 0;
+    bool stalled = false;
   };
   /// Returns true when the agent-step broke any limit.
   bool checkKinematics(const AgentType& type, const Track& track, const AgentState& now,
@@ -81,6 +88,8 @@ class MetricsRecorder {
   double collision_depth_ = 0.01;
   double kinematic_tolerance_ = 1e-6;
   double gridlock_time_ = 10.0;
+  double stall_time_ = 20.0;
+  double stall_progress_ = 1.0;
   static constexpr double kStillSpeed = 0.05;  ///< m/s, "stood still" threshold
 
   std::map<AgentId, Track> tracks_;  ///< ordered: deterministic iteration

@@ -241,6 +241,11 @@ void registerEngineParams() {
         {"metrics.gridlock_time", ParamKind::Real, 10.0, 0.1, 3600.0, "s",
          "standstill time after which an agent that has not reached its goal counts as gridlocked",
          {}},
+        {"metrics.stall_time", ParamKind::Real, 20.0, 0.1, 3600.0, "s",
+         "an agent not at its goal that gets no metrics.stall_progress closer to it for this long "
+         "counts as stalled (moving or not)", {}},
+        {"metrics.stall_progress", ParamKind::Real, 1.0, 0.0, 100.0, "m",
+         "progress towards the goal that resets the stall clock", {}},
         {"world.neighbour_cell", ParamKind::Real, 5.0, 0.5, 100.0, "m",
          "cell size of the spatial index over agents' bounding circles", {}},
         {"world.remove_at_goal", ParamKind::Bool, 0.0, 0.0, 1.0, "",

@@ -105,7 +105,7 @@ TEST_CASE("metrics: result has exactly the documented keys") {
   const std::set<std::string> expected = {
       "agents", "steps", "sim_time_s", "wall_s", "collision_pairs", "obstacle_collisions",
       "max_penetration_m", "min_separation_m", "reached_goal", "kinematic_violations",
-      "mean_update_us", "gridlocked", "mean_speed_mps", "kinematic_violations_by_kind",
+      "mean_update_us", "gridlocked", "stalled", "mean_speed_mps", "kinematic_violations_by_kind",
       "max_obstacle_penetration_m", "reached_goal_ever", "collisions", "obstacle_contacts"};
   CHECK(keys == expected);
   std::set<std::string> kinds;
@@ -285,4 +285,31 @@ TEST_CASE("metrics: standing still for more than metrics.gridlock_time is gridlo
     w.addAgent(def("pedestrian", {0, 0}, 0.0, {50, 0}));
     CHECK(run(w, 390)["gridlocked"] == 0);
   }
+}
+
+TEST_CASE("metrics: moving to and fro without getting closer for metrics.stall_time is stalled") {
+  // Walks 1.2 m towards the goal and back again every 2 s: always moving (never gridlocked),
+  // never 1 m closer than its best, so stalled after 20 s (not yet after 18 s).
+  auto shuttle = [](const Snapshot& snap, const Agent& a) {
+    Decision d = holdStill(snap, a);
+    d.holonomic = true;
+    d.command.velocity = {std::fmod(snap.time, 2.0) < 1.0 ? 0.6 : -0.6, 0.0};
+    return d;
+  };
+  for (const int steps : {540, 630}) {  // 18 s, 21 s
+    World w = makeTestWorld(shuttle);
+    w.addAgent(def("pedestrian", {0, 0}, 0.0, {50, 0}));
+    const nlohmann::json m = run(w, steps);
+    CHECK(m["gridlocked"] == 0);
+    CHECK(m["stalled"] == (steps > 600 ? 1 : 0));
+  }
+  // Steady progress at 0.1 m/s (1 m per 10 s) is never stalled, though it is slow.
+  World w = makeTestWorld([](const Snapshot& snap, const Agent& a) {
+    Decision d = holdStill(snap, a);
+    d.holonomic = true;
+    d.command.velocity = {0.1, 0.0};
+    return d;
+  });
+  w.addAgent(def("pedestrian", {0, 0}, 0.0, {50, 0}));
+  CHECK(run(w, 900)["stalled"] == 0);  // 30 s
 }

@@ -135,6 +135,16 @@ struct Fixture {
   }
 };
 
+/// A fresh AutoRVO's decision record for agent i of the world as it stands.
+Inspection inspectAgent(const World& w, std::size_t i) {
+  std::unique_ptr<Method> m = makeAutoRvo();
+  const Snapshot snap = w.snapshot();
+  m->prepare(snap);
+  Inspection ins;
+  m->decide(snap, i, &ins);
+  return ins;
+}
+
 const InspectedCandidate& chosen(const Inspection& ins) {
   REQUIRE(ins.chosen >= 0);
   return ins.candidates[static_cast<std::size_t>(ins.chosen)];
@@ -842,11 +852,7 @@ TEST_CASE("a car whose goal is inside its turning circle drives straight, then t
     w.addAgent(a);
     w.setMethod(makeAutoRvo());
     {
-      std::unique_ptr<Method> m = makeAutoRvo();
-      const Snapshot snap = w.snapshot();
-      m->prepare(snap);
-      Inspection ins;
-      m->decide(snap, 0, &ins);
+      const Inspection ins = inspectAgent(w, 0);
       CHECK(ins.orbit_breaker == breaker);
       if (breaker) CHECK(ins.preferred_steer == 0.0);
     }
@@ -895,11 +901,7 @@ TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the 
     w.setMethod(makeAutoRvo());
     {
       // The inspector shows where h aims: the gap's corner with the roadmap, the goal without.
-      std::unique_ptr<Method> m = makeAutoRvo();
-      const Snapshot snap = w.snapshot();
-      m->prepare(snap);
-      Inspection ins;
-      m->decide(snap, 0, &ins);
+      const Inspection ins = inspectAgent(w, 0);
       if (roadmap) {
         CHECK(ins.path_remaining > 1.0);
         CHECK(ins.target.x < 0.0);                 // a corner on the walker's side of the wall

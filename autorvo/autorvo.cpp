@@ -7,6 +7,7 @@
 #include "engine/roadmap.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -28,7 +29,6 @@ const char* rejectReasonName(RejectReason r) {
 }
 
 namespace {
-
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// m: "no closer than now" tolerates this much, so a still pose (same numbers) passes; small
@@ -343,6 +343,7 @@ struct Scratch {
   std::vector<FanGap> gaps, gaps_later;
   std::vector<PlacedShape> later;   // agent slots at kappa
   std::vector<double> times;        // check times (s)
+  std::vector<double> required;     // separation each slot must keep per check (m)
   std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
   std::vector<double> column_limit; // v_max per steering column
   std::vector<double> column_back_limit; // largest backward speed |v| per steering column
@@ -758,16 +759,24 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   const double l_now = freeDistance(my_shape, unitFromAngle(s0.theta));
   double l_back_now = -1.0;  // along -heading, computed when a backward motion needs it
   // direction +1: forward along the arc, -1: backward.
-  auto arcFreeDistance = [&](double phi, double direction = 1.0) {
+  // The same arc is asked for several times per decision (the grid's columns, the back-out room,
+  // the preferred steering): each (phi, direction) is advanced once.
+  struct ArcMemo {
+    double phi, direction, distance;
+  };
+  std::array<ArcMemo, 48> arc_memo;
+  std::size_t arc_memo_size = 0;
+  auto arcFreeDistanceUncached = [&](double phi, double direction) {
     if (!p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9) {
       if (direction > 0.0) return l_now;
       if (l_back_now < 0.0) l_back_now = freeDistance(my_shape, -unitFromAngle(s0.theta));
       return l_back_now;
     }
-    const double growth = 1.0 + std::abs(std::tan(phi)) / T.wheelbase * body_reach;
+    const double tan_phi = std::tan(phi);
+    const double growth = 1.0 + std::abs(tan_phi) / T.wheelbase * body_reach;
     double s = 0.0, s_safe = 0.0;
     for (int it = 0; it < 48; ++it) {
-      const AgentState st = integrateArc(s0, T.wheelbase, direction, phi, s);
+      const AgentState st = integrateArcTan(s0, T.wheelbase, direction, phi, tan_phi, s);
       placeFast(my_template, poseOf(st), S.probe);
       double clear = range;
       for (std::size_t n = 0; n < S.slots.size(); ++n) {
@@ -788,6 +797,14 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       if (s >= range) return range;
     }
     return s;
+  };
+  auto arcFreeDistance = [&](double phi, double direction = 1.0) {
+    for (std::size_t k = 0; k < arc_memo_size; ++k)
+      if (arc_memo[k].phi == phi && arc_memo[k].direction == direction)
+        return arc_memo[k].distance;
+    const double d = arcFreeDistanceUncached(phi, direction);
+    if (arc_memo_size < arc_memo.size()) arc_memo[arc_memo_size++] = {phi, direction, d};
+    return d;
   };
   // Turning round, either lock gets there; pure pursuit's side (the sign of the angle) may face
   // a wall. Take the other lock when its arc has more free road by a wheelbase.
@@ -997,9 +1014,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     if (sl.obstacle) continue;
     const FastShape& tpl = (*templates)[static_cast<std::size_t>(
         (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
+    const double tan_phi = std::tan(sl.state.phi);
     for (std::size_t k = 0; k < nt; ++k) {
-      const AgentState st =
-          integrateArc(sl.state, sl.type->wheelbase, sl.state.v, sl.state.phi, S.times[k]);
+      const AgentState st = integrateArcTan(sl.state, sl.type->wheelbase, sl.state.v,
+                                            sl.state.phi, tan_phi, S.times[k]);
       placeFast(tpl, poseOf(st), S.future_fast[s * stride + 1 + k]);
       if (k == k_tau) S.centre_tau[s] = footprintCentreOf(*sl.type, st);
     }
@@ -1024,10 +1042,49 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // along the arc reached (or holding it, brake_after_tau off). Returns true when every check
   // keeps separation > margin; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
   // the first violation (min_clearance is then partial).
-  auto rollout = [&](Candidate& c, bool early_exit, bool use_buffer, bool hold, double& f4_sum) {
+  // Separation slot n must keep at check k (m).
+  auto requiredFor = [&](const Slot& sl, std::size_t k, bool backward, bool use_buffer,
+                         bool hold) {
+    const double ramp = std::min(1.0, S.times[k] / tau);
+    // Backing up keeps reverse_margin more (never more than the room it has now): two
+    // agents may start backing towards each other in the same instant.
+    const double back = backward ? p.reverse_margin : 0.0;
+    // hold: inside the margin already, only "never closer than now" is asked.
+    return hold ? std::min(sl.margin, sl.sep_now - kHoldSlack)
+                : sl.margin +
+                      std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0) + back,
+                               use_buffer || back > 0.0 ? sl.buffer_cap : 0.0);
+  };
+  // After tau the body moves along one arc: arc length d, heading change 2h = d tan(phi) / L.
+  // Its bounding-circle centre is then within |d| (|h| + h^2 / 6) + 2 |o| |h| of c_tau + d u_tau
+  // (c_tau the centre and u_tau the heading at tau, o the centre's offset in the body: the chord
+  // turns by h and shortens by sinc(h), the offset turns by 2h). A check whose every slot is
+  // farther than its requirement from that disc cannot reject the candidate, so the filter skips
+  // it without integrating or placing the body.
+  const double bound_offset = norm(my_template.bound.c);
+  constexpr double kCullSlack = 1e-6;  // m: far above the rounding of the poses compared
+  // Requirements of one filter pass, [(backward * nt + k) * n_slots + n]: every candidate asks
+  // the same ones.
+  S.required.resize(2 * nt * n_slots);
+  auto fillRequired = [&](bool use_buffer, bool hold) {
+    for (int backward = 0; backward < 2; ++backward)
+      for (std::size_t k = 0; k < nt; ++k)
+        for (std::size_t n = 0; n < n_slots; ++n)
+          S.required[(static_cast<std::size_t>(backward) * nt + k) * n_slots + n] =
+              requiredFor(S.slots[n], k, backward == 1, use_buffer, hold);
+  };
+
+  auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum) {
     const Controls u = controlsFor(c);
+    const double* required_at = S.required.data() + (c.v < 0.0 ? nt * n_slots : 0);
+    // Only an early-exit pass can skip work: it needs feasibility and f4, not the clearances.
+    const bool cull = early_exit && !exact_clearance;
     AgentState s = s0;
     AgentState s_tau = s0;
+    Vec2 centre_tau_bound, heading_tau;
+    double half_turn_per_metre = 0.0;  // |h| per metre of arc after tau
+    double tan_tau = 0.0;              // tan of the steering angle held after tau
+    bool tan_tau_known = false;
     double min_clear = kInf;
     double min_clear_obst = kInf;
     bool ok = true;
@@ -1040,40 +1097,76 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         if (k == k_tau) s_tau = s;
       } else {
         const double dt = S.times[k] - tau;
+        double dist;  // signed arc length from the pose at tau (m)
         if (p.brake_after_tau) {
           // A backward motion slows at the reverse gear's throttle rate (engine/kinematics).
           const double speed = std::abs(s_tau.v);
           const double decel = s_tau.v < 0.0 ? T.a_max : T.b_max;
           const double tt = std::min(dt, speed / decel);
-          const double dist =
-              std::copysign(speed * tt - 0.5 * decel * tt * tt, s_tau.v);
-          st = integrateArc(s_tau, T.wheelbase, 1.0, s_tau.phi, dist);
+          dist = std::copysign(speed * tt - 0.5 * decel * tt * tt, s_tau.v);
         } else {
-          st = integrateArc(s_tau, T.wheelbase, s_tau.v, s_tau.phi, dt);
+          dist = s_tau.v * dt;
         }
+        if (cull) {
+          const double h = std::abs(dist) * half_turn_per_metre;
+          const double drift =
+              std::abs(dist) * (h + h * h / 6.0) + 2.0 * bound_offset * h + kCullSlack;
+          const Vec2 predicted = centre_tau_bound + dist * heading_tau;
+          const double* required = required_at + k * n_slots;
+          bool clear = true;
+          for (std::size_t n = 0; n < n_slots && clear; ++n) {
+            const Slot& sl = S.slots[n];
+            const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
+                                                 : S.future_fast[n * stride + 1 + k];
+            // |predicted - centre| - radii - drift > required, squared.
+            const double lim = required[n] + my_template.bound.r + other.bound.r + drift;
+            const Vec2 d = predicted - other.bound.c;
+            clear = lim <= 0.0 || dot(d, d) > lim * lim;
+          }
+          if (clear) continue;
+        }
+        if (!tan_tau_known) {
+          tan_tau = std::tan(s_tau.phi);
+          tan_tau_known = true;
+        }
+        st = p.brake_after_tau
+                 ? integrateArcTan(s_tau, T.wheelbase, 1.0, s_tau.phi, tan_tau, dist)
+                 : integrateArcTan(s_tau, T.wheelbase, s_tau.v, s_tau.phi, tan_tau, dt);
       }
       placeFast(my_template, poseOf(st), S.me);
-      const double ramp = std::min(1.0, S.times[k] / tau);
+      if (k == k_tau && cull) {
+        centre_tau_bound = S.me.bound.c;
+        heading_tau = unitFromAngle(s_tau.theta);
+        tan_tau = std::tan(s_tau.phi);
+        tan_tau_known = true;
+        half_turn_per_metre = 0.5 * std::abs(tan_tau) / T.wheelbase;
+      }
       for (std::size_t n = 0; n < n_slots; ++n) {
         const Slot& sl = S.slots[n];
-        // Backing up keeps reverse_margin more (never more than the room it has now): two
-        // agents may start backing towards each other in the same instant.
-        const double back = c.v < 0.0 ? p.reverse_margin : 0.0;
-        // hold: inside the margin already, only "never closer than now" is asked.
-        const double required =
-            hold ? std::min(sl.margin, sl.sep_now - kHoldSlack)
-                 : sl.margin +
-                       std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0) + back,
-                                use_buffer || back > 0.0 ? sl.buffer_cap : 0.0);
+        const double required = required_at[k * n_slots + n];
         const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
                                              : S.future_fast[n * stride + 1 + k];
+        const bool f4_term = k == k_tau && sl.neighbour;
+        if (cull) {
+          // Bounding circles apart by more than `need` (below): that is all the pass needs to
+          // know. Squared, with 1 nm to spare over the rounding of the form below.
+          const double lim = (f4_term ? std::max(d_cap, required) : required) + S.me.bound.r +
+                             other.bound.r + 1e-9;
+          const Vec2 d = S.me.bound.c - other.bound.c;
+          if (lim <= 0.0 || dot(d, d) > lim * lim) {
+            if (f4_term) f4_sum += d_cap;
+            continue;
+          }
+        }
         const double lower =
             fastNorm(S.me.bound.c - other.bound.c) - S.me.bound.r - other.bound.r;
         // Values above `need` only have to be known as "above": the margin for the filter, the
-        // cap at tau for f4 (an inspection asks for exact clearances everywhere).
-        const double need =
-            exact_clearance ? kInf
-                            : (k == k_tau && sl.neighbour ? std::max(d_cap, required) : required);
+        // cap at tau for f4. An inspection asks for exact clearances in the filter pass; the
+        // fallback compares clearances beyond the margin as these bounds in either case, so the
+        // inspector shows the choice the simulation makes.
+        const double need = exact_clearance && early_exit ? kInf
+                            : f4_term                      ? std::max(d_cap, required)
+                                                           : required;
         double sep = lower;
         if (lower <= need) {
           sep = sl.obstacle
@@ -1081,7 +1174,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                           S.me, other, (*snap.obstacles)[static_cast<std::size_t>(sl.index)], need)
                     : fastSeparation(S.me, other, need);
         }
-        if (k == k_tau && sl.neighbour) f4_sum += std::min(sep, d_cap);
+        if (f4_term) f4_sum += std::min(sep, d_cap);
         min_clear = std::min(min_clear, sep - required);
         if (sl.obstacle) min_clear_obst = std::min(min_clear_obst, sep - required);
         if (sep <= required) {
@@ -1102,6 +1195,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
 
   // Filters every candidate and scores the survivors; returns how many survived.
   auto filterAndScore = [&](bool use_buffer, bool hold) {
+    fillRequired(use_buffer, hold);
     int count = 0;
     for (Candidate& c : S.cands) {
       c.feasible = false;
@@ -1120,7 +1214,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         continue;
       }
       double f4_sum = 0.0;
-      if (!rollout(c, true, use_buffer, hold, f4_sum)) {
+      if (!rollout(c, true, f4_sum)) {
         c.reason = RejectReason::Collision;
         continue;
       }
@@ -1234,9 +1328,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       S.cands.push_back(c);
     }
     double best_obst = -kInf;
+    fillRequired(false, false);
     for (Candidate& c : S.cands) {
       double unused = 0.0;
-      rollout(c, false, false, false, unused);
+      rollout(c, false, unused);
       best_obst = std::max(best_obst, std::min(0.0, c.min_clearance_obstacles));
     }
     double best = -kInf;

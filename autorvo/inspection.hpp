@@ -40,7 +40,9 @@ struct InspectedCandidate {
   RejectReason reason = RejectReason::None;
   /// Smallest (separation - margin) over the rollout's check times and neighbours (m), exact;
   /// +infinity with no neighbours; NaN when the rollout was not run (speed-limit reject); for a
-  /// collision reject, the value up to the first violating check.
+  /// collision reject, the value up to the first violating check. In a fallback decision it is
+  /// the value the safest-sample rule compared: exact where a separation is within the margin,
+  /// a bounding-circle lower bound beyond it.
   double min_clearance = 0.0;
   Vec2 position_tau;        ///< predicted footprint centre at t = tau (m)
   std::array<double, 5> f{};       ///< raw cost terms f1..f5 (NaN when not feasible)

@@ -70,11 +70,15 @@ double turningRadius(double phi, double wheelbase) {
 }
 
 AgentState integrateArc(const AgentState& s, double wheelbase, double v, double phi, double T) {
+  return integrateArcTan(s, wheelbase, v, phi, std::tan(phi), T);
+}
+
+AgentState integrateArcTan(const AgentState& s, double wheelbase, double v, double phi,
+                           double tan_phi, double T) {
   AgentState out = s;
   out.v = v;
   out.phi = phi;
   const double distance = v * T;
-  const double tan_phi = std::tan(phi);
   if (std::abs(tan_phi) < kStraightTan) {
     out.p = s.p + distance * unitFromAngle(s.theta);
     out.theta = wrapAngle(s.theta);

@@ -32,6 +32,10 @@ struct HolonomicCommand {
 
 /// Exact pose after driving at constant (v, phi) for time T along an arc (car model).
 AgentState integrateArc(const AgentState& s, double wheelbase, double v, double phi, double T);
+/// integrateArc with tan(phi) given: rollouts that advance along one arc many times compute it
+/// once. Bit-identical to integrateArc when tan_phi == std::tan(phi).
+AgentState integrateArcTan(const AgentState& s, double wheelbase, double v, double phi,
+                           double tan_phi, double T);
 /// Signed arc curvature tan(phi)/L (1/m).
 double curvature(double phi, double wheelbase);
 /// Rear-axle turning radius L/|tan phi| (m); +infinity when phi == 0.

@@ -11,6 +11,7 @@
 #include "autorvo/inspection.hpp"
 #include "autorvo/registry.hpp"
 #include "autorvo/speed_bounds.hpp"
+#include "engine/scene.hpp"
 
 using namespace arvo;
 
@@ -590,6 +591,48 @@ TEST_CASE("decide is deterministic and matches the world's integration of its co
   const Decision d3 = m->decide(snap, car, nullptr);
   CHECK(d3.controls.u_t == d1.controls.u_t);
   CHECK(d3.controls.u_phi == d1.controls.u_phi);
+}
+
+TEST_CASE("the filter's shortcuts decide exactly as the full rollout on dense committed scenes") {
+  // Without an inspection record the filter skips checks and exact separations it can prove
+  // irrelevant (bounding circles, the post-tau arc bound); with one it computes everything.
+  // Every agent's decision must be bit-identical either way, here in dense traffic, in a
+  // bottleneck with walls and in a street with parked cars, at several instants.
+  registerAll();
+  struct Case {
+    const char* scene;
+    int steps_between, samples;
+  };
+  int decisions = 0, differing = 0;
+  for (const Case& c : {Case{"dense-200", 60, 3}, Case{"bottleneck", 90, 4},
+                        Case{"narrow-street", 90, 4}}) {
+    const Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/" + c.scene + ".json",
+                                  builtinTypes());
+    World w = makeWorld(scene, 1);
+    w.setMethod(makeMethod("autorvo"));
+    for (int k = 0; k < c.samples; ++k) {
+      for (int s = 0; s < c.steps_between; ++s) w.step();
+      std::unique_ptr<Method> m = makeMethod("autorvo");
+      const Snapshot snap = w.snapshot();
+      m->prepare(snap);
+      for (std::size_t i = 0; i < w.agents().size(); ++i) {
+        Inspection ins;
+        const Decision full = m->decide(snap, i, &ins);
+        const Decision fast = m->decide(snap, i, nullptr);
+        ++decisions;
+        differing += !(full.controls.u_t == fast.controls.u_t &&
+                       full.controls.u_phi == fast.controls.u_phi &&
+                       full.controls.heading == fast.controls.heading &&
+                       full.controls.reverse == fast.controls.reverse &&
+                       full.behaviour == fast.behaviour);
+        if (!(full.controls.u_t == fast.controls.u_t && full.controls.u_phi == fast.controls.u_phi))
+          MESSAGE(c.scene << " agent " << i << ": fallback " << ins.fallback << ", relaxed "
+                          << ins.relaxed << ", feasible " << ins.feasible_count);
+      }
+    }
+  }
+  CHECK(decisions > 500);
+  CHECK(differing == 0);
 }
 
 namespace {

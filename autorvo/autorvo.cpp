@@ -344,6 +344,8 @@ struct Scratch {
   std::vector<PlacedShape> later;   // agent slots at kappa
   std::vector<double> times;        // check times (s)
   std::vector<double> required;     // separation each slot must keep per check (m)
+  std::vector<std::size_t> near;    // slots some candidate can come near in this pass
+  std::vector<char> far;            // per slot: no candidate can
   std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
   std::vector<double> column_limit; // v_max per steering column
   std::vector<double> column_back_limit; // largest backward speed |v| per steering column
@@ -1074,6 +1076,39 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
               requiredFor(S.slots[n], k, backward == 1, use_buffer, hold);
   };
 
+  // Slots no candidate can come near in a pass: at every check their bounding circle is farther
+  // from the start's than any requirement plus the farthest the agent's can have moved by then
+  // (|v| <= the largest speed of the window or now, |curvature| <= tan(phi_max) / L; a walker's
+  // body may have turned anyway). Such a slot can neither reject a candidate nor lower f4 below
+  // its cap, so an early-exit pass leaves it out.
+  const double v_bound =
+      std::max({std::abs(s0.v), std::abs(speed_w.lo), std::abs(speed_w.hi)}) * (1.0 + 1e-9);
+  const Vec2 start_bound_centre = poseOf(s0).apply(my_template.bound.c);
+  auto findNearSlots = [&] {
+    S.near.clear();
+    S.far.assign(n_slots, 0);
+    for (std::size_t n = 0; n < n_slots; ++n) {
+      const Slot& sl = S.slots[n];
+      bool far = !exact_clearance;
+      for (std::size_t k = 0; k < nt && far; ++k) {
+        const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
+                                             : S.future_fast[n * stride + 1 + k];
+        const double path = v_bound * S.times[k];
+        const double turn = ped ? 2.0 * bound_offset
+                                : bound_offset * std::min(2.0, path * std::tan(T.phi_max) /
+                                                                   T.wheelbase);
+        double need = std::max(S.required[k * n_slots + n], S.required[(nt + k) * n_slots + n]);
+        if (k == k_tau && sl.neighbour) need = std::max(need, d_cap);
+        const double lim =
+            need + my_template.bound.r + other.bound.r + path + turn + kCullSlack;
+        const Vec2 d = start_bound_centre - other.bound.c;
+        far = lim <= 0.0 || dot(d, d) > lim * lim;
+      }
+      S.far[n] = far ? 1 : 0;
+      if (!far) S.near.push_back(n);
+    }
+  };
+
   auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum) {
     const Controls u = controlsFor(c);
     const double* required_at = S.required.data() + (c.v < 0.0 ? nt * n_slots : 0);
@@ -1114,7 +1149,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
           const Vec2 predicted = centre_tau_bound + dist * heading_tau;
           const double* required = required_at + k * n_slots;
           bool clear = true;
-          for (std::size_t n = 0; n < n_slots && clear; ++n) {
+          for (std::size_t a = 0; a < S.near.size() && clear; ++a) {
+            const std::size_t n = S.near[a];
             const Slot& sl = S.slots[n];
             const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
                                                  : S.future_fast[n * stride + 1 + k];
@@ -1141,12 +1177,21 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         tan_tau_known = true;
         half_turn_per_metre = 0.5 * std::abs(tan_tau) / T.wheelbase;
       }
-      for (std::size_t n = 0; n < n_slots; ++n) {
+      // An early-exit pass visits only the slots some candidate can come near, except at tau,
+      // where f4 adds d_cap for the others in slot order, as the full loop would.
+      const bool all_slots = !cull || k == k_tau;
+      const std::size_t visits = all_slots ? n_slots : S.near.size();
+      for (std::size_t a = 0; a < visits; ++a) {
+        const std::size_t n = all_slots ? a : S.near[a];
         const Slot& sl = S.slots[n];
         const double required = required_at[k * n_slots + n];
         const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
                                              : S.future_fast[n * stride + 1 + k];
         const bool f4_term = k == k_tau && sl.neighbour;
+        if (cull && S.far[n]) {
+          if (f4_term) f4_sum += d_cap;
+          continue;
+        }
         if (cull) {
           // Bounding circles apart by more than `need` (below): that is all the pass needs to
           // know. Squared, with 1 nm to spare over the rounding of the form below.
@@ -1196,6 +1241,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // Filters every candidate and scores the survivors; returns how many survived.
   auto filterAndScore = [&](bool use_buffer, bool hold) {
     fillRequired(use_buffer, hold);
+    findNearSlots();
     int count = 0;
     for (Candidate& c : S.cands) {
       c.feasible = false;

@@ -1084,6 +1084,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   const double v_bound =
       std::max({std::abs(s0.v), std::abs(speed_w.lo), std::abs(speed_w.hi)}) * (1.0 + 1e-9);
   const Vec2 start_bound_centre = poseOf(s0).apply(my_template.bound.c);
+  const Vec2 start_offset = start_bound_centre - s0.p;
   auto findNearSlots = [&] {
     S.near.clear();
     S.far.assign(n_slots, 0);
@@ -1130,6 +1131,25 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         s = stepAgent(T, s, u, dt_sub);
         st = s;
         if (k == k_tau) s_tau = s;
+        // Before tau the pose is known; the body's bounding-circle centre is then within
+        // |o| |turn| of p + (its offset at the start).
+        if (cull && k != k_tau) {
+          const double drift =
+              bound_offset * std::min(2.0, std::abs(wrapAngle(s.theta - s0.theta))) + kCullSlack;
+          const Vec2 predicted = s.p + start_offset;
+          const double* required = required_at + k * n_slots;
+          bool clear = true;
+          for (std::size_t a = 0; a < S.near.size() && clear; ++a) {
+            const std::size_t n = S.near[a];
+            const Slot& sl = S.slots[n];
+            const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
+                                                 : S.future_fast[n * stride + 1 + k];
+            const double lim = required[n] + my_template.bound.r + other.bound.r + drift;
+            const Vec2 d = predicted - other.bound.c;
+            clear = lim <= 0.0 || dot(d, d) > lim * lim;
+          }
+          if (clear) continue;
+        }
       } else {
         const double dt = S.times[k] - tau;
         double dist;  // signed arc length from the pose at tau (m)

@@ -483,42 +483,88 @@ class NeighbourGrid {
 
   // findNeighbours(snap, i, agent_range, k_max, obstacle_range, out) for a snapshot validFor().
   void find(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
-            double obstacle_range, std::vector<Entry>& pool, std::vector<Neighbour>& out) const {
+            double obstacle_range, std::vector<Entry>& pool, std::vector<double>& nearest,
+            std::vector<Neighbour>& out) const {
     out.clear();
     const std::vector<Agent>& agents = *snap.agents;
     const Circle self = bounds_[i];
     if (k_max != 0 && agent_range >= 0.0) {
       pool.clear();
+      nearest.clear();
       const double query_r = agent_range + self.r;  // findNeighbours' index query radius
       const double reach = query_r + max_r_;
+      // The final cut (below) keeps entries within cutMargin of the K-th smallest screened gap.
+      // The K-th smallest among the entries seen so far can only fall, and x + cutMargin(x)
+      // grows with x, so an entry beyond the running value plus its margin would be cut anyway:
+      // it is dropped at once (RVO2's kd-tree shrinks its range the same way).
+      const auto cutMargin = [&](double kth) {
+        return 2e-9 * (1.0 + std::abs(kth) + self.r + max_r_ + agent_range);
+      };
+      double drop_beyond = kInf;  // screened gap beyond which an entry cannot matter
+      const auto keep = [&](int j, double gap, bool exact) {
+        if (gap > drop_beyond) return;
+        pool.push_back({j, gap, exact});
+        if (k_max <= 0) return;
+        if (nearest.size() < static_cast<std::size_t>(k_max)) {
+          nearest.push_back(gap);
+          std::push_heap(nearest.begin(), nearest.end());
+        } else if (gap < nearest.front()) {
+          std::pop_heap(nearest.begin(), nearest.end());
+          nearest.back() = gap;
+          std::push_heap(nearest.begin(), nearest.end());
+        }
+        if (nearest.size() == static_cast<std::size_t>(k_max))
+          drop_beyond = nearest.front() + cutMargin(nearest.front());
+      };
       const int x0 = coord(self.c.x - reach, origin_.x, nx_), x1 = coord(self.c.x + reach, origin_.x, nx_);
       const int y0 = coord(self.c.y - reach, origin_.y, ny_), y1 = coord(self.c.y + reach, origin_.y, ny_);
-      for (int y = y0; y <= y1; ++y) {
-        for (int x = x0; x <= x1; ++x) {
-          const int cell = y * nx_ + x;
-          for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
-            const int j = items_[static_cast<std::size_t>(k)];
-            if (static_cast<std::size_t>(j) == i) continue;
-            const Circle& other = bounds_[static_cast<std::size_t>(j)];
-            const Vec2 d = other.c - self.c;
-            const double d2 = d.x * d.x + d.y * d.y;
-            // Clearly beyond the range (no sqrt needed): gap > agent_range whatever the rounding.
-            const double lim = query_r + other.r;
-            const double outer = lim + 4e-9 * (1.0 + lim);
-            if (d2 > outer * outer) continue;
-            const double dist = std::sqrt(d2);
-            const double eps = 1e-9 * (1.0 + dist);  // |sqrt form - hypot| is a few ulp
-            const double approx = dist - self.r - other.r;
-            if (approx > agent_range + eps) continue;
-            if (approx >= agent_range - eps) {
-              // Near the limit: findNeighbours' own predicates, exactly.
-              const double h = norm(d);
-              if (use_index_ && !(h <= query_r + other.r)) continue;
-              const double gap = h - self.r - other.r;
-              if (gap > agent_range) continue;
-              pool.push_back({j, gap, true});
-            } else {
-              pool.push_back({j, approx, false});
+      const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
+      const int rings = std::max({xc - x0, x1 - xc, yc - y0, y1 - yc});
+      // Cells in rings round the agent's own, so the K nearest are found early.
+      for (int ring = 0; ring <= rings; ++ring) {
+        for (int y = std::max(y0, yc - ring); y <= std::min(y1, yc + ring); ++y) {
+          const bool edge_row = y == yc - ring || y == yc + ring;
+          const int step = edge_row ? 1 : 2 * ring;
+          for (int x = xc - ring; x <= xc + ring; x += std::max(1, step)) {
+            if (x < x0 || x > x1) continue;
+            // An interior cell (the clamped border cells hold everything beyond) wholly farther
+            // than the current cut holds nothing that can matter.
+            if (drop_beyond < kInf && x > 0 && x < nx_ - 1 && y > 0 && y < ny_ - 1) {
+              const double bx = origin_.x + cell_ * x, by = origin_.y + cell_ * y;
+              const double dx = std::max({bx - self.c.x, self.c.x - (bx + cell_), 0.0});
+              const double dy = std::max({by - self.c.y, self.c.y - (by + cell_), 0.0});
+              const double lim = drop_beyond + self.r + max_r_ + 1e-6 * (1.0 + reach);
+              if (lim > 0.0 && dx * dx + dy * dy > lim * lim) continue;
+            }
+            const int cell = y * nx_ + x;
+            for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
+              const int j = items_[static_cast<std::size_t>(k)];
+              if (static_cast<std::size_t>(j) == i) continue;
+              const Circle& other = bounds_[static_cast<std::size_t>(j)];
+              const Vec2 d = other.c - self.c;
+              const double d2 = d.x * d.x + d.y * d.y;
+              // Clearly beyond the range (no sqrt needed): gap > agent_range whatever the rounding.
+              const double lim = query_r + other.r;
+              const double outer = lim + 4e-9 * (1.0 + lim);
+              if (d2 > outer * outer) continue;
+              // Clearly beyond the running cut.
+              const double cut_lim = drop_beyond + self.r + other.r;
+              const double cut_outer = cut_lim + 4e-9 * (1.0 + cut_lim);
+              if (cut_lim > 0.0 && d2 > cut_outer * cut_outer) continue;
+              const double dist = std::sqrt(d2);
+              const double eps = 1e-9 * (1.0 + dist);  // |sqrt form - hypot| is a few ulp
+              const double approx = dist - self.r - other.r;
+              if (approx > agent_range + eps) continue;
+              if (approx >= agent_range - eps) {
+                // Near the limit: findNeighbours' own predicates, exactly.
+                const double h = norm(d);
+                if (use_index_ && !(h <= query_r + other.r)) continue;
+                const double gap = h - self.r - other.r;
+                if (gap > agent_range) continue;
+                keep(j, gap, true);
+              } else {
+                keep(j, approx, false);
+              }
             }
           }
         }
@@ -529,7 +575,7 @@ class NeighbourGrid {
         std::nth_element(pool.begin(), pool.begin() + (k_max - 1), pool.end(),
                          [](const Entry& a, const Entry& b) { return a.gap < b.gap; });
         const double kth = pool[static_cast<std::size_t>(k_max - 1)].gap;
-        const double cut = kth + 2e-9 * (1.0 + std::abs(kth) + self.r + max_r_ + agent_range);
+        const double cut = kth + cutMargin(kth);
         pool.erase(std::remove_if(pool.begin(), pool.end(), [cut](const Entry& e) { return e.gap > cut; }),
                    pool.end());
       }
@@ -640,9 +686,10 @@ class OrcaMethod final : public Method {
     thread_local std::vector<int> edges;
     thread_local OrcaScratch scratch;
     thread_local std::vector<NeighbourGrid::Entry> pool;
+    thread_local std::vector<double> nearest;
     if (grid_.validFor(snap))
       grid_.find(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range), pool,
-                 found);
+                 nearest, found);
     else
       findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range),
                      found);

@@ -1125,7 +1125,12 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     double min_clear_obst = kInf;
     bool ok = true;
     f4_sum = 0.0;
-    for (std::size_t k = 0; k < nt; ++k) {
+    const std::size_t n_before = static_cast<std::size_t>(n_sub);
+    for (std::size_t step = 0; step < nt; ++step) {
+      // The checks after tau all start from the pose at tau; an early-exit pass takes the
+      // latest first, where a candidate that will collide usually does (any order gives the
+      // same verdict).
+      const std::size_t k = step < n_before || !cull ? step : nt - 1 - (step - n_before);
       AgentState st;
       if (k < static_cast<std::size_t>(n_sub)) {
         s = stepAgent(T, s, u, dt_sub);

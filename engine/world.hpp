@@ -36,6 +36,15 @@ struct AgentDef {
   double preferred_speed = 0.0;
 };
 
+/// Per-agent memory a method carries from one control step to the next. decide() returns the
+/// new value in Decision::memory and the world stores it on the agent together with the controls
+/// (integrate phase), so it is deterministic and independent of agent order and thread count.
+/// Methods that do not use it return the default, which resets it. AutoRVO keeps its back-out
+/// state here (docs/autorvo-method.md, "Backing out of a jam").
+struct AgentMemory {
+  double held = 0.0;        ///< s waited in a head-on standoff for the other to back out
+};
+
 /// One agent as the world stores it. The type is a resolved copy (scene overrides applied).
 struct Agent {
   AgentId id = -1;
@@ -47,6 +56,7 @@ struct Agent {
   bool reached_goal = false;   ///< latched once within tolerance
   Controls last_controls;
   Behaviour behaviour = Behaviour::None;
+  AgentMemory memory;          ///< the method's memory from the last control step
 };
 
 /// What a method returns for one agent: car-like controls, or a holonomic velocity.
@@ -55,6 +65,7 @@ struct Decision {
   Controls controls;
   HolonomicCommand command;
   Behaviour behaviour = Behaviour::None;
+  AgentMemory memory;          ///< stored on the agent for the next control step
 };
 
 /// Read-only view of the world at the start of a control step. Methods see only this.

@@ -40,7 +40,31 @@ class ReadsNeighbourSpeed final : public Method {
   }
 };
 
+/// Counts its own control steps in AgentMemory::held (reads the agent's memory, returns +1).
+class CountsInMemory final : public Method {
+ public:
+  std::string name() const override { return "counts-in-memory"; }
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
+    Decision d;
+    d.memory.held = (*snap.agents)[i].memory.held + 1.0;
+    return d;
+  }
+};
+
 }  // namespace
+
+TEST_CASE("Decision::memory is stored on the agent and seen at the next control step") {
+  registerAll();
+  WorldConfig cfg;  // dt 1/30 s, control interval 0.1 s: one decision every 3 steps
+  World w(cfg, builtinTypes(), ParamSet::defaults());
+  AgentDef def;
+  def.type = "car";
+  w.addAgent(def);
+  w.setMethod(std::make_unique<CountsInMemory>());
+  CHECK(w.agents()[0].memory.held == 0.0);
+  for (int k = 0; k < 30; ++k) w.step();  // 10 control steps
+  CHECK(w.agents()[0].memory.held == doctest::Approx(10.0));
+}
 
 TEST_CASE("ids stay valid when other agents are removed") {
   registerAll();

@@ -137,6 +137,17 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "reverse gear's rate (the backward v_max2; 0 disables)"),
       realSpec("autorvo.reverse_stop_margin", p.reverse_stop_margin, 0, 2, "m",
                "the backward speed limit stops this short of the nearest body behind"),
+      boolSpec("autorvo.reverse_yield", p.reverse_yield,
+               "of two reversible vehicles stopped nose to nose only the higher id starts backing "
+               "out; of two backing, the lower id stops (beyond the paper)"),
+      realSpec("autorvo.yield_range", p.yield_range, 0, 10, "m",
+               "a stopped or backing vehicle facing this one in its path within this separation "
+               "is its head-on opponent"),
+      realSpec("autorvo.yield_patience", p.yield_patience, 0, 60, "s",
+               "the lower id waits at most this long for its opponent to back out first"),
+      realSpec("autorvo.yield_pass_range", p.yield_pass_range, 0, 20, "m",
+               "a vehicle facing one that backs out for it within this separation steers for a "
+               "point beside it (keep right) instead of following it (0: off)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -230,6 +241,10 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.orbit_breaker = getBool("autorvo.orbit_breaker", p.orbit_breaker);
   p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
   p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
+  p.reverse_yield = getBool("autorvo.reverse_yield", p.reverse_yield);
+  p.yield_range = get("autorvo.yield_range", p.yield_range);
+  p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
+  p.yield_pass_range = get("autorvo.yield_pass_range", p.yield_pass_range);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -664,7 +679,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   Waypoint wp{A.goal, 0.0, true};
   if (p.roadmap && !A.reached_goal && static_cast<std::size_t>(A.type_index) < roadmaps_.size())
     wp = roadmaps_[static_cast<std::size_t>(A.type_index)].next(apex, A.goal);
-  const Vec2 target = wp.point;
+  Vec2 target = wp.point;  // the passing rule (below) may aim f5 beside a head-on opponent
   const Vec2 to_goal = target - apex;
   const double goal_dist = norm(to_goal);
   const double goal_rel = goal_dist > 1e-9 ? wrapAngle(angleOf(to_goal) - s0.theta) : 0.0;
@@ -848,8 +863,95 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // stopped with its nose against a body (no reachable arc has reverse_trigger of free road)
   // stays there for good. It reverses instead, steering against the goal side so the nose swings
   // towards the goal, until some reachable arc has reverse_resume of free road.
+  //
+  // [choice, beyond the paper] Head-on standoffs: two vehicles stopped nose to nose used to back
+  // out both at once, meet again and repeat (narrow street: a car backed 23 m with the oncoming
+  // car following it). Of two reversible vehicles stopped or backing nose to nose, only the
+  // higher id starts backing out; the lower id waits up to yield_patience for it (then backs
+  // too: the other may be boxed in behind). Of two backing nose to nose the lower id stops.
+  // The time waited is carried in A.memory.held.
+  AgentMemory next;
   bool reversing = false;
-  if (!ped && p.reverse && T.v_reverse > 0.0 && !A.reached_goal && !waited) {
+  const bool vehicle_reverses = !ped && p.reverse && T.v_reverse > 0.0 && !A.reached_goal;
+  // The head-on opponent (index into snap.agents, -1: none): the nearest reversible vehicle
+  // within yield_range that is stopped or backing, whose heading is more than 120 degrees from
+  // this one's, each ahead of the other, lateral offset at most the half widths plus 0.5 m.
+  // pass: the nearest such vehicle backing out within yield_pass_range (slot index, -1: none).
+  int opp = -1;
+  int pass = -1;
+  if (vehicle_reverses && p.reverse_yield) {
+    const Vec2 u = unitFromAngle(s0.theta);
+    double best = kInf, best_pass = kInf;
+    const double reach = std::max(p.yield_range, p.yield_pass_range);
+    for (std::size_t k = 0; k < n_slots; ++k) {
+      const Slot& sl = S.slots[k];
+      if (sl.obstacle || sl.gap > reach) continue;
+      if (sl.type->motion != MotionModel::Car || !(sl.type->v_reverse > 0.0)) continue;
+      const Agent& B = (*snap.agents)[static_cast<std::size_t>(sl.index)];
+      if (B.reached_goal || sl.state.v >= 0.05) continue;
+      const Vec2 ub = unitFromAngle(sl.state.theta);
+      const Vec2 d = footprintCentreOf(*sl.type, sl.state) - centre;
+      if (dot(u, ub) >= -0.5 || dot(u, d) <= 0.0 || dot(ub, d) >= 0.0) continue;
+      if (std::abs(cross(u, d)) > 0.5 * (T.width + sl.type->width) + 0.5) continue;
+      const double sep = fastSeparation(S.me, S.future_fast[k * stride], reach);
+      if (p.yield_pass_range > 0.0 && sl.state.v <= -0.05 && s0.v > -0.05 &&
+          sep <= p.yield_pass_range && sep < best_pass) {
+        best_pass = sep;
+        pass = static_cast<int>(k);
+      }
+      if (sep > p.yield_range) continue;
+      if (sep < best ||
+          (sep == best && B.id < (*snap.agents)[static_cast<std::size_t>(opp)].id)) {
+        best = sep;
+        opp = sl.index;
+      }
+    }
+  }
+  // Passing: a vehicle whose opponent backs out for it does not follow it straight (their goals
+  // lie behind each other, so d° points through it); phi° and the target of f5 become a point
+  // beside it, on its right (keep right) or, when the free road sideways does not fit the pass
+  // on the right and the left has more to spare, on its left.
+  bool pass_right = true;
+  if (pass >= 0 && !waited) {
+    const Slot& sl = S.slots[static_cast<std::size_t>(pass)];
+    // Sides in the opponent's frame (fixed while this one moves): its left is this one's right.
+    const Vec2 b_left = unitFromAngle(sl.state.theta + 0.5 * kPi);
+    // Free road beside the opponent, against everything but the two of them.
+    auto beside = [&](Vec2 dir) {
+      const PlacedShape& shape = (*snap.shapes)[static_cast<std::size_t>(sl.index)];
+      double best = range;
+      for (std::size_t n = 0; n < n_slots; ++n) {
+        if (n == static_cast<std::size_t>(pass)) continue;
+        const Slot& o = S.slots[n];
+        const PlacedShape& other = o.obstacle ? (*oedges)[static_cast<std::size_t>(o.index)]
+                                              : (*snap.shapes)[static_cast<std::size_t>(o.index)];
+        best = std::min(best, rayDistance(shape, other, dir, best, S.mink));
+      }
+      return best;
+    };
+    const double need = T.width + 2.0 * p.margin_vehicle + 0.2;
+    const double room_right = beside(b_left), room_left = beside(-b_left);  // this one's sides
+    pass_right = room_right + 1e-9 >= std::min(room_left, need);
+    if (std::max(room_right, room_left) < need) pass = -1;  // no room to pass on either side
+  }
+  if (pass >= 0 && !waited) {
+    const Slot& sl = S.slots[static_cast<std::size_t>(pass)];
+    const Vec2 cb = footprintCentreOf(*sl.type, sl.state);
+    const Vec2 b_left = unitFromAngle(sl.state.theta + 0.5 * kPi);
+    const double offset = 0.5 * (T.width + sl.type->width) + p.margin_vehicle + 0.5;
+    const Vec2 side = pass_right ? b_left : -b_left;
+    const Vec2 aim = cb + side * offset;  // beside it, on this one's right or left
+    SteeringQuery q;
+    q.alpha = wrapAngle(angleOf(aim - apex) - s0.theta);
+    q.wheelbase = T.wheelbase;
+    q.v = s0.v;
+    q.phi_max = T.phi_max;
+    q.lookahead_gain = p.k_la;
+    q.lookahead_min = lookaheadMinFor(p, T);
+    phi_pref = steeringLaws()[static_cast<std::size_t>(p.steering_law)].fn(q);
+    target = aim;  // f5 measures the way to the passing point
+  }
+  if (vehicle_reverses && !waited) {
     const bool stopped = std::abs(s0.v) < 0.05;
     const bool backing = s0.v <= -0.05;
     if (stopped || backing) {
@@ -857,6 +959,14 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       double room = 0.0;
       for (int k = 0; k < 5; ++k) room = std::max(room, arcFreeDistance(gridValue(sw, k, 5)));
       reversing = room < (stopped ? p.reverse_trigger : p.reverse_resume);
+      const Agent* B = opp >= 0 ? &(*snap.agents)[static_cast<std::size_t>(opp)] : nullptr;
+      if (B != nullptr && A.id < B->id) {
+        next.held = A.memory.held + tau;  // time spent in this standoff
+        if (reversing && stopped && A.memory.held < p.yield_patience)
+          reversing = false;  // the opponent backs out first
+        else if (reversing && backing && B->state.v <= -0.05)
+          reversing = false;  // both backing: this one stops
+      }
     }
   }
   if (reversing) {
@@ -1257,6 +1367,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   Decision out;
   out.controls = controlsFor(pick);
   const double turn = ped ? wrapAngle(theta_pref - s0.theta) : phi_pref;
+  out.memory = next;
   if (waited)
     out.behaviour = Behaviour::Wait;
   else if (reversing || pick.v < 0.0)

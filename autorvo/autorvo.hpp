@@ -91,6 +91,11 @@ struct AutoRvoParams {
   /// behind after this long; the backward counterpart of v_max2 (0 disables)
   double reverse_reaction_time = 0.25;
   double reverse_stop_margin = 0.1;   ///< m: the reverse limit stops this short of a body
+  // Head-on standoffs (beyond the paper; AgentMemory::held carries the time waited).
+  bool reverse_yield = true;        ///< of two vehicles nose to nose only the higher id backs first
+  double yield_range = 1.5;         ///< m: a facing vehicle this close (separation) is an opponent
+  double yield_patience = 1.5;      ///< s: the lower id backs out itself after this long
+  double yield_pass_range = 0.0;    ///< m: facing one backing out for it this close: pass beside (0: off)
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle

@@ -922,3 +922,119 @@ TEST_CASE("roadmap: a walker whose goal is behind a wall goes round through the 
     CHECK(w.agents()[0].reached_goal == roadmap);
   }
 }
+
+namespace {
+// Two cars stopped nose to nose (0.3 m apart) in a corridor between two walls, each with its
+// goal 20 m beyond the other: neither has a forward arc with reverse_trigger of free road.
+struct NoseToNose {
+  World world;
+  std::vector<Polygon> walls;
+  NoseToNose(bool yield, double half_width)
+      : world(WorldConfig{}, {BoxedInCar::withReverse(carType(), 2.0)}, params(yield)) {
+    for (const double side : {-1.0, 1.0}) {
+      Polygon wall;
+      const double y0 = side * half_width, y1 = side * (half_width + 1.0);
+      wall.vertices = {{-30.0, std::min(y0, y1)}, {30.0, std::min(y0, y1)},
+                       {30.0, std::max(y0, y1)}, {-30.0, std::max(y0, y1)}};
+      world.addObstacle(wall);
+      walls.push_back(wall);
+    }
+    for (const double dir : {1.0, -1.0}) {
+      AgentDef a;
+      a.type = "car";
+      a.position = {-dir * (0.15 + 4.5 / 2), 0.0};  // footprint centres: noses 0.3 m apart
+      a.heading = dir > 0.0 ? 0.0 : kPi;
+      a.goal = {dir * 20.0, 0.0};
+      a.goal_tolerance = 1.5;
+      world.addAgent(a);
+    }
+    world.setMethod(makeAutoRvo());
+  }
+  static ParamSet params(bool yield) {
+    ParamSet p = BoxedInCar::params(true);
+    REQUIRE_FALSE(p.set("autorvo.reverse_yield", yield ? 1.0 : 0.0));
+    return p;
+  }
+};
+}  // namespace
+
+namespace {
+struct NoseToNoseRun {
+  bool both_backing = false;  // both backing (v < -0.05 m/s) in the same step, at some point
+  bool backed[2] = {false, false};
+  bool at_goal[2] = {false, false};
+  double seconds = 0.0;       // until both were at their goals (or the 60 s limit)
+  double min_sep = std::numeric_limits<double>::infinity();
+  double min_obstacle = std::numeric_limits<double>::infinity();
+};
+NoseToNoseRun runNoseToNose(NoseToNose& nn) {
+  NoseToNoseRun r;
+  int k = 0;
+  for (; k < 30 * 60; ++k) {
+    nn.world.step();
+    const auto& ag = nn.world.agents();
+    const bool b0 = ag[0].state.v < -0.05, b1 = ag[1].state.v < -0.05;
+    r.backed[0] = r.backed[0] || b0;
+    r.backed[1] = r.backed[1] || b1;
+    r.both_backing = r.both_backing || (b0 && b1);
+    r.min_sep = std::min(r.min_sep, shapeSeparation(nn.world.shapes()[0], nn.world.shapes()[1]));
+    for (std::size_t i = 0; i < 2; ++i)
+      for (const Polygon& wall : nn.walls)
+        r.min_obstacle =
+            std::min(r.min_obstacle, shapePolygonSignedDistance(nn.world.shapes()[i], wall));
+    if (ag[0].reached_goal && ag[1].reached_goal) break;
+  }
+  r.at_goal[0] = nn.world.agents()[0].reached_goal;
+  r.at_goal[1] = nn.world.agents()[1].reached_goal;
+  r.seconds = (k + 1) / 30.0;
+  return r;
+}
+}  // namespace
+
+TEST_CASE("two cars nose to nose in a corridor: only the higher id backs out, the other gets through") {
+  // The livelock of issue 3 in its simplest form: without autorvo.reverse_yield both back out
+  // at once, meet again and repeat, and neither reaches its goal in 60 s.
+  for (const bool yield : {true, false}) {
+    NoseToNose nn(yield, 4.0);  // an 8 m corridor
+    const NoseToNoseRun r = runNoseToNose(nn);
+    MESSAGE("reverse_yield " << yield << ": both backing " << r.both_backing << ", backed "
+                             << r.backed[0] << r.backed[1] << ", at goal " << r.at_goal[0]
+                             << r.at_goal[1] << " after " << r.seconds << " s");
+    CHECK(r.min_sep > 0.05);
+    CHECK(r.min_obstacle > 0.0);
+    if (yield) {
+      CHECK_FALSE(r.both_backing);
+      CHECK_FALSE(r.backed[0]);  // the lower id holds ...
+      CHECK(r.backed[1]);        // ... while the higher id backs out
+      CHECK(r.at_goal[0]);
+    } else {
+      CHECK(r.both_backing);
+      CHECK_FALSE(r.at_goal[0]);
+      CHECK_FALSE(r.at_goal[1]);
+    }
+  }
+}
+
+TEST_CASE("with yield_pass_range the car with priority passes beside the one backing out") {
+  // Default off (it cost goals on dense-200). Without it the car with priority follows the one
+  // backing out down the corridor instead of passing it, and the latter never gets through.
+  for (const double pass_range : {4.0, 0.0}) {
+    NoseToNose nn(true, 4.5);  // a 9 m corridor
+    ParamSet params = nn.world.params();
+    REQUIRE_FALSE(params.set("autorvo.yield_pass_range", pass_range));
+    nn.world.setParams(params);
+    const NoseToNoseRun r = runNoseToNose(nn);
+    MESSAGE("yield_pass_range " << pass_range << ": at goal " << r.at_goal[0] << r.at_goal[1]
+                                << " after " << r.seconds << " s");
+    CHECK(r.min_sep > 0.05);
+    CHECK(r.min_obstacle > 0.0);
+    CHECK_FALSE(r.both_backing);
+    CHECK(r.at_goal[0]);
+    if (pass_range > 0.0) {
+      CHECK(r.at_goal[1]);
+      CHECK(r.seconds < 30.0);
+    } else {
+      CHECK_FALSE(r.at_goal[1]);
+    }
+  }
+}

@@ -127,6 +127,7 @@ void SimulatorTransition::initAux(std::size_t agent, int k, const double* mean,
   aux[kAuxHeadingCmd] = theta;
   aux[kAuxReached] = norm(c - def.goal) <= def.goal_tolerance ? 1.0 : 0.0;
   for (int i = 0; i < 4; ++i) aux[kAuxEmitX + i] = mean[i];
+  aux[kAuxHeld] = 0.0;
 }
 
 void SimulatorTransition::step(int, const std::vector<int>& agents, const double* x,
@@ -176,7 +177,10 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     u.u_t = m[kAuxThrottle];
     u.u_phi = m[kAuxSteer];
     u.heading = m[kAuxHeadingCmd];
-    world.setAgentDynamics(sh.defs[a].id, st, u, m[kAuxReached] > 0.5);
+    // The method's memory belongs to the member: the world is shared by all members.
+    AgentMemory memory;
+    memory.held = m[kAuxHeld];
+    world.setAgentDynamics(sh.defs[a].id, st, u, m[kAuxReached] > 0.5, memory);
   }
   for (int i = 0; i < sh.options.substeps; ++i) world.step();
   const auto& out = world.agents();
@@ -198,6 +202,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     m[kAuxSteer] = ag.last_controls.u_phi;
     m[kAuxHeadingCmd] = ag.last_controls.heading;
     m[kAuxReached] = ag.reached_goal ? 1.0 : 0.0;
+    m[kAuxHeld] = ag.memory.held;
     for (int j = 0; j < 4; ++j) m[kAuxEmitX + j] = s[j];
   }
 }

@@ -39,7 +39,9 @@ struct SimulatorTransitionOptions {
 /// Per-agent memory layout (doubles) of SimulatorTransition.
 enum SimulatorAux : int {
   kAuxTheta = 0, kAuxSpeed, kAuxPhi, kAuxThrottle, kAuxSteer, kAuxHeadingCmd, kAuxReached,
-  kAuxEmitX, kAuxEmitY, kAuxEmitVx, kAuxEmitVy, kAuxCount
+  kAuxEmitX, kAuxEmitY, kAuxEmitVx, kAuxEmitVy,
+  kAuxHeld,  ///< the method's per-agent memory (AgentMemory::held, s): part of each member's state
+  kAuxCount
 };
 
 class SimulatorTransition : public TransitionModel {

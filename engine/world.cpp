@@ -99,13 +99,14 @@ bool World::removeAgent(AgentId id) {
 }
 
 bool World::setAgentDynamics(AgentId id, const AgentState& state, const Controls& last_controls,
-                             bool reached_goal) {
+                             bool reached_goal, const AgentMemory& memory) {
   auto it = std::lower_bound(agents_.begin(), agents_.end(), id,
                              [](const Agent& a, AgentId v) { return a.id < v; });
   if (it == agents_.end() || it->id != id) return false;
   it->state = state;
   it->last_controls = last_controls;
   it->reached_goal = reached_goal;
+  it->memory = memory;
   const auto pos = static_cast<std::size_t>(it - agents_.begin());
   placeShapeInto(types_[it->type_index].shape, poseOf(state), shapes_[pos]);
   return true;

@@ -134,11 +134,11 @@ class World {
   /// Adds an agent; throws std::invalid_argument on unknown type or duplicate id.
   AgentId addAgent(const AgentDef& def);
   bool removeAgent(AgentId id);
-  /// Overwrites an agent's dynamic state, held controls and goal latch (id, type and goal stay).
-  /// State estimators write ensemble members into the world this way (Entropy metric, spec 1.4).
-  /// Returns false if the id is unknown.
+  /// Overwrites an agent's dynamic state, held controls, goal latch and method memory (id, type
+  /// and goal stay). State estimators write ensemble members into the world this way (Entropy
+  /// metric, spec 1.4), so each member carries its own memory. Returns false if the id is unknown.
   bool setAgentDynamics(AgentId id, const AgentState& state, const Controls& last_controls,
-                        bool reached_goal);
+                        bool reached_goal, const AgentMemory& memory = {});
   void addObstacle(Polygon poly);
   void setMethod(std::unique_ptr<Method> m);
   void setParams(ParamSet p) { params_ = std::move(p); }

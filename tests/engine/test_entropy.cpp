@@ -567,6 +567,7 @@ void readWorld(const World& w, std::vector<double>& x, std::vector<double>& aux)
     m[kAuxHeadingCmd] = a.last_controls.heading;
     m[kAuxReached] = a.reached_goal ? 1.0 : 0.0;
     for (int i = 0; i < 4; ++i) m[kAuxEmitX + i] = s[i];
+    m[kAuxHeld] = a.memory.held;
     aux.insert(aux.end(), m, m + kAuxCount);
   }
 }
@@ -602,6 +603,46 @@ TEST_CASE("entropy adapter: one transition equals one world step (autorvo, orca)
     CHECK(worst < 1e-9);
     if (std::string(method) == "autorvo") CHECK(steered);  // the steering memory is exercised
   }
+}
+
+namespace {
+/// Counts its control steps in AgentMemory::held and keeps agents still.
+class CountsInMemory final : public Method {
+ public:
+  std::string name() const override { return "counts-in-memory"; }
+  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
+    Decision d;
+    d.memory.held = (*snap.agents)[i].memory.held + 1.0;
+    return d;
+  }
+};
+}  // namespace
+
+TEST_CASE("entropy adapter: a method's per-agent memory belongs to the ensemble member") {
+  // All members share one world; without the memory in aux, a member would see the memory
+  // the previous member left there, and results would depend on the order members run in.
+  const Scene scene = crossingScene(3, 1, kDt);
+  const auto rows = simulatedTracks(scene, "orca", 5, 4, 0.0, 1);
+  const TrackWindow win = makeTrackWindow(rows, 5, 4);
+  SimulatorTransition f(win, scene, "counts", [] { return std::make_unique<CountsInMemory>(); });
+  std::vector<int> agents(win.agentCount());
+  for (std::size_t a = 0; a < agents.size(); ++a) agents[a] = static_cast<int>(a);
+  std::vector<double> x(4 * agents.size()), aux(kAuxCount * agents.size());
+  for (std::size_t a = 0; a < agents.size(); ++a) {
+    const double mean[4] = {win.at(0, a).p.x, win.at(0, a).p.y, 0, 0};
+    for (int d = 0; d < 4; ++d) x[4 * a + d] = mean[d];
+    f.initAux(a, 0, mean, aux.data() + kAuxCount * a);
+  }
+  std::vector<double> fx(x.size()), faux(aux.size());
+  auto heldAfterStep = [&](double held_in) {
+    std::vector<double> in = aux;
+    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxHeld] = held_in;
+    f.step(0, agents, x.data(), in.data(), fx.data(), faux.data());
+    return faux[kAuxHeld];
+  };
+  CHECK(heldAfterStep(0.0) == 1.0);
+  CHECK(heldAfterStep(5.0) == 6.0);  // a member that had counted 5
+  CHECK(heldAfterStep(0.0) == 1.0);  // not 7: nothing left over from the previous member
 }
 
 TEST_CASE("entropy adapter: the simulator scores its own tracks, deterministically") {

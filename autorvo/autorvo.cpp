@@ -890,6 +890,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // too: the other may be boxed in behind). Of two backing nose to nose the lower id stops.
   // The time waited is carried in A.memory.held.
   AgentMemory next;
+  AgentId yields_to = -1;  // the head-on opponent this one lets back out first (inspection)
   bool reversing = false;
   const bool vehicle_reverses = !ped && p.reverse && T.v_reverse > 0.0 && !A.reached_goal;
   // The head-on opponent (index into snap.agents, -1: none): the nearest reversible vehicle
@@ -981,10 +982,13 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       const Agent* B = opp >= 0 ? &(*snap.agents)[static_cast<std::size_t>(opp)] : nullptr;
       if (B != nullptr && A.id < B->id) {
         next.held = A.memory.held + tau;  // time spent in this standoff
-        if (reversing && stopped && A.memory.held < p.yield_patience)
+        if (reversing && stopped && A.memory.held < p.yield_patience) {
           reversing = false;  // the opponent backs out first
-        else if (reversing && backing && B->state.v <= -0.05)
+          yields_to = B->id;
+        } else if (reversing && backing && B->state.v <= -0.05) {
           reversing = false;  // both backing: this one stops
+          yields_to = B->id;
+        }
       }
     }
   }
@@ -1571,6 +1575,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.target = target;
     r.path_remaining = wp.remaining;
     r.orbit_breaker = orbiting;
+    r.reversing = reversing;
+    r.yields_to = yields_to;
+    r.standoff_held = next.held;
     r.goal_free_now = free_now;
     r.detour = pd.detour && !A.reached_goal;
     r.chosen_gap = pd.gap;

@@ -67,6 +67,9 @@ struct Inspection {
   Vec2 target;                       ///< the point h aims at: the goal, or the next roadmap corner (m)
   double path_remaining = 0.0;       ///< roadmap path length beyond `target` (m); 0: target = goal
   bool orbit_breaker = false;        ///< goal inside the turning circle: phi° = 0 and f5 dropped
+  bool reversing = false;            ///< backing out of a jam (v° < 0)
+  AgentId yields_to = -1;            ///< head-on opponent this one lets back out first (-1: none)
+  double standoff_held = 0.0;        ///< s spent in the standoff (AgentMemory::held after this step)
   bool goal_free_now = false;        ///< h lies in a free fan space
   bool detour = false;               ///< d° was rotated into another free space
   int chosen_gap = -1;               ///< index into gaps of d°'s space (-1: none)

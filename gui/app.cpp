@@ -1159,6 +1159,11 @@ struct App {
     if (in.path_remaining > 0.0)
       ImGui::Text("routed: h aims at (%.1f, %.1f), +%.1f m", in.target.x, in.target.y, in.path_remaining);
     if (in.orbit_breaker) ImGui::Text("orbit breaker: goal inside turning circle");
+    if (in.yields_to >= 0)
+      ImGui::Text("standoff: agent %lld backs out first (%.1f s)",
+                  static_cast<long long>(in.yields_to), in.standoff_held);
+    else if (in.reversing)
+      ImGui::Text("backing out of a jam");
     ImGui::Text("v_max1 %s  v_max2 %.2f  v_max3 %.2f  -> v %.2f m/s",
                 std::isfinite(in.v_max1) ? std::to_string(in.v_max1).substr(0, 5).c_str() : "inf",
                 in.v_max2, in.v_max3, in.preferred_speed);

@@ -1039,6 +1039,15 @@ TEST_CASE("two cars nose to nose in a corridor: only the higher id backs out, th
   // at once, meet again and repeat, and neither reaches its goal in 60 s.
   for (const bool yield : {true, false}) {
     NoseToNose nn(yield, 4.0);  // an 8 m corridor
+    {
+      // The inspector says who waits for whom, and for how long so far.
+      const Inspection low = inspectAgent(nn.world, 0), high = inspectAgent(nn.world, 1);
+      CHECK(low.yields_to == (yield ? nn.world.agents()[1].id : -1));
+      CHECK(low.standoff_held == doctest::Approx(yield ? 0.1 : 0.0));
+      CHECK_FALSE(low.reversing == yield);
+      CHECK(high.yields_to == -1);
+      CHECK(high.reversing);
+    }
     const NoseToNoseRun r = runNoseToNose(nn);
     MESSAGE("reverse_yield " << yield << ": both backing " << r.both_backing << ", backed "
                              << r.backed[0] << r.backed[1] << ", at goal " << r.at_goal[0]

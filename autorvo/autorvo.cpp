@@ -1224,6 +1224,22 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
   };
 
+  // True when the body's bounding circle, somewhere within `drift` of `centre` at check k, keeps
+  // every near slot farther than its requirement: the check cannot reject the candidate.
+  auto nearSlotsClear = [&](std::size_t k, const double* required_at, Vec2 centre, double drift) {
+    const double* required = required_at + k * n_slots;
+    for (const std::size_t n : S.near) {
+      const Slot& sl = S.slots[n];
+      const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
+                                           : S.future_fast[n * stride + 1 + k];
+      // |centre - other| - radii - drift > required, squared.
+      const double lim = required[n] + my_template.bound.r + other.bound.r + drift;
+      const Vec2 d = centre - other.bound.c;
+      if (!(lim <= 0.0 || dot(d, d) > lim * lim)) return false;
+    }
+    return true;
+  };
+
   auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum) {
     const Controls u = controlsFor(c);
     const double* required_at = S.required.data() + (c.v < 0.0 ? nt * n_slots : 0);
@@ -1255,19 +1271,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         if (cull && k != k_tau) {
           const double drift =
               bound_offset * std::min(2.0, std::abs(wrapAngle(s.theta - s0.theta))) + kCullSlack;
-          const Vec2 predicted = s.p + start_offset;
-          const double* required = required_at + k * n_slots;
-          bool clear = true;
-          for (std::size_t a = 0; a < S.near.size() && clear; ++a) {
-            const std::size_t n = S.near[a];
-            const Slot& sl = S.slots[n];
-            const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
-                                                 : S.future_fast[n * stride + 1 + k];
-            const double lim = required[n] + my_template.bound.r + other.bound.r + drift;
-            const Vec2 d = predicted - other.bound.c;
-            clear = lim <= 0.0 || dot(d, d) > lim * lim;
-          }
-          if (clear) continue;
+          if (nearSlotsClear(k, required_at, s.p + start_offset, drift)) continue;
         }
       } else {
         const double dt = S.times[k] - tau;
@@ -1285,20 +1289,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
           const double h = std::abs(dist) * half_turn_per_metre;
           const double drift =
               std::abs(dist) * (h + h * h / 6.0) + 2.0 * bound_offset * h + kCullSlack;
-          const Vec2 predicted = centre_tau_bound + dist * heading_tau;
-          const double* required = required_at + k * n_slots;
-          bool clear = true;
-          for (std::size_t a = 0; a < S.near.size() && clear; ++a) {
-            const std::size_t n = S.near[a];
-            const Slot& sl = S.slots[n];
-            const FastShape& other = sl.obstacle ? (*ofast)[static_cast<std::size_t>(sl.index)]
-                                                 : S.future_fast[n * stride + 1 + k];
-            // |predicted - centre| - radii - drift > required, squared.
-            const double lim = required[n] + my_template.bound.r + other.bound.r + drift;
-            const Vec2 d = predicted - other.bound.c;
-            clear = lim <= 0.0 || dot(d, d) > lim * lim;
-          }
-          if (clear) continue;
+          if (nearSlotsClear(k, required_at, centre_tau_bound + dist * heading_tau, drift)) continue;
         }
         if (!tan_tau_known) {
           tan_tau = std::tan(s_tau.phi);

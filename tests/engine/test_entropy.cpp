@@ -15,6 +15,7 @@
 #include "engine/entropy.hpp"
 #include "engine/entropy_sim.hpp"
 #include "engine/scene.hpp"
+#include "counts_in_memory.hpp"
 
 using namespace arvo;
 
@@ -605,26 +606,13 @@ TEST_CASE("entropy adapter: one transition equals one world step (autorvo, orca)
   }
 }
 
-namespace {
-/// Counts its control steps in AgentMemory::held and keeps agents still.
-class CountsInMemory final : public Method {
- public:
-  std::string name() const override { return "counts-in-memory"; }
-  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
-    Decision d;
-    d.memory.held = (*snap.agents)[i].memory.held + 1.0;
-    return d;
-  }
-};
-}  // namespace
-
 TEST_CASE("entropy adapter: a method's per-agent memory belongs to the ensemble member") {
   // All members share one world; without the memory in aux, a member would see the memory
   // the previous member left there, and results would depend on the order members run in.
   const Scene scene = crossingScene(3, 1, kDt);
   const auto rows = simulatedTracks(scene, "orca", 5, 4, 0.0, 1);
   const TrackWindow win = makeTrackWindow(rows, 5, 4);
-  SimulatorTransition f(win, scene, "counts", [] { return std::make_unique<CountsInMemory>(); });
+  SimulatorTransition f(win, scene, "counts", [] { return std::make_unique<testing::CountsInMemory>(); });
   std::vector<int> agents(win.agentCount());
   for (std::size_t a = 0; a < agents.size(); ++a) agents[a] = static_cast<int>(a);
   std::vector<double> x(4 * agents.size()), aux(kAuxCount * agents.size());

@@ -12,6 +12,7 @@
 #include "engine/metrics.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
+#include "counts_in_memory.hpp"
 
 using namespace arvo;
 
@@ -40,17 +41,6 @@ class ReadsNeighbourSpeed final : public Method {
   }
 };
 
-/// Counts its own control steps in AgentMemory::held (reads the agent's memory, returns +1).
-class CountsInMemory final : public Method {
- public:
-  std::string name() const override { return "counts-in-memory"; }
-  Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
-    Decision d;
-    d.memory.held = (*snap.agents)[i].memory.held + 1.0;
-    return d;
-  }
-};
-
 }  // namespace
 
 TEST_CASE("Decision::memory is stored on the agent and seen at the next control step") {
@@ -60,7 +50,7 @@ TEST_CASE("Decision::memory is stored on the agent and seen at the next control 
   AgentDef def;
   def.type = "car";
   w.addAgent(def);
-  w.setMethod(std::make_unique<CountsInMemory>());
+  w.setMethod(std::make_unique<testing::CountsInMemory>());
   CHECK(w.agents()[0].memory.held == 0.0);
   for (int k = 0; k < 30; ++k) w.step();  // 10 control steps
   CHECK(w.agents()[0].memory.held == doctest::Approx(10.0));

@@ -36,14 +36,6 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 
-# Version string for run metadata.
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE AUTORVO_GIT_DESCRIBE
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT AUTORVO_GIT_DESCRIBE)
-  set(AUTORVO_GIT_DESCRIBE "${PROJECT_VERSION}")
-endif()
-
 add_subdirectory(engine)
 add_subdirectory(autorvo)
 if(AUTORVO_BUILD_HEADLESS)

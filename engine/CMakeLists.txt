@@ -14,7 +14,16 @@ find_package(Eigen3 3.4 CONFIG REQUIRED)
 # Version and build type in one generated file, refreshed at every build (build_info.cmake
 # rewrites it only when the commit or the build type changes).
 set(BUILD_INFO_OUT ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
-configure_file(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in ${BUILD_INFO_OUT} @ONLY)
+# The same script at configure time, so the file exists before the first build.
+set(SRC ${CMAKE_SOURCE_DIR})
+set(FALLBACK ${PROJECT_VERSION})
+set(IN ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in)
+set(OUT ${BUILD_INFO_OUT})
+include(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake)
+unset(SRC)
+unset(FALLBACK)
+unset(IN)
+unset(OUT)
 add_custom_target(arvo_build_info
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DFALLBACK=${PROJECT_VERSION}
           -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}

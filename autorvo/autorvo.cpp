@@ -360,7 +360,7 @@ struct Scratch {
   std::vector<double> times;        // check times (s)
   std::vector<double> required;     // separation each slot must keep per check (m)
   std::vector<std::size_t> near;    // slots some candidate can come near in this pass
-  std::vector<char> far;            // per slot: no candidate can
+  std::vector<char> far;            // per slot: 1 when it is not in `near` (no candidate can)
   std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
   std::vector<double> column_limit; // v_max per steering column
   std::vector<double> column_back_limit; // largest backward speed |v| per steering column

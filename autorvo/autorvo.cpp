@@ -148,6 +148,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       realSpec("autorvo.yield_pass_range", p.yield_pass_range, 0, 20, "m",
                "a vehicle facing one that backs out for it within this separation steers for a "
                "point beside it (keep right) instead of following it (0: off)"),
+      boolSpec("autorvo.stand_unwind", p.stand_unwind,
+               "a stopped vehicle that cannot move at its steering turns its wheels, standing, "
+               "towards the nearest steering whose slow forward arc is clear (beyond the paper)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -245,6 +248,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.yield_range = get("autorvo.yield_range", p.yield_range);
   p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
   p.yield_pass_range = get("autorvo.yield_pass_range", p.yield_pass_range);
+  p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -1240,13 +1244,16 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     return true;
   };
 
-  auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum) {
+  // `from` replaces the start state (the unwinding probe: s0 with other wheels; same place,
+  // speed 0, so the pass's culling bounds hold for it).
+  auto rollout = [&](Candidate& c, bool early_exit, double& f4_sum,
+                     const AgentState* from = nullptr) {
     const Controls u = controlsFor(c);
     const double* required_at = S.required.data() + (c.v < 0.0 ? nt * n_slots : 0);
     // Only an early-exit pass can skip work: it needs feasibility and f4, not the clearances.
     const bool cull = early_exit && !exact_clearance;
-    AgentState s = s0;
-    AgentState s_tau = s0;
+    AgentState s = from != nullptr ? *from : s0;
+    AgentState s_tau = s;
     Vec2 centre_tau_bound, heading_tau;
     double half_turn_per_metre = 0.0;  // |h| per metre of arc after tau
     double tan_tau = 0.0;              // tan of the steering angle held after tau
@@ -1523,8 +1530,46 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
   }
 
+  // [choice, beyond the paper] Unwinding the wheels: standing still, a vehicle keeps its
+  // steering (f2), and with the wheels locked its only arcs may swing the body into the
+  // neighbour beside it: two vehicles stood 50 s that way on dense-200 with free road ahead.
+  // Standing, the footprint does not move whatever the wheels do, so it turns them towards the
+  // steering nearest phi° whose slow forward arc (the window's top speed, wheels already
+  // there) passes this pass's filter; the next decisions drive off once they are there.
+  double unwind_target = kNaN;
+  Candidate unwind_pick;
+  const Candidate* pick_ptr = &S.cands[static_cast<std::size_t>(chosen)];
+  if (p.stand_unwind && !ped && !fallback && !reversing && !A.reached_goal && v_pref > 0.0 &&
+      s0.v == 0.0 && pick_ptr->v == 0.0 && speed_w.hi > 0.0) {
+    const int n_probe = std::max(2, p.grid_phi);
+    double best_gap = kInf;
+    for (int j = 0; j <= n_probe; ++j) {
+      // The grid over the whole steering range, then phi° itself.
+      const double phi = j < n_probe ? -T.phi_max + 2.0 * T.phi_max * j / (n_probe - 1)
+                                     : std::clamp(phi_pref, -T.phi_max, T.phi_max);
+      if (std::abs(phi - phi_pref) >= best_gap) continue;
+      AgentState from = s0;
+      from.phi = phi;
+      Candidate probe;
+      probe.v = speed_w.hi;
+      probe.steer = phi;
+      double unused = 0.0;
+      if (rollout(probe, true, unused, &from)) {
+        best_gap = std::abs(phi - phi_pref);
+        unwind_target = phi;
+      }
+    }
+    if (!std::isnan(unwind_target) && unwind_target != s0.phi) {
+      unwind_pick = *pick_ptr;
+      unwind_pick.steer = std::clamp(unwind_target, steer_w.lo, steer_w.hi);
+      pick_ptr = &unwind_pick;
+    } else {
+      unwind_target = kNaN;
+    }
+  }
+
   // ---- 9. Controls that reach the chosen (v, phi) over tau, and the behaviour label.
-  const Candidate& pick = S.cands[static_cast<std::size_t>(chosen)];
+  const Candidate& pick = *pick_ptr;
   Decision out;
   out.controls = controlsFor(pick);
   const double turn = ped ? wrapAngle(theta_pref - s0.theta) : phi_pref;
@@ -1569,6 +1614,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.reversing = reversing;
     r.yields_to = yields_to;
     r.standoff_held = next.held;
+    r.unwind_steer = unwind_target;
     r.goal_free_now = free_now;
     r.detour = pd.detour && !A.reached_goal;
     r.chosen_gap = pd.gap;

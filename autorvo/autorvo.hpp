@@ -96,6 +96,9 @@ struct AutoRvoParams {
   double yield_range = 1.5;         ///< m: a facing vehicle this close (separation) is an opponent
   double yield_patience = 1.5;      ///< s: the lower id backs out itself after this long
   double yield_pass_range = 0.0;    ///< m: facing one backing out for it this close: pass beside (0: off)
+  /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
+  /// towards the steering nearest phi° whose slow forward arc passes the filter.
+  bool stand_unwind = true;
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle

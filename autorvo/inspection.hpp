@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "autorvo/fan_space.hpp"
@@ -70,6 +71,8 @@ struct Inspection {
   bool reversing = false;            ///< backing out of a jam (v° < 0)
   AgentId yields_to = -1;            ///< head-on opponent this one lets back out first (-1: none)
   double standoff_held = 0.0;        ///< s spent in the standoff (AgentMemory::held after this step)
+  /// Steering (rad) a stopped vehicle turns its wheels towards, standing (stand_unwind); NaN: none.
+  double unwind_steer = std::numeric_limits<double>::quiet_NaN();
   bool goal_free_now = false;        ///< h lies in a free fan space
   bool detour = false;               ///< d° was rotated into another free space
   int chosen_gap = -1;               ///< index into gaps of d°'s space (-1: none)

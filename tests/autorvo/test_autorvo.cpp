@@ -1090,3 +1090,71 @@ TEST_CASE("with yield_pass_range the car with priority passes beside the one bac
     }
   }
 }
+
+TEST_CASE("a stopped car with its wheels locked towards a tricycle behind it unwinds them and drives off") {
+  // The two-agent gridlock of dense-200 (t = 60 s at 6cd4cf9, states copied): the car stands at
+  // right lock with the tricycle's nose at its right flank, so every arc it can reach within tau
+  // swings the flank into the tricycle, and f2 keeps the wheels where they are; the tricycle
+  // waits for the car. Both stood still for 50 s. Standing, the car turns its wheels towards a
+  // clear arc (autorvo.stand_unwind) and drives off; the tricycle follows.
+  ensureParams();
+  for (const bool unwind : {true, false}) {
+    WorldConfig cfg;
+    cfg.bounds_min = {-60, -60};
+    cfg.bounds_max = {60, 60};
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.stand_unwind", unwind ? 1.0 : 0.0));
+    World w(cfg, builtinTypes(), params);
+    w.setMethod(makeAutoRvo());
+    AgentDef car, trike;
+    car.id = 10;
+    car.type = "car";
+    car.position = {20.0, -21.0};
+    car.goal = {-10.428, 47.0};
+    car.goal_tolerance = 1.5;
+    trike.id = 101;
+    trike.type = "tricycle";
+    trike.position = {26.0, -22.0};
+    trike.goal = {-47.0, -21.224};
+    trike.goal_tolerance = 1.2;
+    w.addAgent(car);
+    w.addAgent(trike);
+    AgentState sc{{21.3834, -22.6805}, 2.35945, 0.0, -0.550865};
+    AgentState st{{23.8506, -22.2203}, 2.80303, 0.0, -0.334279};
+    REQUIRE(w.setAgentDynamics(10, sc, Controls{}, false));
+    REQUIRE(w.setAgentDynamics(101, st, Controls{}, false));
+    const Inspection first = inspectAgent(w, 0);
+    if (unwind) {
+      // The car turns its wheels left of where they are, standing.
+      CHECK(first.unwind_steer > sc.phi + 0.1);
+      CHECK(chosen(first).v == 0.0);
+      // The wheels are commanded left of where they are (u_phi is the steering over phi_max).
+      double phi_max = 0.0;
+      for (const AgentType& t : builtinTypes())
+        if (t.name == "car") phi_max = t.phi_max;
+      REQUIRE(phi_max > 0.0);
+      CHECK(first.controls.u_phi * phi_max > sc.phi + 0.05);
+    } else {
+      CHECK(std::isnan(first.unwind_steer));
+    }
+    double moved_car = 0.0, moved_trike = 0.0;
+    double min_sep = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 30 * 20; ++k) {
+      w.step();
+      const auto& ag = w.agents();
+      moved_car = std::max(moved_car, norm(ag[0].state.p - sc.p));
+      moved_trike = std::max(moved_trike, norm(ag[1].state.p - st.p));
+      min_sep = std::min(min_sep, minPairSeparation(w));
+    }
+    MESSAGE("stand_unwind " << unwind << ": car moved " << moved_car << " m, tricycle "
+                            << moved_trike << " m in 20 s, min separation " << min_sep);
+    CHECK(min_sep > 0.0);
+    if (unwind) {
+      CHECK(moved_car > 20.0);
+      CHECK(moved_trike > 20.0);
+    } else {
+      CHECK(moved_car < 0.5);
+      CHECK(moved_trike < 0.5);
+    }
+  }
+}

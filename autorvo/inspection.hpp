@@ -71,7 +71,8 @@ struct Inspection {
   bool reversing = false;            ///< backing out of a jam (v° < 0)
   AgentId yields_to = -1;            ///< head-on opponent this one lets back out first (-1: none)
   double standoff_held = 0.0;        ///< s spent in the standoff (AgentMemory::held after this step)
-  /// Steering (rad) a stopped vehicle turns its wheels towards, standing (stand_unwind); NaN: none.
+  /// Steering (rad) a stopped vehicle turns its wheels towards, standing (stand_unwind); NaN:
+  /// none. The controls steer towards it; candidates[chosen] stays the cost's choice.
   double unwind_steer = std::numeric_limits<double>::quiet_NaN();
   bool goal_free_now = false;        ///< h lies in a free fan space
   bool detour = false;               ///< d° was rotated into another free space

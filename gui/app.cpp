@@ -1165,7 +1165,7 @@ struct App {
     else if (in.reversing)
       ImGui::Text("backing out of a jam");
     if (std::isfinite(in.unwind_steer))
-      ImGui::Text("standing: wheels turn towards phi %.1f deg (a clear arc)", in.unwind_steer * kDeg);
+      ImGui::Text("standing: wheels turn to phi %.1f deg", in.unwind_steer * kDeg);
     ImGui::Text("v_max1 %s  v_max2 %.2f  v_max3 %.2f  -> v %.2f m/s",
                 std::isfinite(in.v_max1) ? std::to_string(in.v_max1).substr(0, 5).c_str() : "inf",
                 in.v_max2, in.v_max3, in.preferred_speed);

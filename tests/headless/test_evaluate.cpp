@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "../scratch_dirs.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -32,6 +34,7 @@ fs::path scratch(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("autorvo-eval-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
+  arvo::testing::removeAtExit(d);
   return d;
 }
 

@@ -15,6 +15,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+
+#include "../scratch_dirs.hpp"
 #include <vector>
 
 #ifdef AUTORVO_HAVE_RENDERER
@@ -108,6 +110,7 @@ const fs::path& figuresOut() {
   static const fs::path out = [] {
     const fs::path d = fs::temp_directory_path() / ("autorvo-figures-" + std::to_string(::getpid()));
     fs::remove_all(d);
+    arvo::testing::removeAtExit(d);
     const Result r = runCli("figures --manifest " + kManifest + " --out " + d.string() + " --quiet");
     INFO("stderr: " << r.err);
     REQUIRE(r.rc == 0);

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "../scratch_dirs.hpp"
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -32,6 +34,7 @@ fs::path freshDir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("autorvo-sweep-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
+  arvo::testing::removeAtExit(d);
   return d;
 }
 

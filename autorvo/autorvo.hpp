@@ -73,7 +73,7 @@ struct AutoRvoParams {
   /// "heading": l along the current heading for every phi (the paper's literal wording).
   bool arc_free_distance = true;
   double arrival_decel = 0.5;    ///< fraction of b_max used to stop at the goal
-  SpeedupRule speedup = SpeedupRule::VMax;
+  SpeedupRule speedup = SpeedupRule::WindowTop;  // docs/autorvo-method.md, step 5
   // Sampling.
   int grid_v = 10;               ///< speed samples
   int grid_phi = 10;             ///< steering (vehicles) or heading (pedestrians) samples

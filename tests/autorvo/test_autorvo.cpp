@@ -333,21 +333,35 @@ TEST_CASE("kappa rule: wait when h is blocked now but free after kappa") {
 }
 
 TEST_CASE("kappa rule: speed up when h is free now but blocked after kappa") {
-  Fixture f;
   // A walker 2.5 m right of the line, 8 m ahead, crossing at 2.5 m/s: on the line after 1 s.
-  const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
-  f.add(kPillar, {8, -2.5}, kPi / 2, 2.5, {8, 50});
-  Inspection ins;
-  f.decide(car, ins);
-  CHECK(ins.goal_free_now);
-  CHECK_FALSE(ins.goal_free_later);
-  CHECK(ins.sped_up);
-  CHECK_FALSE(ins.waited);
-  // Straight ahead, nothing on the ray: v° = v_max(0) = v_max2(10 m) = 5.30, not halved.
-  CHECK(std::abs(ins.preferred_speed - 5.30) < 0.01);
-  // The preferred sample is clipped into the window: the top, v' + a_max tau = 0.25.
-  const InspectedCandidate& pref = ins.candidates[ins.candidates.size() - 2];
-  CHECK(pref.v == doctest::Approx(0.25));
+  // Default rule window_top: v° = the top of the reachable window, v' + a_max tau = 0.25.
+  {
+    Fixture f;
+    const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+    f.add(kPillar, {8, -2.5}, kPi / 2, 2.5, {8, 50});
+    Inspection ins;
+    f.decide(car, ins);
+    CHECK(ins.goal_free_now);
+    CHECK_FALSE(ins.goal_free_later);
+    CHECK(ins.sped_up);
+    CHECK_FALSE(ins.waited);
+    CHECK(ins.preferred_speed == doctest::Approx(0.25));
+    CHECK(ins.speed_window.hi == doctest::Approx(0.25));
+  }
+  {
+    // Rule vmax (the spec's proposal): v° = v_max(0) = v_max2(10 m) = 5.30, not halved.
+    Fixture f;
+    f.set("autorvo.speedup_rule", 0);
+    const std::size_t car = f.add(kCar, {0, 0}, 0.0, 0.0, {100, 0});
+    f.add(kPillar, {8, -2.5}, kPi / 2, 2.5, {8, 50});
+    Inspection ins;
+    f.decide(car, ins);
+    CHECK(ins.sped_up);
+    CHECK(std::abs(ins.preferred_speed - 5.30) < 0.01);
+    // The preferred sample is clipped into the window: the top, v' + a_max tau = 0.25.
+    const InspectedCandidate& pref = ins.candidates[ins.candidates.size() - 2];
+    CHECK(pref.v == doctest::Approx(0.25));
+  }
 
   Fixture g;
   g.set("autorvo.speedup_rule", 2);  // off

@@ -148,6 +148,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       realSpec("autorvo.yield_pass_range", p.yield_pass_range, 0, 20, "m",
                "a vehicle facing one that backs out for it within this separation steers for a "
                "point beside it (keep right) instead of following it (0: off)"),
+      boolSpec("autorvo.predict_braking", p.predict_braking,
+               "the filter also checks every moving neighbour braking at its type's rate "
+               "(safe whether it holds its controls or brakes; beyond the paper)"),
       boolSpec("autorvo.stand_unwind", p.stand_unwind,
                "a stopped vehicle that cannot move at its steering turns its wheels, standing, "
                "towards the nearest steering whose slow forward arc is clear (beyond the paper)"),
@@ -249,6 +252,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
   p.yield_pass_range = get("autorvo.yield_pass_range", p.yield_pass_range);
   p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
+  p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -338,6 +342,7 @@ struct Slot {
   double buffer_cap = 1e300;       // the buffer never exceeds the current excess over margin
   double sep_now = 1e300;          // current separation, exact below margin + buffers (m)
   double weight = 1.0;             // f3 type weight
+  bool braking = false;            // filter-only copy of an agent slot predicted braking
 };
 
 struct Candidate {
@@ -638,6 +643,21 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       if (p.clamp_type_weight) s.weight = std::max(0.0, s.weight);
     }
     S.slots.push_back(s);
+  }
+  // [choice, beyond the paper] predict_braking: every moving agent is also checked as braking
+  // at its type's rate (a filter-only copy of its slot), so a sample must be safe whether the
+  // neighbour holds its controls or brakes. The fallback ranks samples against braking
+  // neighbours; without this, the filter before it never considers that case.
+  if (p.predict_braking) {
+    const std::size_t original = S.slots.size();
+    for (std::size_t k = 0; k < original; ++k) {
+      const Slot& sl = S.slots[k];
+      if (sl.obstacle || sl.state.v == 0.0) continue;
+      Slot b = sl;
+      b.neighbour = false;
+      b.braking = true;
+      S.slots.push_back(b);
+    }
   }
   const std::size_t n_slots = S.slots.size();
 
@@ -1135,9 +1155,19 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     const FastShape& tpl = (*templates)[static_cast<std::size_t>(
         (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
     const double tan_phi = std::tan(sl.state.phi);
+    // Braking copies slow at the type's rate (backing: the reverse gear's, engine/kinematics).
+    const double speed = std::abs(sl.state.v);
+    const double decel = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
     for (std::size_t k = 0; k < nt; ++k) {
-      const AgentState st = integrateArcTan(sl.state, sl.type->wheelbase, sl.state.v,
-                                            sl.state.phi, tan_phi, S.times[k]);
+      double t = S.times[k];
+      AgentState st;
+      if (sl.braking) {
+        t = decel > 0.0 ? std::min(t, speed / decel) : t;
+        st = integrateArcTan(sl.state, sl.type->wheelbase, 1.0, sl.state.phi, tan_phi,
+                             std::copysign(speed * t - 0.5 * decel * t * t, sl.state.v));
+      } else {
+        st = integrateArcTan(sl.state, sl.type->wheelbase, sl.state.v, sl.state.phi, tan_phi, t);
+      }
       placeFast(tpl, poseOf(st), S.future_fast[s * stride + 1 + k]);
       if (k == k_tau) S.centre_tau[s] = footprintCentreOf(*sl.type, st);
     }

@@ -99,6 +99,9 @@ struct AutoRvoParams {
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;
+  /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
+  /// constant controls only).
+  bool predict_braking = false;
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle

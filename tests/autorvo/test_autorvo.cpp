@@ -1172,3 +1172,43 @@ TEST_CASE("a stopped car with its wheels locked towards a tricycle behind it unw
     }
   }
 }
+
+TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of the samples") {
+  // The braking copies are filter-only slots: with them a sample is kept only if it is safe
+  // against the held prediction too, so at the same filter level the kept set can only
+  // shrink; the neighbours the fan spaces and costs see are the same.
+  registerAll();
+  const Scene scene =
+      loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-200.json", builtinTypes());
+  World w = makeWorld(scene, 1);
+  w.setMethod(makeMethod("autorvo"));
+  int compared = 0, lost = 0;
+  for (int k = 0; k < 3; ++k) {
+    for (int s = 0; s < 60; ++s) w.step();
+    ParamSet on = w.params();
+    REQUIRE_FALSE(on.set("autorvo.predict_braking", 1.0));
+    Snapshot snap = w.snapshot();
+    std::unique_ptr<Method> held = makeMethod("autorvo");
+    held->prepare(snap);
+    Snapshot snap_on = snap;
+    snap_on.params = &on;
+    std::unique_ptr<Method> both = makeMethod("autorvo");
+    both->prepare(snap_on);
+    for (std::size_t i = 0; i < w.agents().size(); ++i) {
+      Inspection a, b;
+      held->decide(snap, i, &a);
+      both->decide(snap_on, i, &b);
+      REQUIRE(a.neighbours.size() == b.neighbours.size());
+      REQUIRE(a.candidates.size() == b.candidates.size());
+      if (a.relaxed != b.relaxed || a.fallback || b.fallback) continue;
+      ++compared;
+      for (std::size_t c = 0; c < a.candidates.size(); ++c) {
+        if (b.candidates[c].feasible) CHECK(a.candidates[c].feasible);
+        lost += a.candidates[c].feasible && !b.candidates[c].feasible;
+      }
+    }
+  }
+  MESSAGE(compared << " decisions compared, " << lost << " samples lost to the braking check");
+  CHECK(compared > 300);
+  CHECK(lost > 0);
+}

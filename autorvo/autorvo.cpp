@@ -345,6 +345,16 @@ struct Slot {
   bool braking = false;            // filter-only copy of an agent slot predicted braking
 };
 
+// Where slot sl's agent is t seconds on, braking along its arc from now at its type's rate
+// (backing: the reverse gear's throttle rate, engine/kinematics) until it stops.
+AgentState brakingPose(const Slot& sl, double tan_phi, double t) {
+  const double v = std::abs(sl.state.v);
+  const double b = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
+  if (b > 0.0) t = std::min(t, v / b);
+  return integrateArcTan(sl.state, sl.type->wheelbase, 1.0, sl.state.phi, tan_phi,
+                         std::copysign(v * t - 0.5 * b * t * t, sl.state.v));
+}
+
 struct Candidate {
   double v = 0.0;
   double steer = 0.0;    // phi (vehicles) or world heading (pedestrians)
@@ -1155,19 +1165,11 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     const FastShape& tpl = (*templates)[static_cast<std::size_t>(
         (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
     const double tan_phi = std::tan(sl.state.phi);
-    // Braking copies slow at the type's rate (backing: the reverse gear's, engine/kinematics).
-    const double speed = std::abs(sl.state.v);
-    const double decel = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
     for (std::size_t k = 0; k < nt; ++k) {
-      double t = S.times[k];
-      AgentState st;
-      if (sl.braking) {
-        t = decel > 0.0 ? std::min(t, speed / decel) : t;
-        st = integrateArcTan(sl.state, sl.type->wheelbase, 1.0, sl.state.phi, tan_phi,
-                             std::copysign(speed * t - 0.5 * decel * t * t, sl.state.v));
-      } else {
-        st = integrateArcTan(sl.state, sl.type->wheelbase, sl.state.v, sl.state.phi, tan_phi, t);
-      }
+      const AgentState st =
+          sl.braking ? brakingPose(sl, tan_phi, S.times[k])
+                     : integrateArcTan(sl.state, sl.type->wheelbase, sl.state.v, sl.state.phi,
+                                       tan_phi, S.times[k]);
       placeFast(tpl, poseOf(st), S.future_fast[s * stride + 1 + k]);
       if (k == k_tau) S.centre_tau[s] = footprintCentreOf(*sl.type, st);
     }
@@ -1518,15 +1520,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       if (sl.obstacle) continue;
       const FastShape& tpl = (*templates)[static_cast<std::size_t>(
           (*snap.agents)[static_cast<std::size_t>(sl.index)].type_index)];
-      // Backing neighbours slow at their reverse gear's throttle rate (engine/kinematics).
-      const double v = std::abs(sl.state.v);
-      const double b = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
-      for (std::size_t k = 0; k < nt; ++k) {
-        const double t = b > 0.0 ? std::min(S.times[k], v / b) : S.times[k];
-        const AgentState st = integrateArc(sl.state, sl.type->wheelbase, 1.0, sl.state.phi,
-                                           std::copysign(v * t - 0.5 * b * t * t, sl.state.v));
-        placeFast(tpl, poseOf(st), S.future_fast[sl_i * stride + 1 + k]);
-      }
+      const double tan_phi = std::tan(sl.state.phi);
+      for (std::size_t k = 0; k < nt; ++k)
+        placeFast(tpl, poseOf(brakingPose(sl, tan_phi, S.times[k])),
+                  S.future_fast[sl_i * stride + 1 + k]);
     }
     // A window that spans both directions (backing, or just out of reverse) holds no exact stop
     // on the grid. Without it a boxed-in vehicle takes the grid speed nearest zero, forward then

@@ -241,8 +241,12 @@ const std::vector<Field>& agentFields() {
       field("type", Kind::String, "", "agent type name; default \"car\""),
       field("position", Kind::Point, "m", "footprint centre [x, y], inside the bounds", {}, true),
       field("heading_deg", Kind::Number, "deg", "heading, 0 = +x, counter-clockwise; default 0"),
-      field("speed", Kind::Number, "m/s", "initial forward speed, <= the type's v_max; default 0",
-            kNonNegative),
+      field("speed", Kind::Number, "m/s",
+            "initial speed along the heading, <= the type's v_max; negative (backing) down to "
+            "-v_reverse; default 0"),
+      field("steer_deg", Kind::Number, "deg",
+            "initial steering angle (vehicles), |steer| <= the type's phi_max, + = left; 0 for "
+            "pedestrians; default 0"),
       field("goal", Kind::Point, "m", "goal of the footprint centre [x, y], inside the bounds", {},
             true),
       field("goal_tolerance", Kind::Number, "m", "at-goal distance; default 1", kPositive),
@@ -1155,6 +1159,9 @@ void parseAgents(Reader& rd, const Json& agents, const std::string& ptr, Scene& 
     if (const Json* v = member(a, "speed"))
       if (const auto s = rd.number(*v, join(p, "speed"), fieldOf(fields, "speed")))
         out.def.speed = *s;
+    if (const Json* v = member(a, "steer_deg"))
+      if (const auto s = rd.number(*v, join(p, "steer_deg"), fieldOf(fields, "steer_deg")))
+        out.def.steer = degToRad(*s);
     if (const Json* v = member(a, "goal_tolerance"))
       if (const auto s = rd.number(*v, join(p, "goal_tolerance"), fieldOf(fields, "goal_tolerance")))
         out.def.goal_tolerance = *s;
@@ -1182,6 +1189,19 @@ void parseAgents(Reader& rd, const Json& agents, const std::string& ptr, Scene& 
         rd.error(join(p, "speed"), "initial speed " + formatNumber(out.def.speed) +
                                        " m/s exceeds the type's v_max " +
                                        formatNumber(effective.v_max) + " m/s");
+      if (out.def.speed < -effective.v_reverse)
+        rd.error(join(p, "speed"),
+                 "initial speed " + formatNumber(out.def.speed) + " m/s is below the type's " +
+                     (effective.v_reverse > 0.0
+                          ? "reverse limit -" + formatNumber(effective.v_reverse) + " m/s"
+                          : "limit 0 m/s (v_reverse is 0: it cannot back)"));
+      const bool car = effective.motion == MotionModel::Car;
+      if (car ? std::abs(out.def.steer) > effective.phi_max + 1e-12 : out.def.steer != 0.0)
+        rd.error(join(p, "steer_deg"),
+                 "initial steering " + formatNumber(radToDeg(out.def.steer)) + " deg " +
+                     (car ? "exceeds the type's phi_max " +
+                                formatNumber(radToDeg(effective.phi_max)) + " deg"
+                          : "must be 0: this type turns on the spot (no steering)"));
     }
     out.placeable = ok;
   }
@@ -1704,6 +1724,7 @@ std::string sceneToJson(const Scene& scene) {
     o["position"] = pointJson(a.position);
     o["heading_deg"] = degreesFor(a.heading);
     o["speed"] = a.speed;
+    if (a.steer != 0.0) o["steer_deg"] = degreesFor(a.steer);
     o["goal"] = pointJson(a.goal);
     o["goal_tolerance"] = a.goal_tolerance;
     o["preferred_speed"] = a.preferred_speed;

@@ -74,8 +74,9 @@ AgentId World::addAgent(const AgentDef& def) {
   a.state.theta = def.heading;
   // Files give the footprint centre; the state holds the body origin (rear axle for cars).
   a.state.p = def.position - rotate(type.footprintCentre(), def.heading);
-  a.state.v = std::clamp(def.speed, 0.0, type.v_max);
-  a.state.phi = 0.0;
+  a.state.v = std::clamp(def.speed, -type.v_reverse, type.v_max);
+  a.state.phi = type.motion == MotionModel::Car ? std::clamp(def.steer, -type.phi_max, type.phi_max)
+                                                : 0.0;
   a.goal = def.goal;
   a.goal_tolerance = def.goal_tolerance;
   a.preferred_speed = def.preferred_speed;

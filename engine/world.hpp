@@ -28,7 +28,8 @@ struct AgentDef {
   std::string type = "car";    ///< agent type name
   Vec2 position;               ///< footprint centre (m)
   double heading = 0.0;        ///< rad, 0 = +x, counter-clockwise
-  double speed = 0.0;          ///< initial forward speed (m/s), >= 0
+  double speed = 0.0;          ///< initial speed along the heading (m/s), in [-v_reverse, v_max]
+  double steer = 0.0;          ///< initial steering angle (rad), |steer| <= phi_max; 0 for pedestrians
   Vec2 goal;                   ///< goal for the footprint centre (m)
   double goal_tolerance = 1.0; ///< m, > 0: the agent is "at goal" within this distance
   /// Speed the agent would like when unobstructed (m/s); <= 0 means "type default"

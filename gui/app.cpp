@@ -695,10 +695,21 @@ struct App {
       double hd = a->heading * kDeg;
       if (ImGui::DragScalar("heading (deg)", ImGuiDataType_Double, &hd, 0.5f))
         editor.setHeading(id, hd / kDeg);
+      const int type_at = typeIndexOf(editor.scene(), a->type);
+      const AgentType* agent_type =
+          type_at >= 0 ? &editor.scene().types[static_cast<std::size_t>(type_at)] : nullptr;
       double sp = a->speed;
       const double zero = 0.0, hundred = 60.0;
-      if (ImGui::DragScalar("speed (m/s)", ImGuiDataType_Double, &sp, 0.05f, &zero, &hundred, "%.2f"))
+      const double back = agent_type ? -agent_type->v_reverse : 0.0;  // a vehicle may start backing
+      if (ImGui::DragScalar("speed (m/s)", ImGuiDataType_Double, &sp, 0.05f, &back, &hundred, "%.2f"))
         editor.editAgent(id, "speed", [&](AgentDef& d) { d.speed = sp; }, "speed");
+      if (agent_type && agent_type->motion == MotionModel::Car) {
+        double st = a->steer * kDeg;
+        const double lo = -agent_type->phi_max * kDeg, hi = agent_type->phi_max * kDeg;
+        if (ImGui::DragScalar("steering (deg)", ImGuiDataType_Double, &st, 0.2f, &lo, &hi, "%.1f"))
+          editor.editAgent(id, "steering", [&](AgentDef& d) { d.steer = st / kDeg; }, "steer");
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("initial steering angle, + = left (steer_deg)");
+      }
       double goal[2] = {a->goal.x, a->goal.y};
       if (ImGui::DragScalarN("goal (m)", ImGuiDataType_Double, goal, 2, 0.05f))
         editor.setGoal(id, {goal[0], goal[1]});

@@ -7,6 +7,8 @@
 
 #include "engine/scene.hpp"
 
+#include <nlohmann/json_fwd.hpp>
+
 namespace CLI {
 class App;
 }
@@ -52,6 +54,25 @@ struct RunOptions {
 /// Loads the scene and applies --method/--seed/--set/--duration. Throws InputErrors (exit 3) or
 /// UsageError (exit 2).
 Scene loadSceneWithOverrides(const SceneOptions& opt, std::vector<AgentType>& base_types);
+
+/// The scene a run's metadata (`run`, parsed from `run_json` in `run_dir`) names, loaded with the
+/// run's assets into `base_types`: as recorded, else relative to the run folder's parents (a
+/// relative path is relative to where the run was started). Missing: InputErrors on /scene.
+/// Warns on stderr when the file changed since the run (SHA-256).
+Scene loadRecordedScene(const nlohmann::json& run, const std::string& run_json,
+                        const std::string& run_dir, std::vector<AgentType>& base_types);
+
+/// `autorvo scene-from-run RUN_DIR --at T --out SCENE.json` (headless/scene_from_run_command.cpp).
+struct SceneFromRunCommand {
+  std::string run_dir;
+  double at = 0.0;                    ///< s
+  std::string out;
+  std::optional<double> duration;     ///< s; default: the rest of the run
+  bool quiet = false;
+  CLI::App* cmd = nullptr;
+  void add(CLI::App& app);
+  int dispatch() const;               ///< -1 when not selected
+};
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;

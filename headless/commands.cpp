@@ -1,11 +1,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "autorvo/registry.hpp"
+#include "engine/io.hpp"
 #include "engine/param_file.hpp"
 #include "headless/cli.hpp"
 
@@ -15,6 +17,44 @@ void printInputErrors(const InputErrors& e) {
   for (const InputError& err : e.errors()) std::cerr << err.format() << "\n";
   std::cerr << e.errors().size() << " error" << (e.errors().size() == 1 ? "" : "s")
             << " found\n";
+}
+
+namespace {
+
+std::string resolveScenePath(const std::string& recorded, const std::string& run_dir) {
+  namespace fs = std::filesystem;
+  if (recorded.empty()) return recorded;
+  if (fs::exists(recorded)) return recorded;
+  if (fs::path(recorded).is_relative()) {
+    for (fs::path dir = fs::absolute(run_dir); !dir.empty() && dir != dir.root_path();
+         dir = dir.parent_path()) {
+      if (fs::exists(dir / recorded)) return (dir / recorded).string();
+    }
+  }
+  return recorded;
+}
+
+}  // namespace
+
+Scene loadRecordedScene(const nlohmann::json& run, const std::string& run_json,
+                        const std::string& run_dir, std::vector<AgentType>& base_types) {
+  const std::string recorded = run.value("scene", std::string());
+  const std::string path = resolveScenePath(recorded, run_dir);
+  if (path.empty() || !std::filesystem::exists(path)) {
+    InputError e;
+    e.file = run_json;
+    e.pointer = "/scene";
+    e.message = "names the scene '" + recorded +
+                "', which does not exist from here (run from the folder the run was started in)";
+    throw InputErrors({e});
+  }
+  const std::string assets = run.value("assets", std::string("built-in"));
+  base_types = assets == "built-in" ? builtinTypes() : loadTypesFromDirectory(assets);
+  Scene scene = loadScene(path, base_types);
+  if (run.contains("scene_sha256") && run["scene_sha256"] != sha256Hex(readFile(path)))
+    std::cerr << "autorvo: warning: " << path
+              << " changed since the run; goals, obstacles and types come from the current file\n";
+  return scene;
 }
 
 Scene loadSceneWithOverrides(const SceneOptions& opt, std::vector<AgentType>& base_types) {

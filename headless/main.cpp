@@ -76,6 +76,8 @@ int main(int argc, char** argv) {
   calibrate_cmds.add(app, command_line);
   cli::SweepCommands sweep_cmds;
   sweep_cmds.add(app, command_line);
+  cli::SceneFromRunCommand from_run_cmd;
+  from_run_cmd.add(app);
 
   try {
     app.parse(argc, argv);
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     if (const int rc = evaluate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = calibrate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = sweep_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = from_run_cmd.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);
     return cli::kInvalidInput;

@@ -45,19 +45,6 @@ void addFrameOptions(CLI::App* cmd, FrameOptions& o) {
 
 namespace {
 
-std::string resolveScenePath(const std::string& recorded, const std::string& run_dir) {
-  if (recorded.empty()) return recorded;
-  if (fs::exists(recorded)) return recorded;
-  // A relative path is relative to where the run was started; try the run folder's parents.
-  if (fs::path(recorded).is_relative()) {
-    for (fs::path dir = fs::absolute(run_dir); !dir.empty() && dir != dir.root_path();
-         dir = dir.parent_path()) {
-      if (fs::exists(dir / recorded)) return (dir / recorded).string();
-    }
-  }
-  return recorded;
-}
-
 int renderRun(const RenderCommands::Render& opt) {
   const fs::path run_dir = opt.run_dir;
   const fs::path run_json = run_dir / "run.json";
@@ -75,19 +62,8 @@ int renderRun(const RenderCommands::Render& opt) {
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(run_json.string() + ": not valid JSON: " + e.what());
   }
-  const std::string recorded_scene = run.value("scene", std::string());
-  const std::string scene_path = resolveScenePath(recorded_scene, opt.run_dir);
-  if (scene_path.empty() || !fs::exists(scene_path))
-    throw std::runtime_error(run_json.string() + " names the scene '" + recorded_scene +
-                             "', which does not exist from here (run `autorvo render` from the "
-                             "folder the run was started in)");
-  const std::string assets = run.value("assets", std::string("built-in"));
-  const std::vector<AgentType> base =
-      assets == "built-in" ? builtinTypes() : loadTypesFromDirectory(assets);
-  const Scene scene = loadScene(scene_path, base);
-  if (run.contains("scene_sha256") && run["scene_sha256"] != sha256Hex(readFile(scene_path)))
-    std::cerr << "autorvo: warning: " << scene_path
-              << " changed since the run; goals and obstacles come from the current file\n";
+  std::vector<AgentType> base;
+  const Scene scene = loadRecordedScene(run, run_json.string(), opt.run_dir, base);
   // The world is only built for its types, goals and obstacles: nothing is simulated.
   const World world = makeWorld(scene, 1);
   const double dt = run.value("dt", scene.dt);

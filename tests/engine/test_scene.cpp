@@ -276,6 +276,7 @@ TEST_CASE("a minimal scene gets the documented defaults") {
   CHECK(a.agents[0].type == "car");
   CHECK(a.agents[0].heading == 0.0);
   CHECK(a.agents[0].speed == 0.0);
+  CHECK(a.agents[0].steer == 0.0);
   CHECK(a.agents[0].goal_tolerance == 1.0);
   CHECK(a.agents[0].preferred_speed == 0.0);
 }
@@ -567,6 +568,29 @@ TEST_CASE("makeWorld builds the scene's agents, types and obstacles") {
   CHECK(w.types()[a7->type_index].v_max == 9.0);
   CHECK(w.typeIndex("bus") >= 0);
   CHECK(w.params().get("world.neighbour_cell") == 7.5);
+}
+
+TEST_CASE("a scene can start a vehicle backing with its wheels turned (steer_deg, speed < 0)") {
+  const Scene s = parseOk(R"({"schema_version": 1, "agents": [
+      {"id": 0, "type": "car", "position": [0, 0], "heading_deg": 90, "speed": -1.5,
+       "steer_deg": -20, "goal": [0, 20]},
+      {"id": 1, "type": "pedestrian", "position": [10, 0], "speed": 1, "goal": [10, 20]}]})");
+  REQUIRE(s.agents.size() == 2);
+  CHECK(s.agents[0].speed == -1.5);
+  CHECK(s.agents[0].steer == doctest::Approx(-20.0 * kPi / 180.0));
+  const World w = makeWorld(s, 1);
+  const Agent* car = w.find(0);
+  REQUIRE(car);
+  CHECK(car->state.v == -1.5);
+  CHECK(car->state.phi == s.agents[0].steer);
+  CHECK(w.find(1)->state.phi == 0.0);
+  // Written back only where it is set, and read back to the same bits.
+  const std::string text = sceneToJson(s);
+  CHECK(text.find("\"steer_deg\": -20") != std::string::npos);
+  CHECK(text.find("steer_deg", text.find("\"pedestrian\"")) == std::string::npos);
+  const Scene back = parseOk(text);
+  CHECK(back.agents[0].steer == s.agents[0].steer);
+  CHECK(back.agents[0].speed == s.agents[0].speed);
 }
 
 TEST_CASE("the scenes shipped in scenes/ load") {

@@ -2,9 +2,12 @@
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -202,4 +205,66 @@ TEST_CASE("schema: the printed schema is the committed docs/scene.schema.json") 
   const auto committed =
       nlohmann::json::parse(slurp(fs::path(AUTORVO_SOURCE_DIR) / "docs/scene.schema.json"));
   CHECK(printed == committed);
+}
+
+TEST_CASE("scene-from-run: the scene at t = 10 s continues the recorded run from there") {
+  const fs::path dir = tempDir("from-run");
+  const fs::path first = dir / "first", second = dir / "second", cut = dir / "cut.json";
+  REQUIRE(runCli("run " + scene("narrow-street.json") + " --duration 20 --set autorvo.d=0.6 -q --out " +
+                 first.string()).rc == 0);
+  // 10.05 s is frame 301; the last control step at or before it is frame 300 (t = 10 s).
+  const CliResult cut_run = runCli("scene-from-run " + first.string() + " --at 10.05 --out " + cut.string());
+  REQUIRE_MESSAGE(cut_run.rc == 0, cut_run.err);
+  CHECK(cut_run.out.find("frame 300") != std::string::npos);
+  const auto cut_json = nlohmann::json::parse(slurp(cut));
+  CHECK(cut_json["duration"].get<double>() == doctest::Approx(10.0));
+  CHECK(cut_json["params"]["autorvo.d"] == 0.6);  // the run's --set travels with the state
+  CHECK(cut_json["name"] == "narrow-street-t10");
+  REQUIRE(runCli("run " + cut.string() + " -q --out " + second.string()).rc == 0);
+
+  const std::vector<arvo::TrajectoryRow> a = arvo::loadTrajectoryCsv((first / "trajectories.csv").string());
+  const std::vector<arvo::TrajectoryRow> b = arvo::loadTrajectoryCsv((second / "trajectories.csv").string());
+  std::map<std::pair<std::int64_t, arvo::AgentId>, const arvo::TrajectoryRow*> later;
+  for (const arvo::TrajectoryRow& r : a)
+    if (r.frame >= 300) later[{r.frame - 300, r.id}] = &r;
+  std::size_t compared = 0, moving = 0;
+  double worst = 0.0;
+  for (const arvo::TrajectoryRow& r : b) {
+    const auto it = later.find({r.frame, r.id});
+    REQUIRE_MESSAGE(it != later.end(), "agent " << r.id << " at frame " << r.frame);
+    worst = std::max({worst, std::abs(r.x - it->second->x), std::abs(r.y - it->second->y),
+                      std::abs(r.speed - it->second->speed), std::abs(r.steer - it->second->steer)});
+    ++compared;
+    if (r.frame == 0 && r.steer != 0.0) ++moving;
+  }
+  CHECK(compared == later.size());  // the same agents, the same frames
+  CHECK(moving > 0);                // some wheels were turned at the cut: steer_deg carried them
+  CHECK(worst < 1e-9);              // not bit-identical: the footprint centre round-trips in ulps
+  CHECK(nlohmann::json::parse(slurp(second / "run.json"))["params"] ==
+        nlohmann::json::parse(slurp(first / "run.json"))["params"]);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("scene-from-run: a folder that is not a run, or a broken run.json, exits 3 and writes nothing") {
+  const fs::path dir = tempDir("from-run-bad");
+  const fs::path out = dir / "cut.json";
+  const CliResult none = runCli("scene-from-run " + dir.string() + " --at 1 --out " + out.string());
+  CHECK(none.rc == 3);
+  CHECK(none.err.find((dir / "run.json").string()) != std::string::npos);
+  CHECK(none.err.find("written by `autorvo run`") != std::string::npos);
+  {
+    std::ofstream(dir / "run.json") << "{\"dt\": 0.1,";
+  }
+  const CliResult broken = runCli("scene-from-run " + dir.string() + " --at 1 --out " + out.string());
+  CHECK(broken.rc == 3);
+  CHECK(broken.err.find("not valid JSON") != std::string::npos);
+  {
+    std::ofstream(dir / "run.json") << R"({"dt": -1, "control_interval": 0.1, "duration": 5})";
+  }
+  const CliResult negative = runCli("scene-from-run " + dir.string() + " --at 1 --out " + out.string());
+  CHECK(negative.rc == 3);
+  CHECK(negative.err.find("/dt") != std::string::npos);
+  CHECK(runCli("scene-from-run " + dir.string() + " --at -1 --out " + out.string()).rc == 2);
+  CHECK_FALSE(fs::exists(out));
+  fs::remove_all(dir);
 }

@@ -1,10 +1,12 @@
 #include "engine/trajectory_csv.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 
 #include "engine/io.hpp"
 #include "engine/scene.hpp"
@@ -67,8 +69,9 @@ std::string formatTrajectoryRow(const TrajectoryRow& r, bool with_behaviour) {
   return out;
 }
 
-void appendTrajectoryRows(const World& world, std::int64_t frame, bool with_behaviour,
-                          std::string& out) {
+std::vector<TrajectoryRow> trajectoryRows(const World& world, std::int64_t frame) {
+  std::vector<TrajectoryRow> rows;
+  rows.reserve(world.agents().size());
   for (const Agent& a : world.agents()) {
     const AgentType& type = world.types()[a.type_index];
     const Vec2 c = footprintCentreOf(type, a.state);
@@ -83,9 +86,40 @@ void appendTrajectoryRows(const World& world, std::int64_t frame, bool with_beha
     r.speed = a.state.v;
     r.steer = a.state.phi;
     r.behaviour = behaviourName(a.behaviour);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+void appendTrajectoryRows(const World& world, std::int64_t frame, bool with_behaviour,
+                          std::string& out) {
+  for (const TrajectoryRow& r : trajectoryRows(world, frame)) {
     out += formatTrajectoryRow(r, with_behaviour);
     out += '\n';
   }
+}
+
+Scene sceneFromState(const Scene& original, const std::vector<TrajectoryRow>& rows,
+                     double duration) {
+  if (!(duration > 0.0)) throw std::invalid_argument("the duration must be > 0 s");
+  Scene out = original;
+  out.agents.clear();
+  out.duration = duration;
+  out.path.clear();
+  for (const TrajectoryRow& r : rows) {
+    const auto it = std::find_if(original.agents.begin(), original.agents.end(),
+                                 [&](const AgentDef& a) { return a.id == r.id; });
+    if (it == original.agents.end())
+      throw std::invalid_argument("agent " + std::to_string(r.id) + " (frame " +
+                                  std::to_string(r.frame) + ") is not in the scene");
+    AgentDef a = *it;
+    a.position = {r.x, r.y};
+    a.heading = r.heading;
+    a.speed = r.speed;
+    a.steer = r.steer;
+    out.agents.push_back(a);
+  }
+  return out;
 }
 
 std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std::string& file) {

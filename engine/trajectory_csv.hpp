@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/scene.hpp"
 #include "engine/world.hpp"
 
 namespace arvo {
@@ -28,6 +29,8 @@ constexpr double kMaxTrajectoryCoordinate = 1e6;
 
 /// The header line without a newline.
 std::string trajectoryCsvHeader(bool with_behaviour);
+/// One row per agent of the world's current state, in id order (behaviour included).
+std::vector<TrajectoryRow> trajectoryRows(const World& world, std::int64_t frame);
 /// Appends one row per agent of the world's current state to `out`.
 void appendTrajectoryRows(const World& world, std::int64_t frame, bool with_behaviour,
                           std::string& out);
@@ -37,5 +40,15 @@ std::string formatTrajectoryRow(const TrajectoryRow& row, bool with_behaviour);
 /// >= 0 and |x|, |y| <= kMaxTrajectoryCoordinate.
 std::vector<TrajectoryRow> parseTrajectoryCsv(const std::string& text, const std::string& file);
 std::vector<TrajectoryRow> loadTrajectoryCsv(const std::string& path);
+
+/// The scene `original` started from recorded agent states (the rows of one frame, e.g.
+/// trajectoryRows() or a frame of a run's CSV): each row's agent keeps its id, type, goal,
+/// tolerance and preferred speed from `original` and takes the row's position, heading, signed
+/// speed and steering; obstacles, types, parameters, method, seed and time steps stay; agents
+/// without a row are left out; the duration becomes `duration` (s, > 0). Throws
+/// std::invalid_argument naming a row's agent id that `original` does not have.
+/// Used by `autorvo scene-from-run` and the editor's Edit > Start from the simulated state.
+Scene sceneFromState(const Scene& original, const std::vector<TrajectoryRow>& rows,
+                     double duration);
 
 }  // namespace arvo

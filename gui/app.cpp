@@ -179,6 +179,16 @@ struct App {
       saveTo("");
     }
   }
+  /// Edit > Start from the simulated state (Editor::startFromState).
+  void takeSimulatedState() {
+    try {
+      editor.startFromState(sim.world());
+      note("the scene now starts from the simulated state: Save As keeps it, Undo goes back");
+    } catch (const std::exception& e) {
+      note(std::string("cannot take the simulated state: ") + e.what());
+    }
+  }
+
   /// Runs an action that would lose unsaved changes, after asking.
   void guarded(Pending what) {
     if (editor.dirty()) {
@@ -556,6 +566,13 @@ struct App {
       if (ImGui::MenuItem("Duplicate", "Ctrl+D")) editor.duplicateSelected();
       if (ImGui::MenuItem("Delete", "Del")) editor.deleteSelected();
       if (ImGui::MenuItem("Agent types...", nullptr, show_types)) show_types = !show_types;
+      ImGui::Separator();
+      if (ImGui::MenuItem("Start from the simulated state", nullptr, false,
+                          sim.world().time() > 0.0 && sim.atLiveEnd()))
+        takeSimulatedState();
+      if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+        ImGui::SetTooltip("the agents as simulated now become the scene (t = 0); run or play to a "
+                          "moment first");
       ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("View")) {

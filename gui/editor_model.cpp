@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "autorvo/registry.hpp"
 #include "engine/io.hpp"
+#include "engine/trajectory_csv.hpp"
 
 namespace arvo::gui {
 
@@ -429,6 +431,20 @@ bool Editor::setBounds(Vec2 lo, Vec2 hi) {
 void Editor::setSceneParams(const ParamSet& params) {
   checkpoint("store parameters", "");
   scene_.params = params;
+  touched();
+}
+
+void Editor::startFromState(const World& world) {
+  const double t = world.time();
+  const double rest = scene_.duration - t;
+  const Scene next = sceneFromState(scene_, trajectoryRows(world, 0), rest > 0.0 ? rest : scene_.duration);
+  char label[64];
+  std::snprintf(label, sizeof label, "start from t = %.2f s", t);
+  checkpoint(label, "");
+  scene_.agents = next.agents;
+  scene_.duration = next.duration;
+  for (auto it = sel_agents_.begin(); it != sel_agents_.end();)
+    it = findAgent(*it) ? std::next(it) : sel_agents_.erase(it);
   touched();
 }
 

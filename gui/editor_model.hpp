@@ -122,6 +122,11 @@ class Editor {
   void editScene(const std::string& label, F&& fn, const std::string& merge = "");
   /// Stores parameter values in the scene (one undo step).
   void setSceneParams(const ParamSet& params);
+  /// Edit > Start from the simulated state: the agents as `world` has them now (positions,
+  /// headings, signed speeds, steering) become the document's, those no longer in the world
+  /// (removed at their goals) are dropped, the duration becomes what is left of it (unchanged
+  /// when nothing is). One undo step; the selection keeps the agents still there.
+  void startFromState(const World& world);
 
   /// Problems that would make the scene unloadable (re-parses the JSON), "" when valid.
   std::string validate() const;

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "engine/io.hpp"
@@ -36,7 +35,8 @@ namespace {
 double requireNumber(const nlohmann::json& run, const char* key, const std::string& file) {
   if (!run.contains(key) || !run[key].is_number() || !std::isfinite(run[key].get<double>()) ||
       !(run[key].get<double>() > 0.0))
-    inputError(file, std::string("/") + key, std::string("expected a number > 0 (the run's ") + key + ")");
+    inputError(file, std::string("/") + key,
+               std::string("expected a number > 0 (the run's ") + key + ")");
   return run[key].get<double>();
 }
 
@@ -68,13 +68,15 @@ int sceneFromRun(const SceneFromRunCommand& opt) {
   const double run_duration = requireNumber(run, "duration", run_json);
   std::vector<AgentType> base;
   const Scene original = loadRecordedScene(run, run_json, opt.run_dir, base);
-  Scene out = original;
-  out.params = ParamSet::defaults();
-  if (run.contains("params")) applyParamJson(run["params"].dump(), run_json + " (params)", out.params);
-  if (run.contains("method") && run["method"].is_string()) out.method = run["method"].get<std::string>();
-  if (run.contains("seed") && run["seed"].is_number_unsigned()) out.seed = run["seed"].get<std::uint64_t>();
-  out.dt = dt;
-  out.control_interval = control_interval;
+  // The scene as it ran: the run's method, seed, time steps and every parameter value.
+  Scene recorded = original;
+  recorded.params = ParamSet::defaults();
+  if (run.contains("params"))
+    applyParamJson(run["params"].dump(), run_json + " (params)", recorded.params);
+  if (run.contains("method") && run["method"].is_string()) recorded.method = run["method"].get<std::string>();
+  if (run.contains("seed") && run["seed"].is_number_unsigned()) recorded.seed = run["seed"].get<std::uint64_t>();
+  recorded.dt = dt;
+  recorded.control_interval = control_interval;
 
   // The state after a control step's integration is where the next decision starts from: only
   // such frames continue the run the way it went on (decisions hold between control steps).
@@ -95,35 +97,26 @@ int sceneFromRun(const SceneFromRunCommand& opt) {
     std::cerr << "autorvo: note: the run ends at t = " << last_frame * dt
               << " s; taking its last recorded control step\n";
 
-  std::map<AgentId, const AgentDef*> defs;
-  for (const AgentDef& a : original.agents) defs[a.id] = &a;
-  out.agents.clear();
-  int line = 1;  // the header
-  for (const TrajectoryRow& r : rows) {
-    ++line;
-    if (r.frame != frame) continue;
-    const auto it = defs.find(r.id);
-    if (it == defs.end())
-      inputError(csv_path, "", "agent " + std::to_string(r.id) + " is not in the scene " + original.path, line);
-    AgentDef a = *it->second;
-    a.position = {r.x, r.y};
-    a.heading = r.heading;
-    a.speed = r.speed;
-    a.steer = r.steer;
-    out.agents.push_back(a);
-  }
+  std::vector<TrajectoryRow> state;
+  for (const TrajectoryRow& r : rows)
+    if (r.frame == frame) state.push_back(r);
   const double t0 = static_cast<double>(frame) * dt;
-  out.duration = opt.duration ? *opt.duration : run_duration - t0;
-  if (!(out.duration > 0.0))
+  const double duration = opt.duration ? *opt.duration : run_duration - t0;
+  if (!(duration > 0.0))
     throw UsageError("the run ends at t = " + std::to_string(run_duration) +
                      " s: nothing is left after it (give --duration)");
+  Scene out;
+  try {
+    out = sceneFromState(recorded, state, duration);
+  } catch (const std::invalid_argument& e) {
+    inputError(csv_path, "", std::string(e.what()) + " " + original.path);
+  }
   char when[64];
   std::snprintf(when, sizeof when, "%.6g", t0);
   out.name = original.name + "-t" + when;
   out.description = "The state of the run " + opt.run_dir + " at t = " + when + " s (frame " +
                     std::to_string(frame) + ") of " + original.name +
                     " (autorvo scene-from-run). " + original.description;
-  out.path.clear();
 
   const std::string text = sceneToJson(out);
   parseScene(text, opt.out, base);  // a state the loader refuses is reported before writing

@@ -58,6 +58,34 @@ TEST_CASE("editor: placing an agent, undo and redo restore the scene exactly") {
   CHECK_THROWS(ed.addAgent("spaceship", {0, 0}));
 }
 
+TEST_CASE("editor: start from the simulated state, then undo back to the scene") {
+  Editor ed;
+  ed.open(scenePath("narrow-street.json"));
+  const std::string before = json(ed);
+  ed.selectAgent(6);  // a pedestrian that has crossed the street by t = 12 s
+  ed.selectAgent(1, true);
+  Simulation sim;
+  sim.load(ed.scene());
+  sim.run(360);  // 12 s
+  const World& w = sim.world();
+  REQUIRE(w.agents().size() < ed.scene().agents.size());  // some are at their goals
+  ed.startFromState(w);
+  CHECK(ed.scene().agents.size() == w.agents().size());
+  CHECK(ed.scene().duration == doctest::Approx(60.0 - 12.0));
+  CHECK(ed.selectedAgents() == std::set<AgentId>{1});
+  for (const Agent& a : w.agents()) {
+    const AgentDef* d = ed.findAgent(a.id);
+    REQUIRE(d);
+    CHECK(d->speed == a.state.v);
+    CHECK(d->steer == a.state.phi);
+    CHECK(d->goal == a.goal);
+  }
+  CHECK(ed.validate().empty());  // the state is a loadable scene (steer_deg, backing speeds)
+  CHECK(ed.undoLabel() == "start from t = 12.00 s");
+  REQUIRE(ed.undo());
+  CHECK(json(ed) == before);
+}
+
 TEST_CASE("editor: a drag is one undo step, and a new edit clears redo") {
   Editor ed;
   ed.open(scenePath("head-on.json"));

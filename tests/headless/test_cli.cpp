@@ -227,7 +227,7 @@ TEST_CASE("scene-from-run: the scene at t = 10 s continues the recorded run from
   std::map<std::pair<std::int64_t, arvo::AgentId>, const arvo::TrajectoryRow*> later;
   for (const arvo::TrajectoryRow& r : a)
     if (r.frame >= 300) later[{r.frame - 300, r.id}] = &r;
-  std::size_t compared = 0, moving = 0;
+  std::size_t compared = 0, steered = 0;
   double worst = 0.0;
   for (const arvo::TrajectoryRow& r : b) {
     const auto it = later.find({r.frame, r.id});
@@ -235,10 +235,10 @@ TEST_CASE("scene-from-run: the scene at t = 10 s continues the recorded run from
     worst = std::max({worst, std::abs(r.x - it->second->x), std::abs(r.y - it->second->y),
                       std::abs(r.speed - it->second->speed), std::abs(r.steer - it->second->steer)});
     ++compared;
-    if (r.frame == 0 && r.steer != 0.0) ++moving;
+    if (r.frame == 0 && r.steer != 0.0) ++steered;
   }
   CHECK(compared == later.size());  // the same agents, the same frames
-  CHECK(moving > 0);                // some wheels were turned at the cut: steer_deg carried them
+  CHECK(steered > 0);               // some wheels were turned at the cut: steer_deg carried them
   CHECK(worst < 1e-9);              // not bit-identical: the footprint centre round-trips in ulps
   CHECK(nlohmann::json::parse(slurp(second / "run.json"))["params"] ==
         nlohmann::json::parse(slurp(first / "run.json"))["params"]);

@@ -183,7 +183,7 @@ struct App {
   void takeSimulatedState() {
     try {
       editor.startFromState(sim.world());
-      note("the scene now starts from the simulated state: Save As keeps it, Undo goes back");
+      note("the scene now starts from the simulated state (untitled: Save asks for a file); Undo goes back");
     } catch (const std::exception& e) {
       note(std::string("cannot take the simulated state: ") + e.what());
     }

@@ -445,6 +445,7 @@ void Editor::startFromState(const World& world) {
   scene_.duration = next.duration;
   for (auto it = sel_agents_.begin(); it != sel_agents_.end();)
     it = findAgent(*it) ? std::next(it) : sel_agents_.erase(it);
+  path_.clear();  // a new document: Save must not overwrite the scene it was run from
   touched();
 }
 

@@ -125,7 +125,8 @@ class Editor {
   /// Edit > Start from the simulated state: the agents as `world` has them now (positions,
   /// headings, signed speeds, steering) become the document's, those no longer in the world
   /// (removed at their goals) are dropped, the duration becomes what is left of it (unchanged
-  /// when nothing is). One undo step; the selection keeps the agents still there.
+  /// when nothing is). One undo step; the selection keeps the agents still there. The document
+  /// becomes untitled, so Save asks for a new file instead of overwriting the original.
   void startFromState(const World& world);
 
   /// Problems that would make the scene unloadable (re-parses the JSON), "" when valid.

@@ -81,6 +81,7 @@ TEST_CASE("editor: start from the simulated state, then undo back to the scene")
     CHECK(d->goal == a.goal);
   }
   CHECK(ed.validate().empty());  // the state is a loadable scene (steer_deg, backing speeds)
+  CHECK(ed.path().empty());      // Save asks for a new name instead of overwriting the scene
   CHECK(ed.undoLabel() == "start from t = 12.00 s");
   REQUIRE(ed.undo());
   CHECK(json(ed) == before);

@@ -80,6 +80,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a fan space is free when wider than sigma x the agent's width"),
       realSpec("autorvo.kappa", p.kappa, 0, 10, "s",
                "look-ahead of the wait / speed-up prediction"),
+      realSpec("autorvo.detour_clearance", p.detour_clearance, 0, 5, "m",
+               "d° passes a fan space's boundary point at half the agent's width plus this "
+               "(0: the paper's half width)"),
       realSpec("autorvo.right_bias", p.right_bias, 0, 1, "rad",
                "keep-right bias: a detour gap left of the goal must be this much nearer to win"),
       boolSpec("autorvo.roadmap", p.roadmap,
@@ -220,6 +223,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.sigma = get("autorvo.sigma", p.sigma);
   p.kappa = get("autorvo.kappa", p.kappa);
   p.right_bias = get("autorvo.right_bias", p.right_bias);
+  p.detour_clearance = get("autorvo.detour_clearance", p.detour_clearance);
   p.wait_brake = getBool("autorvo.wait_brake", p.wait_brake);
   p.hold_level = getBool("autorvo.hold_level", p.hold_level);
   p.roadmap = getBool("autorvo.roadmap", p.roadmap);
@@ -727,6 +731,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   fan.range = range;
   fan.cut = goal_dist + wp.remaining;
   const double free_width = p.sigma * T.width;
+  // [choice, beyond the paper] The paper's d° passes a boundary point at half the agent's width:
+  // the body then grazes it, the filter keeps it off, and it creeps behind (narrow-street's
+  // standoff, docs/robustness.md). detour_clearance widens that line for h and the detours.
+  const double pass_width = T.width + 2.0 * p.detour_clearance;
   S.occ.clear();
   for (std::size_t k = 0; k < n_slots; ++k) {
     const Slot& s = S.slots[k];
@@ -740,7 +748,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   }
   buildFanGaps(fan, S.occ, free_width, S.gaps);
   const PreferredDirection pd =
-      choosePreferredDirection(fan, S.gaps, goal_rel, T.width, p.right_bias);
+      choosePreferredDirection(fan, S.gaps, goal_rel, pass_width, p.right_bias);
   const bool free_now = pd.goal_free;
   // An agent at its goal holds its heading.
   const double d_rel = A.reached_goal ? 0.0 : pd.rel;
@@ -896,7 +904,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_later);
   }
   buildFanGaps(fan, S.occ_later, free_width, S.gaps_later);
-  const bool free_later = goalDirectionFree(fan, S.gaps_later, goal_rel, T.width);
+  const bool free_later = goalDirectionFree(fan, S.gaps_later, goal_rel, pass_width);
   const bool waited = !A.reached_goal && !free_now && free_later;
   const bool sped_up = !A.reached_goal && free_now && !free_later && p.speedup != SpeedupRule::Off;
   if (waited) {

@@ -62,6 +62,8 @@ struct AutoRvoParams {
   double kappa = 1.0;            ///< s, look-ahead of the wait / speed-up rule
   double ped_fan_span = kPi / 2; ///< rad, pedestrians' fan half-angle
   double right_bias = 0.05;      ///< rad, a left detour gap must be this much nearer to win
+  /// m: d° passes a gap's boundary point at half the agent's width plus this (0: the paper)
+  double detour_clearance = 0.0;
   bool wait_brake = true;        ///< Wait samples only the lowest reachable speed ("stop")
   bool hold_level = true;        ///< inside a margin: allow samples that get no closer (beyond the paper)
   // Speed bounds.

@@ -1212,3 +1212,30 @@ TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of t
   CHECK(compared > 300);
   CHECK(lost > 0);
 }
+
+TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half width it does not") {
+  // docs/cases/narrow-street-standoff.json: two cars left nose to nose (1.3 m apart sideways)
+  // in an otherwise empty street, cut from narrow-street at t = 64 s. At the paper's half width
+  // d° grazes the other car, the filter keeps them apart and they follow each other back and
+  // forth (88 s and more); 0.6 m more and both pass in about 18 s.
+  registerAll();
+  for (const double clearance : {0.0, 0.6}) {
+    CAPTURE(clearance);
+    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/narrow-street-standoff.json",
+                            builtinTypes());
+    REQUIRE(scene.agents.size() == 2);
+    REQUIRE_FALSE(scene.params.set("autorvo.detour_clearance", clearance));
+    World w = makeWorld(scene, 1);
+    w.setMethod(makeMethod("autorvo"));
+    double closest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 750 && !w.agents().empty(); ++k) {  // 25 s
+      w.step();
+      closest = std::min(closest, minPairSeparation(w));
+    }
+    CHECK(closest > 0.0);
+    if (clearance > 0.0)
+      CHECK(w.agents().empty());  // both at their goals (removed there)
+    else
+      CHECK(w.agents().size() == 2);
+  }
+}

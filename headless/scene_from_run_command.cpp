@@ -23,11 +23,10 @@ namespace arvo::cli {
 namespace {
 
 [[noreturn]] void inputError(const std::string& file, const std::string& pointer,
-                             const std::string& message, int line = 0) {
+                             const std::string& message) {
   InputError e;
   e.file = file;
   e.pointer = pointer;
-  e.line = line;
   e.message = message;
   throw InputErrors({e});
 }
@@ -66,6 +65,9 @@ int sceneFromRun(const SceneFromRunCommand& opt) {
   const double dt = requireNumber(run, "dt", run_json);
   const double control_interval = requireNumber(run, "control_interval", run_json);
   const double run_duration = requireNumber(run, "duration", run_json);
+  const std::int64_t per_control = std::llround(control_interval / dt);
+  if (per_control < 1 || std::abs(per_control * dt - control_interval) > 1e-9 * control_interval)
+    inputError(run_json, "/control_interval", "expected a whole multiple of dt");
   std::vector<AgentType> base;
   const Scene original = loadRecordedScene(run, run_json, opt.run_dir, base);
   // The scene as it ran: the run's method, seed, time steps and every parameter value.
@@ -80,7 +82,6 @@ int sceneFromRun(const SceneFromRunCommand& opt) {
 
   // The state after a control step's integration is where the next decision starts from: only
   // such frames continue the run the way it went on (decisions hold between control steps).
-  const std::int64_t per_control = std::llround(control_interval / dt);
   const std::int64_t wanted = static_cast<std::int64_t>(std::floor(opt.at / dt + 1e-6));
   const std::vector<TrajectoryRow> rows = loadTrajectoryCsv(csv_path);
   std::int64_t frame = -1, last_frame = -1;

@@ -264,6 +264,12 @@ TEST_CASE("scene-from-run: a folder that is not a run, or a broken run.json, exi
   const CliResult negative = runCli("scene-from-run " + dir.string() + " --at 1 --out " + out.string());
   CHECK(negative.rc == 3);
   CHECK(negative.err.find("/dt") != std::string::npos);
+  {
+    std::ofstream(dir / "run.json") << R"({"dt": 0.1, "control_interval": 0.01, "duration": 5})";
+  }
+  const CliResult ratio = runCli("scene-from-run " + dir.string() + " --at 1 --out " + out.string());
+  CHECK(ratio.rc == 3);
+  CHECK(ratio.err.find("/control_interval") != std::string::npos);
   CHECK(runCli("scene-from-run " + dir.string() + " --at -1 --out " + out.string()).rc == 2);
   CHECK_FALSE(fs::exists(out));
   fs::remove_all(dir);

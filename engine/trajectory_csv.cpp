@@ -112,6 +112,10 @@ Scene sceneFromState(const Scene& original, const std::vector<TrajectoryRow>& ro
     if (it == original.agents.end())
       throw std::invalid_argument("agent " + std::to_string(r.id) + " (frame " +
                                   std::to_string(r.frame) + ") is not in the scene");
+    if (std::any_of(out.agents.begin(), out.agents.end(),
+                    [&](const AgentDef& a) { return a.id == r.id; }))
+      throw std::invalid_argument("agent " + std::to_string(r.id) + " has two rows in frame " +
+                                  std::to_string(r.frame));
     AgentDef a = *it;
     a.position = {r.x, r.y};
     a.heading = r.heading;

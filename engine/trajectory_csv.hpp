@@ -46,7 +46,8 @@ std::vector<TrajectoryRow> loadTrajectoryCsv(const std::string& path);
 /// tolerance and preferred speed from `original` and takes the row's position, heading, signed
 /// speed and steering; obstacles, types, parameters, method, seed and time steps stay; agents
 /// without a row are left out; the duration becomes `duration` (s, > 0). Throws
-/// std::invalid_argument naming a row's agent id that `original` does not have.
+/// std::invalid_argument naming a row's agent id that `original` does not have or that has two
+/// rows.
 /// Used by `autorvo scene-from-run` and the editor's Edit > Start from the simulated state.
 Scene sceneFromState(const Scene& original, const std::vector<TrajectoryRow>& rows,
                      double duration);

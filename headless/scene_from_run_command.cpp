@@ -120,7 +120,9 @@ int sceneFromRun(const SceneFromRunCommand& opt) {
                     " (autorvo scene-from-run). " + original.description;
 
   const std::string text = sceneToJson(out);
-  parseScene(text, opt.out, base);  // a state the loader refuses is reported before writing
+  // A state the loader refuses (e.g. a speed above a type's v_max after the assets changed) is
+  // reported against the CSV it came from, before anything is written.
+  parseScene(text, csv_path + " (frame " + std::to_string(frame) + " as a scene)", base);
   writeFileAtomic(opt.out, text);
   if (!opt.quiet)
     std::printf("scene-from-run: %s at t = %s s (frame %lld): %zu agents, %.6g s to run; wrote %s\n",

@@ -60,12 +60,16 @@ TEST_CASE("sceneFromState: a world rebuilt from its rows at a control step goes 
   CHECK(worst < 1e-9);  // ulps from the footprint-centre round trip, nothing more
 }
 
-TEST_CASE("sceneFromState: rows drop agents, an unknown id or a duration <= 0 is refused") {
+TEST_CASE("sceneFromState: rows drop agents; a repeated or unknown id or a duration <= 0 is refused") {
   const Scene scene = denseMix();
   World w = makeWorld(scene, 1);
   std::vector<TrajectoryRow> rows = trajectoryRows(w, 0);
   rows.erase(rows.begin());  // e.g. removed at its goal
   CHECK(sceneFromState(scene, rows, 1.0).agents.size() == scene.agents.size() - 1);
+  rows.push_back(rows.front());
+  CHECK_THROWS_WITH_AS(sceneFromState(scene, rows, 1.0), doctest::Contains("two rows"),
+                       std::invalid_argument);
+  rows.pop_back();
   rows.front().id = 9999;
   CHECK_THROWS_WITH_AS(sceneFromState(scene, rows, 1.0), doctest::Contains("agent 9999"),
                        std::invalid_argument);

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "autorvo/fan_space.hpp"
 #include "autorvo/inspection.hpp"
@@ -119,6 +120,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "half-angle of a pedestrian's fan spaces about its heading"),
       realSpec("autorvo.ped_escape_speed", p.ped_escape_speed, 0, 2.5, "m/s",
                "a walker whose preferred heading allows less takes the best sampled heading"),
+      boolSpec("autorvo.ped_step_back", p.ped_step_back,
+               "a walker none of whose moving samples passes the filter samples the whole "
+               "circle, moving only: it steps back or aside (off: it stands; beyond the paper)"),
       boolSpec("autorvo.reverse", p.reverse,
                "a boxed-in vehicle backs out (types with v_reverse > 0; beyond the paper)"),
       realSpec("autorvo.reverse_trigger", p.reverse_trigger, 0, 10, "m",
@@ -157,6 +161,14 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       boolSpec("autorvo.stand_unwind", p.stand_unwind,
                "a stopped vehicle that cannot move at its steering turns its wheels, standing, "
                "towards the nearest steering whose slow forward arc is clear (beyond the paper)"),
+      boolSpec("autorvo.contact_escape", p.contact_escape,
+               "a body within 2 cm blocks the free distance l only along motions that close on "
+               "it (off: it zeroes l in every direction, so agents in contact freeze; beyond the "
+               "paper)"),
+      boolSpec("autorvo.reverse_unwind", p.reverse_unwind,
+               "a stopped vehicle backing out with no room behind at phi° turns its wheels, "
+               "standing, towards the nearest steering whose backward arc has room (beyond the "
+               "paper)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -242,6 +254,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.ped_heading_span = get("autorvo.ped_heading_span", p.ped_heading_span);
   p.ped_fan_span = std::clamp(get("autorvo.ped_fan_span", p.ped_fan_span), 1e-3, kPi / 2);
   p.ped_escape_speed = get("autorvo.ped_escape_speed", p.ped_escape_speed);
+  p.ped_step_back = getBool("autorvo.ped_step_back", p.ped_step_back);
   p.reverse = getBool("autorvo.reverse", p.reverse);
   p.reverse_trigger = get("autorvo.reverse_trigger", p.reverse_trigger);
   p.reverse_resume = get("autorvo.reverse_resume", p.reverse_resume);
@@ -256,6 +269,8 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
   p.yield_pass_range = get("autorvo.yield_pass_range", p.yield_pass_range);
   p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
+  p.contact_escape = getBool("autorvo.contact_escape", p.contact_escape);
+  p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
@@ -793,11 +808,36 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   }
 
   // ---- 4. Speed bounds. l = free distance of the whole shape along a direction.
+  // [choice, beyond the paper] Contact escape: a body within kContactRange now (touching, or
+  // a few mm inside after an emergency) gives l = 0 in every direction, so every speed limit is
+  // 0 and both stand for good (two vehicles 72 s nose to side on dense-200). With contact_escape
+  // such a body blocks only motions that close on it; the filter still keeps every separation.
+  constexpr double kContactRange = 0.02;  // m
+  auto touching = [&](const Slot& s) { return p.contact_escape && s.sep_now < kContactRange; };
   auto freeDistance = [&](const PlacedShape& shape, Vec2 dir) {
     double best = range;
+    std::optional<PlacedShape> shifted;  // `shape` 1 cm along dir, made when first needed
     for (const Slot& s : S.slots) {
       const PlacedShape& other = s.obstacle ? (*oedges)[static_cast<std::size_t>(s.index)]
                                             : (*snap.shapes)[static_cast<std::size_t>(s.index)];
+      if (touching(s)) {
+        if (!shifted) {
+          shifted = shape;
+          const Vec2 step = dir * 0.01;
+          for (Tuple& t : shifted->tuples) {
+            t.a.c = t.a.c + step;
+            t.b.c = t.b.c + step;
+          }
+          shifted->bound.c = shifted->bound.c + step;
+        }
+        const double after =
+            s.obstacle ? shapePolygonSignedDistance(*shifted, (*snap.obstacles)[static_cast<std::size_t>(s.index)])
+                       : shapeSeparation(*shifted, other);
+        const double before =
+            s.obstacle ? shapePolygonSignedDistance(shape, (*snap.obstacles)[static_cast<std::size_t>(s.index)])
+                       : shapeSeparation(shape, other);
+        if (after >= before - 1e-6) continue;  // not closing on it (apart, or sliding along)
+      }
       best = std::min(best, rayDistance(shape, other, dir, best, S.mink));
     }
     return best;
@@ -842,12 +882,15 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
         const Slot& sl = S.slots[n];
         const std::size_t k = static_cast<std::size_t>(sl.index);
         const FastShape& other = sl.obstacle ? (*ofast)[k] : S.future_fast[n * stride];
-        if (fastNorm(S.probe.bound.c - other.bound.c) - S.probe.bound.r - other.bound.r >= clear)
+        // A body in contact now counts by how much closer it gets (kContactRange to spare).
+        const double offset = touching(sl) ? kContactRange - sl.sep_now : 0.0;
+        if (fastNorm(S.probe.bound.c - other.bound.c) - S.probe.bound.r - other.bound.r +
+                offset >= clear)
           continue;
         // A lower bound beyond 1 m only shortens the step: still conservative.
-        clear = std::min(clear, sl.obstacle
-                                    ? fastPolygonSeparation(S.probe, other, (*snap.obstacles)[k], 1.0)
-                                    : fastSeparation(S.probe, other, 1.0));
+        clear = std::min(clear, offset + (sl.obstacle ? fastPolygonSeparation(
+                                                            S.probe, other, (*snap.obstacles)[k], 1.0)
+                                                      : fastSeparation(S.probe, other, 1.0)));
       }
       if (clear <= 0.0) return s_safe;  // a forced minimum step went in: back off
       if (clear <= 0.01) return s;
@@ -1037,6 +1080,30 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   if (reversing) {
     v_pref = -p.reverse_speed_factor * T.v_reverse;
     phi_pref = -std::clamp(goal_rel, -T.phi_max, T.phi_max);
+    // [choice, beyond the paper] Backing out at full lock into a walker or a wall behind, with
+    // the nose against a body, left every sample speed-limited to 0: a car stood 88 s at the
+    // bottleneck's wall end. Standing, the wheels may turn anywhere, so phi° becomes the
+    // steering nearest the goal's lock whose backward arc has room (else the roomiest); backing,
+    // the same keeps it off the lock that has none.
+    const double need = p.reverse_stop_margin + 0.2;
+    if (p.reverse_unwind && arcFreeDistance(phi_pref, -1.0) < need) {
+      const int n_probe = std::max(2, p.grid_phi);
+      double best_gap = kInf, best_room = arcFreeDistance(phi_pref, -1.0), roomiest = phi_pref;
+      double nearest = kNaN;
+      for (int j = 0; j < n_probe; ++j) {
+        const double phi = -T.phi_max + 2.0 * T.phi_max * j / (n_probe - 1);
+        const double room = arcFreeDistance(phi, -1.0);
+        if (room >= need && std::abs(phi - phi_pref) < best_gap) {
+          best_gap = std::abs(phi - phi_pref);
+          nearest = phi;
+        }
+        if (room > best_room) {
+          best_room = room;
+          roomiest = phi;
+        }
+      }
+      phi_pref = std::isnan(nearest) ? roomiest : nearest;
+    }
   }
 
   // ---- 6. Sampling box T x S, the grid, (v°, phi°) and (v_min, phi').
@@ -1484,6 +1551,60 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     feasible_count = filterAndScore(false, true);
   }
 
+  // [choice, beyond the paper] Stepping back: the walker's window is theta° +- 90 degrees, so
+  // one pinned against a car across it (a wall or another agent beside) can only stand, and
+  // the car boxed in behind it waits for it: both stood 80 s at the bottleneck's wall end. When
+  // no moving sample passes, the walker samples the whole circle (moving samples only, the grid
+  // turned by half a column off theta°) and keeps the result if one of them passes.
+  bool stepped_back = false;
+  auto movingFeasible = [&] {
+    for (const Candidate& c : S.cands)
+      if (c.feasible && c.v > 1e-9) return true;
+    return false;
+  };
+  if (ped && p.ped_step_back && !waited && !A.reached_goal && v_pref > 0.0 && speed_w.hi > 0.0 &&
+      !movingFeasible()) {
+    const std::vector<Candidate> kept = S.cands;
+    const std::vector<double> kept_limit = S.column_limit;
+    const bool kept_relaxed = relaxed;
+    const int kept_count = feasible_count;
+    S.cands.clear();
+    for (int iv = 0; iv < nv; ++iv) {
+      const double v = gridValue(speed_w, iv, nv);
+      if (!(v > 1e-9)) continue;
+      for (int ic = 0; ic < nc; ++ic) {
+        Candidate c;
+        c.v = v;
+        c.steer = wrapAngle(theta_pref + 2.0 * kPi * (ic + 0.5) / nc - kPi);
+        c.column = ic;
+        S.cands.push_back(c);
+      }
+    }
+    for (int col = 0; col < nc; ++col) {
+      const double heading = wrapAngle(theta_pref + 2.0 * kPi * (col + 0.5) / nc - kPi);
+      S.column_limit[static_cast<std::size_t>(col)] = std::min(
+          brakingSpeedLimit(pedFreeDistance(heading), p.reaction_time, p.gravity, p.mu), v_max3);
+    }
+    relaxed = false;
+    feasible_count = filterAndScore(true, false);
+    if (feasible_count == 0 && p.prediction_buffer > 0.0) {
+      relaxed = true;
+      feasible_count = filterAndScore(false, false);
+    }
+    if (feasible_count == 0 && p.hold_level) {
+      relaxed = true;
+      feasible_count = filterAndScore(false, true);
+    }
+    if (feasible_count > 0) {
+      stepped_back = true;
+    } else {
+      S.cands = kept;
+      S.column_limit = kept_limit;
+      relaxed = kept_relaxed;
+      feasible_count = kept_count;
+    }
+  }
+
   int chosen = -1;
   bool fallback = false;
   if (feasible_count > 0) {
@@ -1647,6 +1768,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.path_remaining = wp.remaining;
     r.orbit_breaker = orbiting;
     r.reversing = reversing;
+    r.stepped_back = stepped_back;
     r.yields_to = yields_to;
     r.standoff_held = next.held;
     r.unwind_steer = unwind_target;

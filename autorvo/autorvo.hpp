@@ -62,8 +62,9 @@ struct AutoRvoParams {
   double kappa = 1.0;            ///< s, look-ahead of the wait / speed-up rule
   double ped_fan_span = kPi / 2; ///< rad, pedestrians' fan half-angle
   double right_bias = 0.05;      ///< rad, a left detour gap must be this much nearer to win
-  /// m: d° passes a gap's boundary point at half the agent's width plus this (0: the paper)
-  double detour_clearance = 0.0;
+  /// m: d° passes a gap's boundary point at half the agent's width plus this (0: the paper;
+  /// 0.6 since 2026-12-20, docs/robustness.md)
+  double detour_clearance = 0.6;
   bool wait_brake = true;        ///< Wait samples only the lowest reachable speed ("stop")
   bool hold_level = true;        ///< inside a margin: allow samples that get no closer (beyond the paper)
   // Speed bounds.
@@ -83,6 +84,9 @@ struct AutoRvoParams {
   double ped_heading_span = kPi / 2;  ///< rad, pedestrians sample theta° +- this
   /// m/s: a walker whose v_max(theta°) is below this takes the best sampled heading instead
   double ped_escape_speed = 0.1;
+  /// A walker whose every moving sample fails the filter samples the whole circle, moving
+  /// samples only (it steps back or aside; off: it stands within its +-ped_heading_span).
+  bool ped_step_back = false;
   // Backing out of a jam (beyond the paper; vehicles whose type has v_reverse > 0).
   bool reverse = true;              ///< a boxed-in vehicle may reverse
   double reverse_trigger = 0.6;     ///< m: stopped and no sampled arc has more free road: reverse
@@ -101,6 +105,12 @@ struct AutoRvoParams {
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;
+  /// A body already within contact_escape_range of this one blocks the free distance l only
+  /// along motions that bring them closer (off: it zeroes l of every motion).
+  bool contact_escape = true;
+  /// A stopped vehicle that backs out but has no room behind at phi° turns its wheels, standing,
+  /// towards the nearest steering whose backward arc has room (off: it keeps full lock).
+  bool reverse_unwind = true;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
   bool predict_braking = false;

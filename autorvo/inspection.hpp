@@ -98,6 +98,7 @@ struct Inspection {
   bool waited = false;    ///< h blocked now, free after kappa: v° = 0
   bool sped_up = false;   ///< h free now, blocked after kappa: speed-up rule applied
   bool escaped = false;   ///< walker: theta° was blocked, the best sampled heading replaced it
+  bool stepped_back = false;  ///< walker: no moving sample passed, the whole circle was sampled
 
   // Step 6: sampling box.
   Window speed_window;  ///< T (m/s)

@@ -208,7 +208,12 @@ TEST_CASE("pure pursuit law: hand values, saturation and a target behind") {
 }
 
 TEST_CASE("obstacle agent dead ahead: d° rotates into the right-hand gap at the stated angle") {
+  // The paper's line passes the tangent point at half the car's width (detour_clearance 0);
+  // the default adds the clearance to that half width.
+  for (const double clearance : {0.0, 0.6}) {
+  CAPTURE(clearance);
   Fixture f;
+  f.set("autorvo.detour_clearance", clearance);
   // Car with p_f at the origin, heading +x; a 1 m disc 5 m ahead; goal far ahead.
   f.types[kPillar] = pillarType(1.0);
   const std::size_t car = f.add(kCar, {-2.7, 0}, 0.0, 0.0, {100, 0});
@@ -223,17 +228,25 @@ TEST_CASE("obstacle agent dead ahead: d° rotates into the right-hand gap at the
   CHECK_FALSE(ins.goal_free_now);
   CHECK(ins.detour);
   CHECK(ins.chosen_gap == 0);
-  const double expected = -std::asin(0.2) - std::asin(0.9 / std::sqrt(24.0));
+  // Never past the gap's bisector (at 0.6 m the bisector binds: 1.5 / sqrt(24) turns farther).
+  const double bisector = 0.5 * (ins.gaps[0].lo + ins.gaps[0].hi);
+  const double expected =
+      std::max(-std::asin(0.2) - std::asin((0.9 + clearance) / std::sqrt(24.0)), bisector);
+  CHECK((clearance == 0.0) == (expected > bisector));
   CHECK(ins.preferred_direction == doctest::Approx(expected));
   // phi° by pure pursuit with l_d = l_min = 2 L: atan(sin(alpha)).
   CHECK(ins.preferred_steer == doctest::Approx(std::atan(std::sin(expected))));
   CHECK(ins.behaviour == Behaviour::Right);
   CHECK(d.behaviour == Behaviour::Right);
   CHECK(d.controls.u_phi < 0.0);
+  }
 }
 
 TEST_CASE("goal direction free: d° = h; nothing free: d° = h") {
   Fixture f;
+  // h passes the disc 1.06 m off: room for half the car's width (the paper), not for the
+  // default 0.6 m clearance on top (that case detours, see the test above).
+  f.set("autorvo.detour_clearance", 0.0);
   f.types[kPillar] = pillarType(1.0);
   const Vec2 goal = unitFromAngle(0.4) * 80.0;  // direction 0.4 rad from the apex (origin)
   const std::size_t car = f.add(kCar, {-2.7, 0}, 0.0, 0.0, goal);
@@ -1082,25 +1095,38 @@ TEST_CASE("two cars nose to nose in a corridor: only the higher id backs out, th
 }
 
 TEST_CASE("with yield_pass_range the car with priority passes beside the one backing out") {
-  // Default off (it cost goals on dense-200). Without it the car with priority follows the one
-  // backing out down the corridor instead of passing it, and the latter never gets through.
-  for (const double pass_range : {4.0, 0.0}) {
+  // Default off (it cost goals on dense-200). Without it, at the paper's detour line (clearance
+  // 0) the car with priority follows the one backing out down the corridor instead of passing
+  // it, and the latter never gets through; at the default detour_clearance both get through,
+  // later than with the passing rule.
+  struct Setting {
+    double pass_range, clearance;
+  };
+  ensureParams();
+  const double default_clearance = ParamSet::defaults().get("autorvo.detour_clearance");
+  REQUIRE(default_clearance > 0.0);
+  for (const Setting st : {Setting{4.0, default_clearance}, Setting{0.0, 0.0},
+                           Setting{0.0, default_clearance}}) {
     NoseToNose nn(true, 4.5);  // a 9 m corridor
     ParamSet params = nn.world.params();
-    REQUIRE_FALSE(params.set("autorvo.yield_pass_range", pass_range));
+    REQUIRE_FALSE(params.set("autorvo.yield_pass_range", st.pass_range));
+    REQUIRE_FALSE(params.set("autorvo.detour_clearance", st.clearance));
     nn.world.setParams(params);
     const NoseToNoseRun r = runNoseToNose(nn);
-    MESSAGE("yield_pass_range " << pass_range << ": at goal " << r.at_goal[0] << r.at_goal[1]
-                                << " after " << r.seconds << " s");
+    MESSAGE("yield_pass_range " << st.pass_range << ", detour_clearance " << st.clearance
+                                << ": at goal " << r.at_goal[0] << r.at_goal[1] << " after "
+                                << r.seconds << " s");
     CHECK(r.min_sep > 0.05);
     CHECK(r.min_obstacle > 0.0);
     CHECK_FALSE(r.both_backing);
     CHECK(r.at_goal[0]);
-    if (pass_range > 0.0) {
+    if (st.pass_range > 0.0) {
       CHECK(r.at_goal[1]);
       CHECK(r.seconds < 30.0);
-    } else {
+    } else if (st.clearance == 0.0) {
       CHECK_FALSE(r.at_goal[1]);
+    } else {
+      CHECK(r.at_goal[1]);
     }
   }
 }
@@ -1237,5 +1263,77 @@ TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half 
       CHECK(w.agents().empty());  // both at their goals (removed there)
     else
       CHECK(w.agents().size() == 2);
+  }
+}
+
+TEST_CASE("contact_escape: two cars 5 mm into each other side by side drive off; without it they freeze") {
+  // After an emergency two bodies can end a few mm inside each other (dense-200: a tricycle and
+  // a car stood 72 s that way). The free distance l then was 0 in every direction, every speed
+  // limit 0, and the only sample left was standing. With contact_escape a body in contact
+  // blocks only motions that close on it, and the filter still keeps every separation.
+  ensureParams();
+  for (const bool escape : {false, true}) {
+    CAPTURE(escape);
+    ParamSet p = ParamSet::defaults();
+    REQUIRE_FALSE(p.set("autorvo.contact_escape", escape ? 1.0 : 0.0));
+    World w(WorldConfig{}, {carType()}, p);
+    for (const double y : {0.0, 1.795}) {  // widths 1.8 m: 5 mm overlap
+      AgentDef a;
+      a.type = "car";
+      a.position = {0.0, y};
+      a.heading = 0.0;
+      a.goal = {40.0, y};
+      w.addAgent(a);
+    }
+    w.setMethod(makeAutoRvo());
+    const double sep0 = shapeSeparation(w.shapes()[0], w.shapes()[1]);
+    REQUIRE(sep0 < 0.0);
+    REQUIRE(sep0 > -0.01);
+    double closest = sep0, travelled = 0.0;
+    for (int k = 0; k < 30 * 10; ++k) {
+      w.step();
+      if (w.agents().size() < 2) break;
+      closest = std::min(closest, shapeSeparation(w.shapes()[0], w.shapes()[1]));
+      travelled = std::min(w.agents()[0].state.p.x, w.agents()[1].state.p.x);
+    }
+    if (escape) {
+      CHECK(travelled > 10.0);         // both on their way
+      CHECK(closest >= sep0 - 1e-3);  // and never deeper into each other
+    } else {
+      CHECK(travelled < 0.1);          // both stand
+    }
+  }
+}
+
+TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps back; all five get through") {
+  // docs/cases/bottleneck-wall-end.json: a car stopped with its nose at the wall end and its
+  // wheels at full lock, a walker pinned behind it, three riders beside. The car's backward arc
+  // at full lock has no room (reverse_unwind finds a steering that has), and the walker's
+  // +-90 degree window holds only the car and the riders (ped_step_back samples the circle).
+  // Each rule alone leaves agents standing; with both every agent reaches its goal.
+  registerAll();
+  struct Setting {
+    bool unwind, step_back;
+  };
+  for (const Setting s : {Setting{false, true}, Setting{true, false}, Setting{true, true}}) {
+    CAPTURE(s.unwind);
+    CAPTURE(s.step_back);
+    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/bottleneck-wall-end.json",
+                            builtinTypes());
+    REQUIRE(scene.agents.size() == 5);
+    REQUIRE_FALSE(scene.params.set("autorvo.reverse_unwind", s.unwind ? 1.0 : 0.0));
+    REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", s.step_back ? 1.0 : 0.0));
+    World w = makeWorld(scene, 1);
+    w.setMethod(makeMethod("autorvo"));
+    double closest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 30 * 60 && !w.agents().empty(); ++k) {
+      w.step();
+      closest = std::min(closest, minPairSeparation(w));
+    }
+    CHECK(closest > 0.0);
+    if (s.unwind && s.step_back)
+      CHECK(w.agents().empty());  // all at their goals (removed there)
+    else
+      CHECK(w.agents().size() >= 2);
   }
 }

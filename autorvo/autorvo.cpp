@@ -810,7 +810,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // ---- 4. Speed bounds. l = free distance of the whole shape along a direction.
   // [choice, beyond the paper] Contact escape: a body within kContactRange now (touching, or
   // a few mm inside after an emergency) gives l = 0 in every direction, so every speed limit is
-  // 0 and both stand for good (two vehicles 72 s nose to side on dense-200). With contact_escape
+  // 0 and both stand for good (a tricycle and a car, 72 s on dense-200). With contact_escape
   // such a body blocks only motions that close on it; the filter still keeps every separation.
   constexpr double kContactRange = 0.02;  // m
   auto touching = [&](const Slot& s) { return p.contact_escape && s.sep_now < kContactRange; };

@@ -1537,19 +1537,24 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   };
 
   // Level 1: margin plus prediction buffer. Level 2 (relaxed): the margin only, so the buffer
-  // stays a soft requirement. Level 2b (hold, below). Level 3 (fallback): the safest sample.
+  // stays a soft requirement. Level 2b (hold): an agent already inside some margin keeps every
+  // separation at least where it is, and the cost still chooses; this lets it slide or back
+  // away instead of freezing. Level 3 (fallback, below): the safest sample.
+  auto filterLevels = [&](bool& relaxed_out) {
+    relaxed_out = false;
+    int count = filterAndScore(true, false);
+    if (count == 0 && p.prediction_buffer > 0.0) {
+      relaxed_out = true;
+      count = filterAndScore(false, false);
+    }
+    if (count == 0 && p.hold_level) {
+      relaxed_out = true;
+      count = filterAndScore(false, true);
+    }
+    return count;
+  };
   bool relaxed = false;
-  int feasible_count = filterAndScore(true, false);
-  if (feasible_count == 0 && p.prediction_buffer > 0.0) {
-    relaxed = true;
-    feasible_count = filterAndScore(false, false);
-  }
-  // Level 2b (hold): an agent already inside some margin keeps every separation at least where
-  // it is, and the cost still chooses; this lets it slide or back away instead of freezing.
-  if (feasible_count == 0 && p.hold_level) {
-    relaxed = true;
-    feasible_count = filterAndScore(false, true);
-  }
+  int feasible_count = filterLevels(relaxed);
 
   // [choice, beyond the paper] Stepping back: the walker's window is theta° +- 90 degrees, so
   // one pinned against a car across it (a wall or another agent beside) can only stand, and
@@ -1585,16 +1590,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       S.column_limit[static_cast<std::size_t>(col)] = std::min(
           brakingSpeedLimit(pedFreeDistance(heading), p.reaction_time, p.gravity, p.mu), v_max3);
     }
-    relaxed = false;
-    feasible_count = filterAndScore(true, false);
-    if (feasible_count == 0 && p.prediction_buffer > 0.0) {
-      relaxed = true;
-      feasible_count = filterAndScore(false, false);
-    }
-    if (feasible_count == 0 && p.hold_level) {
-      relaxed = true;
-      feasible_count = filterAndScore(false, true);
-    }
+    feasible_count = filterLevels(relaxed);
     if (feasible_count > 0) {
       stepped_back = true;
     } else {

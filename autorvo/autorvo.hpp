@@ -105,11 +105,11 @@ struct AutoRvoParams {
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;
-  /// A body already within contact_escape_range of this one blocks the free distance l only
-  /// along motions that bring them closer (off: it zeroes l of every motion).
+  /// A body already within 2 cm of this one (kContactRange in autorvo.cpp) blocks the free
+  /// distance l only along motions that bring them closer (off: it zeroes l of every motion).
   bool contact_escape = true;
-  /// A stopped vehicle that backs out but has no room behind at phi° turns its wheels, standing,
-  /// towards the nearest steering whose backward arc has room (off: it keeps full lock).
+  /// A vehicle backing out with no room behind at phi° takes the nearest steering whose
+  /// backward arc has room as phi° (standing, it turns its wheels there; off: the goal's lock).
   bool reverse_unwind = true;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).

@@ -169,6 +169,10 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a stopped vehicle backing out with no room behind at phi° turns its wheels, "
                "standing, towards the nearest steering whose backward arc has room (beyond the "
                "paper)"),
+      boolSpec("autorvo.reverse_static", p.reverse_static,
+               "a vehicle stopped (or backing) whose arc at phi° meets an obstacle or an agent "
+               "parked at its goal within reverse_trigger (reverse_resume) backs out, even when "
+               "another steering has room (beyond the paper)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -271,6 +275,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
   p.contact_escape = getBool("autorvo.contact_escape", p.contact_escape);
   p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
+  p.reverse_static = getBool("autorvo.reverse_static", p.reverse_static);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
@@ -865,8 +870,14 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   };
   std::array<ArcMemo, 48> arc_memo;
   std::size_t arc_memo_size = 0;
-  auto arcFreeDistanceUncached = [&](double phi, double direction) {
-    if (!p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9) {
+  // static_only: count only bodies that will not move (obstacles, agents parked at their goal).
+  auto isStatic = [&](const Slot& sl) {
+    if (sl.obstacle) return true;
+    const Agent& B = (*snap.agents)[static_cast<std::size_t>(sl.index)];
+    return B.reached_goal && std::abs(sl.state.v) < 0.05;
+  };
+  auto arcFreeDistanceUncached = [&](double phi, double direction, bool static_only = false) {
+    if (!static_only && (!p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9)) {
       if (direction > 0.0) return l_now;
       if (l_back_now < 0.0) l_back_now = freeDistance(my_shape, -unitFromAngle(s0.theta));
       return l_back_now;
@@ -880,6 +891,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       double clear = range;
       for (std::size_t n = 0; n < S.slots.size(); ++n) {
         const Slot& sl = S.slots[n];
+        if (static_only && !isStatic(sl)) continue;
         const std::size_t k = static_cast<std::size_t>(sl.index);
         const FastShape& other = sl.obstacle ? (*ofast)[k] : S.future_fast[n * stride];
         // A body in contact now counts by how much closer it gets (kContactRange to spare).
@@ -1064,6 +1076,24 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       double room = 0.0;
       for (int k = 0; k < 5; ++k) room = std::max(room, arcFreeDistance(gridValue(sw, k, 5)));
       reversing = room < (stopped ? p.reverse_trigger : p.reverse_resume);
+      // [choice, beyond the paper] Nose against a body that never moves: another steering
+      // with room keeps the rule above from firing, yet the cost rates standing best when
+      // every such arc leads away from the goal (traffic-2: a car stood 32 s against a
+      // tricycle parked at its goal). The arc of phi° counted against obstacles and parked
+      // agents only decides; backing goes on until that arc has reverse_resume of road.
+      // While backing, the steering that started it is the one checked (phi° itself may flip
+      // between the goal and a detour as the pose changes).
+      if (p.reverse_static) {
+        const bool remembered = backing && !std::isnan(A.memory.back_steer);
+        const double steer = remembered ? A.memory.back_steer : phi_pref;
+        if (remembered || (stopped && !reversing)) {
+          if (arcFreeDistanceUncached(steer, 1.0, true) <
+              (stopped ? p.reverse_trigger : p.reverse_resume)) {
+            reversing = true;
+            next.back_steer = steer;
+          }
+        }
+      }
       const Agent* B = opp >= 0 ? &(*snap.agents)[static_cast<std::size_t>(opp)] : nullptr;
       if (B != nullptr && A.id < B->id) {
         next.held = A.memory.held + tau;  // time spent in this standoff
@@ -1075,6 +1105,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
           yields_to = B->id;
         }
       }
+      if (!reversing) next.back_steer = kNaN;
     }
   }
   if (reversing) {

@@ -111,6 +111,10 @@ struct AutoRvoParams {
   /// A vehicle backing out with no room behind at phi° takes the nearest steering whose
   /// backward arc has room as phi° (standing, it turns its wheels there; off: the goal's lock).
   bool reverse_unwind = true;
+  /// A stopped vehicle whose arc at phi° meets an obstacle or an agent parked at its goal
+  /// within reverse_trigger backs out (until that arc has reverse_resume), even when another
+  /// steering has room (off: only a vehicle with no roomy arc at all reverses).
+  bool reverse_static = true;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
   bool predict_braking = false;

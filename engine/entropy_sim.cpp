@@ -128,6 +128,7 @@ void SimulatorTransition::initAux(std::size_t agent, int k, const double* mean,
   aux[kAuxReached] = norm(c - def.goal) <= def.goal_tolerance ? 1.0 : 0.0;
   for (int i = 0; i < 4; ++i) aux[kAuxEmitX + i] = mean[i];
   aux[kAuxHeld] = 0.0;
+  aux[kAuxBackSteer] = AgentMemory{}.back_steer;
 }
 
 void SimulatorTransition::step(int, const std::vector<int>& agents, const double* x,
@@ -180,6 +181,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     // The method's memory belongs to the member: the world is shared by all members.
     AgentMemory memory;
     memory.held = m[kAuxHeld];
+    memory.back_steer = m[kAuxBackSteer];
     world.setAgentDynamics(sh.defs[a].id, st, u, m[kAuxReached] > 0.5, memory);
   }
   for (int i = 0; i < sh.options.substeps; ++i) world.step();
@@ -203,6 +205,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     m[kAuxHeadingCmd] = ag.last_controls.heading;
     m[kAuxReached] = ag.reached_goal ? 1.0 : 0.0;
     m[kAuxHeld] = ag.memory.held;
+    m[kAuxBackSteer] = ag.memory.back_steer;
     for (int j = 0; j < 4; ++j) m[kAuxEmitX + j] = s[j];
   }
 }

@@ -41,6 +41,7 @@ enum SimulatorAux : int {
   kAuxTheta = 0, kAuxSpeed, kAuxPhi, kAuxThrottle, kAuxSteer, kAuxHeadingCmd, kAuxReached,
   kAuxEmitX, kAuxEmitY, kAuxEmitVx, kAuxEmitVy,
   kAuxHeld,  ///< the method's per-agent memory (AgentMemory::held, s): part of each member's state
+  kAuxBackSteer,  ///< AgentMemory::back_steer (rad, NaN: none), the same
   kAuxCount
 };
 

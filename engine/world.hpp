@@ -2,6 +2,7 @@
 // then integrate), and the Method interface navigation methods implement.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -44,6 +45,9 @@ struct AgentDef {
 /// state here (docs/autorvo-method.md, "Backing out of a jam").
 struct AgentMemory {
   double held = 0.0;        ///< s waited in a head-on standoff for the other to back out
+  /// rad: the forward steering whose arc a parked body blocked when this vehicle began backing
+  /// out (autorvo.reverse_static); it backs until that arc is clear. NaN: not backing for that.
+  double back_steer = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One agent as the world stores it. The type is a resolved copy (scene overrides applied).

@@ -1337,3 +1337,38 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
       CHECK(w.agents().size() >= 2);
   }
 }
+
+TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal backs out and arrives") {
+  // docs/cases/parked-tricycle.json (cut from traffic-2): the car's goal is 95 degrees to its
+  // left behind the parked tricycle. The forward arcs that have room lead away from the goal, so
+  // the backing-out rule of "no roomy arc" never fires and standing rates best (the car stood
+  // 32 s). With reverse_static it backs out (three-point turn) and reaches its goal.
+  registerAll();
+  for (const bool on : {false, true}) {
+    CAPTURE(on);
+    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/parked-tricycle.json",
+                            builtinTypes());
+    REQUIRE(scene.agents.size() == 2);
+    REQUIRE_FALSE(scene.params.set("autorvo.reverse_static", on ? 1.0 : 0.0));
+    World w = makeWorld(scene, 1);
+    w.setMethod(makeMethod("autorvo"));
+    const Vec2 start = w.agents()[0].state.p;
+    double closest = std::numeric_limits<double>::infinity(), moved = 0.0;
+    bool backed = false;
+    for (int k = 0; k < 30 * 30; ++k) {
+      w.step();
+      closest = std::min(closest, minPairSeparation(w));
+      moved = std::max(moved, norm(w.agents()[0].state.p - start));
+      backed = backed || w.agents()[0].state.v < -0.3;
+    }
+    CHECK(closest > 0.0);
+    CHECK(w.agents()[1].reached_goal);  // the tricycle stays parked
+    if (on) {
+      CHECK(backed);
+      CHECK(w.agents()[0].reached_goal);
+    } else {
+      CHECK_FALSE(w.agents()[0].reached_goal);
+      CHECK(moved < 2.0);  // it rocks where it stopped, 12 m from its goal
+    }
+  }
+}

@@ -569,6 +569,7 @@ void readWorld(const World& w, std::vector<double>& x, std::vector<double>& aux)
     m[kAuxReached] = a.reached_goal ? 1.0 : 0.0;
     for (int i = 0; i < 4; ++i) m[kAuxEmitX + i] = s[i];
     m[kAuxHeld] = a.memory.held;
+    m[kAuxBackSteer] = a.memory.back_steer;
     aux.insert(aux.end(), m, m + kAuxCount);
   }
 }

@@ -7,6 +7,7 @@
 #include "engine/roadmap.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -60,6 +61,7 @@ ParamSpec choiceSpec(const char* name, int def, std::vector<std::string> choices
 const std::vector<std::string> kSamplingRanges = {"current", "literal"};
 const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
 const std::vector<std::string> kFreeDistances = {"arc", "heading"};
+const std::vector<std::string> kPredictDecel = {"off", "soft", "hard"};
 
 }  // namespace
 
@@ -123,6 +125,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       boolSpec("autorvo.ped_step_back", p.ped_step_back,
                "a walker none of whose moving samples passes the filter samples the whole "
                "circle, moving only: it steps back or aside (off: it stands; beyond the paper)"),
+      boolSpec("autorvo.ped_turn_guard", p.ped_turn_guard,
+               "a walker stepping back keeps other walkers apart as the discs their turns sweep: "
+               "they may turn in the same instant (beyond the paper)"),
       boolSpec("autorvo.reverse", p.reverse,
                "a boxed-in vehicle backs out (types with v_reverse > 0; beyond the paper)"),
       realSpec("autorvo.reverse_trigger", p.reverse_trigger, 0, 10, "m",
@@ -155,6 +160,10 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       realSpec("autorvo.yield_pass_range", p.yield_pass_range, 0, 20, "m",
                "a vehicle facing one that backs out for it within this separation steers for a "
                "point beside it (keep right) instead of following it (0: off)"),
+      choiceSpec("autorvo.predict_decel", static_cast<int>(p.predict_decel), kPredictDecel,
+                 "a vehicle braking now is also checked braking on at its present rate until it "
+                 "stops: off (constant controls only), soft (at the first filter level only), "
+                 "hard (at every level; beyond the paper)"),
       boolSpec("autorvo.predict_braking", p.predict_braking,
                "the filter also checks every moving neighbour braking at its type's rate "
                "(safe whether it holds its controls or brakes; beyond the paper)"),
@@ -169,6 +178,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a stopped vehicle backing out with no room behind at phi° turns its wheels, "
                "standing, towards the nearest steering whose backward arc has room (beyond the "
                "paper)"),
+      boolSpec("autorvo.rollback_brake", p.rollback_brake,
+               "a vehicle still moving backwards after the backing-out rule has ended slows as "
+               "fast as its gear allows (off: the cost may keep it rolling back; beyond the paper)"),
       boolSpec("autorvo.reverse_static", p.reverse_static,
                "a vehicle stopped (or backing) whose arc at phi° meets an obstacle or an agent "
                "parked at its goal within reverse_trigger (reverse_resume) backs out, even when "
@@ -276,7 +288,12 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.contact_escape = getBool("autorvo.contact_escape", p.contact_escape);
   p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
   p.reverse_static = getBool("autorvo.reverse_static", p.reverse_static);
+  p.rollback_brake = getBool("autorvo.rollback_brake", p.rollback_brake);
+  p.ped_turn_guard = getBool("autorvo.ped_turn_guard", p.ped_turn_guard);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
+  const int decel = getInt("autorvo.predict_decel", static_cast<int>(p.predict_decel));
+  p.predict_decel = decel == 0 ? PredictDecel::Off
+                               : (decel == 2 ? PredictDecel::Hard : PredictDecel::Soft);
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -367,16 +384,36 @@ struct Slot {
   double sep_now = 1e300;          // current separation, exact below margin + buffers (m)
   double weight = 1.0;             // f3 type weight
   bool braking = false;            // filter-only copy of an agent slot predicted braking
+  double brake_rate = 0.0;         // m/s^2 of that braking (0: the type's full rate)
 };
 
 // Where slot sl's agent is t seconds on, braking along its arc from now at its type's rate
 // (backing: the reverse gear's throttle rate, engine/kinematics) until it stops.
 AgentState brakingPose(const Slot& sl, double tan_phi, double t) {
   const double v = std::abs(sl.state.v);
-  const double b = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
+  const double b = sl.brake_rate > 0.0 ? sl.brake_rate
+                                       : (sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max);
   if (b > 0.0) t = std::min(t, v / b);
   return integrateArcTan(sl.state, sl.type->wheelbase, 1.0, sl.state.phi, tan_phi,
                          std::copysign(v * t - 0.5 * b * t * t, sl.state.v));
+}
+
+// How much farther than its present shape a body reaches once turned about its reference point
+// (m): the disc of its farthest point, less the depth of that point inside the shape now (a
+// walker 0.25 - 0.15 = 0.10 m).
+double turnSweepGrowth(const AgentType& t) {
+  double reach = 0.0, inner = 0.0;
+  const std::vector<Circle>& cs = t.shape.circles;
+  for (const Circle& c : cs) {
+    reach = std::max(reach, norm(c.c) + c.r);
+    inner = std::max(inner, c.r - norm(c.c));
+  }
+  for (const auto& [ia, ib] : t.shape.edges) {
+    const Circle& a = cs[static_cast<std::size_t>(ia)];
+    const Circle& b = cs[static_cast<std::size_t>(ib)];
+    inner = std::max(inner, std::min(a.r, b.r) - pointSegmentDistance(Vec2{}, a.c, b.c));
+  }
+  return std::max(0.0, reach - inner);
 }
 
 struct Candidate {
@@ -690,6 +727,22 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       Slot b = sl;
       b.neighbour = false;
       b.braking = true;
+      S.slots.push_back(b);
+    }
+  } else if (p.predict_decel != PredictDecel::Off) {
+    // [choice, beyond the paper] predict_decel: a vehicle braking now is also checked going on
+    // braking at its present rate until it stops. Held at constant speed, a bicycle braking to a
+    // stop ahead looked as if it drove away, and a tricycle sped up into it (dense-200, 3.2 cm).
+    const std::size_t original = S.slots.size();
+    for (std::size_t k = 0; k < original; ++k) {
+      const Slot& sl = S.slots[k];
+      if (sl.obstacle || sl.type->motion != MotionModel::Car || !(sl.state.v > 0.05)) continue;
+      const Controls& u = (*snap.agents)[static_cast<std::size_t>(sl.index)].last_controls;
+      if (u.reverse || !(u.u_t < -1e-3)) continue;
+      Slot b = sl;
+      b.neighbour = false;
+      b.braking = true;
+      b.brake_rate = -u.u_t * sl.type->b_max;
       S.slots.push_back(b);
     }
   }
@@ -1148,6 +1201,11 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     speed_w.lo = std::max(v_back, s0.v - T.b_max * tau);
     speed_w.hi = std::max(speed_w.lo, std::min(T.v_max, s0.v + T.a_max * tau));
     if (waited && p.wait_brake) speed_w.hi = std::max(speed_w.lo, std::min(0.0, speed_w.hi));
+    // [choice, beyond the paper] Once the backing-out rule has ended, f5 could still rate rolling
+    // on backwards best when the goal lies behind (traffic-6: a car rolled back 16 s at a steady
+    // 0.28 m/s beside a parked car). Without the rule a backward motion is only slowed, as fast
+    // as the gear allows, and a stop is the lowest speed once the window reaches forward.
+    if (!reversing && p.rollback_brake) speed_w.lo = std::min(speed_w.hi, 0.0);
   }
   // The arrival cap bounds the samples too (not only v°): otherwise f5 pulls an agent into the
   // goal zone faster than it can stop inside it.
@@ -1301,17 +1359,27 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // keeps separation > margin; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
   // the first violation (min_clearance is then partial).
   // Separation slot n must keep at check k (m).
+  // Set while a walker steps back: a walker beside it may turn in the same instant, and its
+  // turned shape is not the one checked (two walkers face to face turned into each other,
+  // 3.3 cm, in the soak scene). Such a neighbour is then kept apart as the disc its turns sweep.
+  bool guard_turns = false;
   auto requiredFor = [&](const Slot& sl, std::size_t k, bool backward, bool use_buffer,
                          bool hold) {
     const double ramp = std::min(1.0, S.times[k] / tau);
     // Backing up keeps reverse_margin more (never more than the room it has now): two
     // agents may start backing towards each other in the same instant.
     const double back = backward ? p.reverse_margin : 0.0;
+    // A soft deceleration copy asks for separation only at the first level (with the buffer).
+    if (sl.brake_rate > 0.0 && !use_buffer && p.predict_decel == PredictDecel::Soft) return -kInf;
+    const double turn = guard_turns && !sl.obstacle && sl.type->motion == MotionModel::Pedestrian
+                            ? turnSweepGrowth(*sl.type)
+                            : 0.0;
     // hold: inside the margin already, only "never closer than now" is asked.
-    return hold ? std::min(sl.margin, sl.sep_now - kHoldSlack)
-                : sl.margin +
-                      std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau : 0.0) + back,
-                               use_buffer || back > 0.0 ? sl.buffer_cap : 0.0);
+    return turn + (hold ? std::min(sl.margin, sl.sep_now - kHoldSlack)
+                        : sl.margin + std::min((use_buffer ? sl.buffer_now + ramp * sl.buffer_tau
+                                                           : 0.0) +
+                                                   back,
+                                               use_buffer || back > 0.0 ? sl.buffer_cap : 0.0));
   };
   // After tau the body moves along one arc: arc length d, heading change 2h = d tan(phi) / L.
   // Its bounding-circle centre is then within |d| (|h| + h^2 / 6) + 2 |o| |h| of c_tau + d u_tau
@@ -1621,7 +1689,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       S.column_limit[static_cast<std::size_t>(col)] = std::min(
           brakingSpeedLimit(pedFreeDistance(heading), p.reaction_time, p.gravity, p.mu), v_max3);
     }
+    guard_turns = p.ped_turn_guard;
     feasible_count = filterLevels(relaxed);
+    guard_turns = false;
     if (feasible_count > 0) {
       stepped_back = true;
     } else {

@@ -51,6 +51,13 @@ enum class SpeedupRule {
   Off,        ///< "off": no speed-up
 };
 
+/// The "autorvo.predict_decel" choice: how a neighbour vehicle braking now is predicted.
+enum class PredictDecel {
+  Off,   ///< "off": at constant controls (speed and steering held) only
+  Soft,  ///< "soft": also braking on at its present rate, required at the first filter level
+  Hard,  ///< "hard": the same, required at every level
+};
+
 /// Parameter values cached once per control step by prepare() (defaults = the table defaults).
 struct AutoRvoParams {
   // Cost weights (spec 4.2) and normalisation.
@@ -86,7 +93,11 @@ struct AutoRvoParams {
   double ped_escape_speed = 0.1;
   /// A walker whose every moving sample fails the filter samples the whole circle, moving
   /// samples only (it steps back or aside; off: it stands within its +-ped_heading_span).
-  bool ped_step_back = false;
+  /// On since 2026-12-21 (with ped_turn_guard and predict_decel; docs/robustness.md).
+  bool ped_step_back = true;
+  /// Stepping back, other walkers count as the discs their turns sweep (+0.10 m for the
+  /// built-in walker): two walkers face to face may turn round in the same instant.
+  bool ped_turn_guard = true;
   // Backing out of a jam (beyond the paper; vehicles whose type has v_reverse > 0).
   bool reverse = true;              ///< a boxed-in vehicle may reverse
   double reverse_trigger = 0.6;     ///< m: stopped and no sampled arc has more free road: reverse
@@ -115,9 +126,16 @@ struct AutoRvoParams {
   /// within reverse_trigger backs out (until that arc has reverse_resume), even when another
   /// steering has room (off: only a vehicle with no roomy arc at all reverses).
   bool reverse_static = true;
+  /// A vehicle still moving backwards after the backing-out rule has ended slows as fast as its
+  /// gear allows (off: the cost may keep it rolling back towards a goal behind). Opt-in: on 350
+  /// runs it cost 19 goals and 28 more gridlocked agents (docs/robustness.md, 2026-12-21).
+  bool rollback_brake = false;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
   bool predict_braking = false;
+  /// The filter also checks each vehicle that is braking now going on braking at its present
+  /// rate until it stops (predict_braking, which checks every mover at full rate, supersedes it).
+  PredictDecel predict_decel = PredictDecel::Soft;
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle

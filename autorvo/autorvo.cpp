@@ -181,6 +181,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       boolSpec("autorvo.rollback_brake", p.rollback_brake,
                "a vehicle still moving backwards after the backing-out rule has ended slows as "
                "fast as its gear allows (off: the cost may keep it rolling back; beyond the paper)"),
+      boolSpec("autorvo.speedup_turn_cap", p.speedup_turn_cap,
+               "the speed-up never raises v° above v_max1 of phi° (the turn's centripetal "
+               "limit) or the current speed, whichever is higher (beyond the paper)"),
       boolSpec("autorvo.reverse_static", p.reverse_static,
                "a vehicle stopped (or backing) whose arc at phi° meets an obstacle or an agent "
                "parked at its goal within reverse_trigger (reverse_resume) backs out, even when "
@@ -289,6 +292,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
   p.reverse_static = getBool("autorvo.reverse_static", p.reverse_static);
   p.rollback_brake = getBool("autorvo.rollback_brake", p.rollback_brake);
+  p.speedup_turn_cap = getBool("autorvo.speedup_turn_cap", p.speedup_turn_cap);
   p.ped_turn_guard = getBool("autorvo.ped_turn_guard", p.ped_turn_guard);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
   const int decel = getInt("autorvo.predict_decel", static_cast<int>(p.predict_decel));
@@ -1020,6 +1024,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   } else if (sped_up) {
     v_pref = p.speedup == SpeedupRule::VMax ? v_max_pref
                                             : std::min(v_max3, s0.v + T.a_max * tau);
+    // [choice, beyond the paper] Speeding up never beyond the speed at which phi°'s turn can
+    // be driven (v_max1): a car at 6.4 m/s, wheels still left, phi° at full right lock, sped up
+    // to 7.1 m/s towards a parked car and stopped 5.6 cm into it (traffic-2, 350-run ensemble).
+    if (p.speedup_turn_cap) v_pref = std::min(v_pref, std::max(v_max1, s0.v));
   }
   // Arrive instead of overshooting: v° never exceeds the speed that stops inside the goal zone.
   const double centre_goal = norm(target - centre) + wp.remaining;

@@ -84,6 +84,8 @@ struct AutoRvoParams {
   bool arc_free_distance = true;
   double arrival_decel = 0.5;    ///< fraction of b_max used to stop at the goal
   SpeedupRule speedup = SpeedupRule::WindowTop;  // docs/autorvo-method.md, step 5
+  /// The speed-up keeps v° at most max(v_max1(phi°), v'): never faster than phi°'s turn allows.
+  bool speedup_turn_cap = false;  // opt-in: docs/robustness.md, 2026-12-21
   // Sampling.
   int grid_v = 10;               ///< speed samples
   int grid_phi = 10;             ///< steering (vehicles) or heading (pedestrians) samples

@@ -1,7 +1,9 @@
 // A test method that counts its own control steps in AgentMemory::held (reads the agent's
-// memory, returns it + 1) and leaves every control at zero.
+// memory, returns it + 1), counts down in AgentMemory::back_steer (NaN counts as 0) and leaves
+// every control at zero.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "engine/world.hpp"
@@ -13,7 +15,9 @@ class CountsInMemory final : public Method {
   std::string name() const override { return "counts-in-memory"; }
   Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
     Decision d;
-    d.memory.held = (*snap.agents)[i].memory.held + 1.0;
+    const AgentMemory& m = (*snap.agents)[i].memory;
+    d.memory.held = m.held + 1.0;
+    d.memory.back_steer = (std::isnan(m.back_steer) ? 0.0 : m.back_steer) - 1.0;
     return d;
   }
 };

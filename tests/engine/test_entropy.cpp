@@ -632,6 +632,17 @@ TEST_CASE("entropy adapter: a method's per-agent memory belongs to the ensemble 
   CHECK(heldAfterStep(0.0) == 1.0);
   CHECK(heldAfterStep(5.0) == 6.0);  // a member that had counted 5
   CHECK(heldAfterStep(0.0) == 1.0);  // not 7: nothing left over from the previous member
+  // The second field (AgentMemory::back_steer) travels the same way; NaN is "none".
+  auto backAfterStep = [&](double back_in) {
+    std::vector<double> in = aux;
+    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxBackSteer] = back_in;
+    f.step(0, agents, x.data(), in.data(), fx.data(), faux.data());
+    return faux[kAuxBackSteer];
+  };
+  CHECK(std::isnan(aux[kAuxBackSteer]));  // initAux: no memory
+  CHECK(backAfterStep(std::nan("")) == -1.0);
+  CHECK(backAfterStep(3.0) == 2.0);
+  CHECK(backAfterStep(std::nan("")) == -1.0);  // nothing left over from the previous member
 }
 
 TEST_CASE("entropy adapter: the simulator scores its own tracks, deterministically") {

@@ -7,7 +7,6 @@
 #include "engine/roadmap.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -1877,6 +1876,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.yields_to = yields_to;
     r.standoff_held = next.held;
     r.unwind_steer = unwind_target;
+    r.back_steer = next.back_steer;
     r.goal_free_now = free_now;
     r.detour = pd.detour && !A.reached_goal;
     r.chosen_gap = pd.gap;

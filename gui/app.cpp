@@ -1190,8 +1190,11 @@ struct App {
     if (in.yields_to >= 0)
       ImGui::Text("standoff: agent %lld backs out first (%.1f s)",
                   static_cast<long long>(in.yields_to), in.standoff_held);
+    else if (in.reversing && std::isfinite(in.back_steer))
+      ImGui::Text("backing away from a parked body until phi %.1f deg is clear", in.back_steer * kDeg);
     else if (in.reversing)
       ImGui::Text("backing out of a jam");
+    if (in.stepped_back) ImGui::Text("no way forward: steps back (whole circle sampled)");
     if (std::isfinite(in.unwind_steer))
       ImGui::Text("standing: wheels turn to phi %.1f deg", in.unwind_steer * kDeg);
     ImGui::Text("v_max1 %s  v_max2 %.2f  v_max3 %.2f  -> v %.2f m/s",

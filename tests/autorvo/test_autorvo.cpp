@@ -1407,12 +1407,19 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
     const Vec2 start = w.agents()[0].state.p;
     double closest = std::numeric_limits<double>::infinity(), moved = 0.0;
     bool backed = false;
+    int static_backing = 0;  // inspected decisions backing away from the parked tricycle
     for (int k = 0; k < 30 * 30; ++k) {
       w.step();
       closest = std::min(closest, minPairSeparation(w));
       moved = std::max(moved, norm(w.agents()[0].state.p - start));
       backed = backed || w.agents()[0].state.v < -0.3;
+      // The inspector names the rule and the forward steering it waits to be clear.
+      if (k % 3 == 0 && !w.agents()[0].reached_goal) {
+        const Inspection in = inspectAgent(w, 0);
+        static_backing += in.reversing && std::isfinite(in.back_steer);
+      }
     }
+    CHECK((static_backing > 0) == on);
     CHECK(closest > 0.0);
     CHECK(w.agents()[1].reached_goal);  // the tricycle stays parked
     if (on) {

@@ -1191,7 +1191,7 @@ struct App {
       ImGui::Text("standoff: agent %lld backs out first (%.1f s)",
                   static_cast<long long>(in.yields_to), in.standoff_held);
     else if (in.reversing && std::isfinite(in.back_steer))
-      ImGui::Text("backing away from a parked body until phi %.1f deg is clear", in.back_steer * kDeg);
+      ImGui::Text("parked body: backs until phi %.1f deg clear", in.back_steer * kDeg);
     else if (in.reversing)
       ImGui::Text("backing out of a jam");
     if (in.stepped_back) ImGui::Text("no way forward: steps back (whole circle sampled)");

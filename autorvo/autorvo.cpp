@@ -734,8 +734,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
   } else if (p.predict_decel != PredictDecel::Off) {
     // [choice, beyond the paper] predict_decel: a vehicle braking now is also checked going on
-    // braking at its present rate until it stops. Held at constant speed, a bicycle braking to a
-    // stop ahead looked as if it drove away, and a tricycle sped up into it (dense-200, 3.2 cm).
+    // braking at its present rate until it stops. Held at constant speed it looks as if it
+    // clears the way it is about to stop in (docs/autorvo-method.md, 2026-12-21).
     const std::size_t original = S.slots.size();
     for (std::size_t k = 0; k < original; ++k) {
       const Slot& sl = S.slots[k];

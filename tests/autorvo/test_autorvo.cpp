@@ -137,6 +137,11 @@ struct Fixture {
 };
 
 /// A fresh AutoRVO's decision record for agent i of the world as it stands.
+// A committed case of docs/cases/ (a knot cut out of a run with `autorvo scene-from-run`).
+Scene loadCase(const std::string& name) {
+  return loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/" + name + ".json", builtinTypes());
+}
+
 Inspection inspectAgent(const World& w, std::size_t i) {
   std::unique_ptr<Method> m = makeAutoRvo();
   const Snapshot snap = w.snapshot();
@@ -1299,8 +1304,7 @@ TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half 
   registerAll();
   for (const double clearance : {0.0, 0.6}) {
     CAPTURE(clearance);
-    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/narrow-street-standoff.json",
-                            builtinTypes());
+    Scene scene = loadCase("narrow-street-standoff");
     REQUIRE(scene.agents.size() == 2);
     REQUIRE_FALSE(scene.params.set("autorvo.detour_clearance", clearance));
     World w = makeWorld(scene, 1);
@@ -1370,8 +1374,7 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
   for (const Setting s : {Setting{false, true}, Setting{true, false}, Setting{true, true}}) {
     CAPTURE(s.unwind);
     CAPTURE(s.step_back);
-    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/bottleneck-wall-end.json",
-                            builtinTypes());
+    Scene scene = loadCase("bottleneck-wall-end");
     REQUIRE(scene.agents.size() == 5);
     REQUIRE_FALSE(scene.params.set("autorvo.reverse_unwind", s.unwind ? 1.0 : 0.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", s.step_back ? 1.0 : 0.0));
@@ -1398,8 +1401,7 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
   registerAll();
   for (const bool on : {false, true}) {
     CAPTURE(on);
-    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/parked-tricycle.json",
-                            builtinTypes());
+    Scene scene = loadCase("parked-tricycle");
     REQUIRE(scene.agents.size() == 2);
     REQUIRE_FALSE(scene.params.set("autorvo.reverse_static", on ? 1.0 : 0.0));
     World w = makeWorld(scene, 1);
@@ -1439,8 +1441,7 @@ TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same in
   registerAll();
   for (const bool guard : {false, true}) {
     CAPTURE(guard);
-    Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/soak-walkers-turn.json",
-                            builtinTypes());
+    Scene scene = loadCase("soak-walkers-turn");
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
     World w = makeWorld(scene, 1);

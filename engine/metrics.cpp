@@ -88,9 +88,24 @@ bool MetricsRecorder::checkKinematics(const AgentType& type, const Track& track,
   return any;
 }
 
+bool MetricsRecorder::goalCovered(const World& world, std::size_t i) {
+  const Agent& a = world.agents()[i];
+  const double half_width = 0.5 * world.types()[a.type_index].width;
+  const std::vector<PlacedShape>& shapes = world.shapes();
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    if (k == i) continue;
+    const PlacedShape& other = shapes[k];
+    if (norm(other.bound.c - a.goal) - other.bound.r >= half_width) continue;
+    for (const Tuple& t : other.tuples)
+      if (signedDistanceToTuple(t, a.goal) < half_width) return true;
+  }
+  return false;
+}
+
 void MetricsRecorder::observe(const World& world, bool advance) {
   const double dt = world.config().dt;
-  for (const Agent& a : world.agents()) {
+  for (std::size_t i = 0; i < world.agents().size(); ++i) {
+    const Agent& a = world.agents()[i];
     const AgentType& type = world.types()[a.type_index];
     Track& track = tracks_[a.id];
     if (advance) {
@@ -103,12 +118,19 @@ void MetricsRecorder::observe(const World& world, bool advance) {
     if (a.reached_goal || track.at_goal) track.reached = true;
     if (advance) {
       if (std::fabs(a.state.v) < kStillSpeed && !track.reached) {
-        ++track.still_steps;
         // Counting whole steps keeps "more than T seconds" free of accumulated rounding.
-        if (static_cast<double>(track.still_steps) * dt > gridlock_time_ + 1e-9)
-          track.gridlocked = true;
+        ++track.still_steps_any;
+        if (static_cast<double>(track.still_steps_any) * dt > gridlock_time_ + 1e-9)
+          track.stood_still = true;
+        // A body on the goal: no way to it is open, so the wait is not counted (nor reset).
+        if (!goalCovered(world, i)) {
+          ++track.still_steps;
+          if (static_cast<double>(track.still_steps) * dt > gridlock_time_ + 1e-9)
+            track.gridlocked = true;
+        }
       } else {
         track.still_steps = 0;
+        track.still_steps_any = 0;
       }
       // Progress clock: reset whenever the agent gets stall_progress closer than its best.
       if (!track.has_best || goal_dist < track.best_goal_dist - stall_progress_) {
@@ -168,12 +190,13 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
 }
 
 nlohmann::json MetricsRecorder::result() const {
-  std::int64_t reached = 0, at_goal = 0, gridlocked = 0, stalled = 0;
+  std::int64_t reached = 0, at_goal = 0, gridlocked = 0, stood_still = 0, stalled = 0;
   for (const auto& [id, track] : tracks_) {
     (void)id;
     reached += track.reached ? 1 : 0;
     at_goal += track.at_goal ? 1 : 0;
     gridlocked += track.gridlocked ? 1 : 0;
+    stood_still += track.stood_still ? 1 : 0;
     stalled += track.stalled ? 1 : 0;
   }
   nlohmann::json j;
@@ -209,6 +232,7 @@ nlohmann::json MetricsRecorder::result() const {
   j["mean_update_us"] =
       control_steps_ > 0 ? update_us_sum_ / static_cast<double>(control_steps_) : 0.0;
   j["gridlocked"] = gridlocked;
+  j["stood_still"] = stood_still;
   j["stalled"] = stalled;
   j["mean_speed_mps"] =
       speed_samples_ > 0 ? speed_sum_ / static_cast<double>(speed_samples_) : 0.0;

@@ -43,7 +43,12 @@ struct KinematicViolationCounts {
 ///   states and the world's dt. Curvature is 2 sin(|dtheta|/2) / chord, exact for an arc.
 ///   Pedestrians are checked for speed, acceleration and braking only.
 /// * gridlocked: distinct agents that stood still (v < 0.05 m/s) for more than
-///   metrics.gridlock_time (s) in a row without having reached their goal.
+///   metrics.gridlock_time (s) without having reached their goal while a way to it was open.
+///   Steps in which another agent's body covers the goal point (lies within half the agent's
+///   width of it: the agent cannot stand there) neither add to nor reset that clock: waiting for
+///   a car parked on one's goal is not gridlock (the "while a free path exists").
+/// * stood_still: the same count without that exemption (every standstill of more than
+///   metrics.gridlock_time in a row before the goal); stood_still >= gridlocked.
 /// * stalled: distinct agents, not at their goal, whose straight-line distance to it did not
 ///   fall metrics.stall_progress (m) below its best so far for more than metrics.stall_time (s),
 ///   moving or not: a livelock (backing out and creeping in again) counts, gridlock too.
@@ -71,7 +76,9 @@ class MetricsRecorder {
   struct Track {
     AgentState prev;
     bool has_prev = false;
-    std::uint64_t still_steps = 0;
+    std::uint64_t still_steps = 0;        ///< standing while the goal point is free
+    std::uint64_t still_steps_any = 0;    ///< standing, whatever covers the goal
+    bool stood_still = false;
     bool reached = false;
     bool at_goal = false;  ///< within tolerance in the latest observed state
     bool gridlocked = false;
@@ -84,6 +91,8 @@ class MetricsRecorder {
   bool checkKinematics(const AgentType& type, const Track& track, const AgentState& now,
                        double dt);
   void observe(const World& world, bool advance);
+  /// True when another agent's body lies within half of agent i's width of its goal point.
+  static bool goalCovered(const World& world, std::size_t i);
 
   double collision_depth_ = 0.01;
   double kinematic_tolerance_ = 1e-6;

@@ -105,7 +105,7 @@ TEST_CASE("metrics: result has exactly the documented keys") {
   const std::set<std::string> expected = {
       "agents", "steps", "sim_time_s", "wall_s", "collision_pairs", "obstacle_collisions",
       "max_penetration_m", "min_separation_m", "reached_goal", "kinematic_violations",
-      "mean_update_us", "gridlocked", "stalled", "mean_speed_mps", "kinematic_violations_by_kind",
+      "mean_update_us", "gridlocked", "stood_still", "stalled", "mean_speed_mps", "kinematic_violations_by_kind",
       "max_obstacle_penetration_m", "reached_goal_ever", "collisions", "obstacle_contacts"};
   CHECK(keys == expected);
   std::set<std::string> kinds;
@@ -284,6 +284,45 @@ TEST_CASE("metrics: standing still for more than metrics.gridlock_time is gridlo
     });
     w.addAgent(def("pedestrian", {0, 0}, 0.0, {50, 0}));
     CHECK(run(w, 390)["gridlocked"] == 0);
+  }
+}
+
+TEST_CASE("metrics: waiting while a body covers the goal is not gridlock, but it is stood_still") {
+  // A walker whose goal lies under a parked car: 12 s of standing is stood_still, not gridlock.
+  {
+    World w = makeTestWorld();
+    w.addAgent(def("pedestrian", {0, 0}, 0.0, {5, 0}));
+    w.addAgent(def("car", {4, 0}, 0.0, {4.2, 0}));  // at its goal, over the walker's
+    const nlohmann::json m = run(w, 360);
+    CHECK(m["gridlocked"] == 0);
+    CHECK(m["stood_still"] == 1);
+  }
+  // Beside the goal (more than half the walker's width from it) the car leaves a way: gridlock.
+  {
+    World w = makeTestWorld();
+    w.addAgent(def("pedestrian", {0, 0}, 0.0, {5, 0}));
+    w.addAgent(def("car", {4, 1.5}, 0.0, {4.2, 1.5}));  // body edge 0.6 m from the goal point
+    const nlohmann::json m = run(w, 360);
+    CHECK(m["gridlocked"] == 1);
+    CHECK(m["stood_still"] == 1);
+  }
+  // The car drives off at t = 6 s: the covered time is neither counted nor a reset, so the
+  // walker is gridlocked once it has stood 10 s with the goal free (at 17 s, not at 15 s).
+  auto car_leaves = [](const Snapshot& snap, const Agent& a) {
+    Decision d = holdStill(snap, a);
+    if (a.type_index == 0 && snap.time > 6.0) {
+      d.holonomic = true;
+      d.command.velocity = {0.0, 5.0};
+    }
+    return d;
+  };
+  for (const int steps : {450, 510}) {  // 15 s, 17 s
+    World w = makeTestWorld(car_leaves);
+    w.addAgent(def("pedestrian", {0, 0}, 0.0, {5, 0}));
+    w.addAgent(def("car", {4, 0}, 0.0, {50, 0}));
+    const nlohmann::json m = run(w, steps);
+    CHECK(m["gridlocked"] == (steps > 480 ? 1 : 0));
+    CHECK(m["stood_still"] == 1);
   }
 }
 

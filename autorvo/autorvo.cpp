@@ -119,6 +119,10 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "pedestrians sample headings theta° +- this"),
       realSpec("autorvo.ped_fan_span", p.ped_fan_span, 0.05, kPi / 2, "rad",
                "half-angle of a pedestrian's fan spaces about its heading"),
+      boolSpec("autorvo.ped_fan_follows_goal", p.ped_fan_follows_goal,
+               "a standing walker whose target lies beyond its fan casts the fan about the "
+               "target's direction instead of its heading, unless another walker is within 1 m "
+               "(it turns on the spot; beyond the paper)"),
       realSpec("autorvo.ped_escape_speed", p.ped_escape_speed, 0, 2.5, "m/s",
                "a walker whose preferred heading allows less takes the best sampled heading"),
       boolSpec("autorvo.ped_step_back", p.ped_step_back,
@@ -271,6 +275,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.literal_window = getInt("autorvo.sampling_range", p.literal_window ? 1 : 0) == 1;
   p.ped_heading_span = get("autorvo.ped_heading_span", p.ped_heading_span);
   p.ped_fan_span = std::clamp(get("autorvo.ped_fan_span", p.ped_fan_span), 1e-3, kPi / 2);
+  p.ped_fan_follows_goal = getBool("autorvo.ped_fan_follows_goal", p.ped_fan_follows_goal);
   p.ped_escape_speed = get("autorvo.ped_escape_speed", p.ped_escape_speed);
   p.ped_step_back = getBool("autorvo.ped_step_back", p.ped_step_back);
   p.reverse = getBool("autorvo.reverse", p.reverse);
@@ -804,6 +809,25 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   fan.apex = apex;
   fan.heading = s0.theta;
   fan.span = ped ? p.ped_fan_span : std::clamp(T.phi_max, 1e-3, kPi / 2);
+  // [choice, beyond the paper] A walker turns on the spot, so its fan need not stay about the
+  // heading it last chose: with its target behind (beyond the fan) it saw only the way ahead,
+  // detoured along a wall away from the gap its path ran through, and f5 then held it still
+  // (bottleneck: walkers stood at the wall, 8 m from the gap, for good). A standing walker's fan
+  // is then cast about the target's direction; a moving one keeps its heading's (a walker that
+  // just stepped back from a body in its way would turn into it again), and so does one with
+  // another walker within 1 m (two face to face turned to and fro into each other, dense-200).
+  if (ped && p.ped_fan_follows_goal && !A.reached_goal && std::abs(s0.v) < 0.05 &&
+      std::abs(goal_rel) > fan.span) {
+    constexpr double kWalkerClear = 1.0;  // m
+    bool walker_near = false;
+    for (std::size_t k = 0; k < n_slots && !walker_near; ++k) {
+      const Slot& sl = S.slots[k];
+      walker_near = !sl.obstacle && sl.type->motion == MotionModel::Pedestrian &&
+                    sl.sep_now < kWalkerClear;
+    }
+    if (!walker_near) fan.heading = wrapAngle(s0.theta + goal_rel);
+  }
+  const double fan_goal_rel = wrapAngle(goal_rel + s0.theta - fan.heading);
   fan.range = range;
   fan.cut = goal_dist + wp.remaining;
   const double free_width = p.sigma * T.width;
@@ -824,10 +848,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   }
   buildFanGaps(fan, S.occ, free_width, S.gaps);
   const PreferredDirection pd =
-      choosePreferredDirection(fan, S.gaps, goal_rel, pass_width, p.right_bias);
+      choosePreferredDirection(fan, S.gaps, fan_goal_rel, pass_width, p.right_bias);
   const bool free_now = pd.goal_free;
-  // An agent at its goal holds its heading.
-  const double d_rel = A.reached_goal ? 0.0 : pd.rel;
+  // An agent at its goal holds its heading. d_rel is relative to the body's heading.
+  const double d_rel = A.reached_goal ? 0.0 : wrapAngle(fan.heading + pd.rel - s0.theta);
   const double d_abs = wrapAngle(s0.theta + d_rel);
 
   // ---- 3. Preferred steering phi° (vehicles) or heading theta° (pedestrians).
@@ -1015,7 +1039,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_later);
   }
   buildFanGaps(fan, S.occ_later, free_width, S.gaps_later);
-  const bool free_later = goalDirectionFree(fan, S.gaps_later, goal_rel, pass_width);
+  const bool free_later = goalDirectionFree(fan, S.gaps_later, fan_goal_rel, pass_width);
   const bool waited = !A.reached_goal && !free_now && free_later;
   const bool sped_up = !A.reached_goal && free_now && !free_later && p.speedup != SpeedupRule::Off;
   if (waited) {

@@ -1366,18 +1366,23 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
   // wheels at full lock, a walker pinned behind it, three riders beside. The car's backward arc
   // at full lock has no room (reverse_unwind finds a steering that has), and the walker's
   // +-90 degree window holds only the car and the riders (ped_step_back samples the circle).
-  // Each rule alone leaves agents standing; with both every agent reaches its goal.
+  // Each rule alone leaves agents standing; with both every agent reaches its goal. (The later
+  // ped_fan_follows_goal gets the walker round without the unwind too: off here, on in the
+  // defaults' run, the last setting.)
   registerAll();
   struct Setting {
-    bool unwind, step_back;
+    bool unwind, step_back, fan_follows;
   };
-  for (const Setting s : {Setting{false, true}, Setting{true, false}, Setting{true, true}}) {
+  for (const Setting s : {Setting{false, true, false}, Setting{true, false, false},
+                          Setting{true, true, false}, Setting{true, true, true}}) {
     CAPTURE(s.unwind);
     CAPTURE(s.step_back);
+    CAPTURE(s.fan_follows);
     Scene scene = loadCase("bottleneck-wall-end");
     REQUIRE(scene.agents.size() == 5);
     REQUIRE_FALSE(scene.params.set("autorvo.reverse_unwind", s.unwind ? 1.0 : 0.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", s.step_back ? 1.0 : 0.0));
+    REQUIRE_FALSE(scene.params.set("autorvo.ped_fan_follows_goal", s.fan_follows ? 1.0 : 0.0));
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     double closest = std::numeric_limits<double>::infinity();
@@ -1455,5 +1460,32 @@ TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same in
       CHECK(closest > 0.0);
     else
       CHECK(closest < -0.02);  // the contact the guard removes
+  }
+}
+
+TEST_CASE("ped_fan_follows_goal: a walker facing away from its gap along a wall turns to it") {
+  // bottleneck (d = 0.51): a walker pushed 8 m up the wall faced north with its route's corner
+  // behind it; its fan about the heading saw only the way north, and it stood there for good.
+  for (const bool follows : {true, false}) {
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.ped_fan_follows_goal", follows ? 1.0 : 0.0));
+    World w(WorldConfig{}, {pedestrianType()}, params);
+    w.addObstacle(Polygon{{{-0.5, 3}, {0.5, 3}, {0.5, 23}, {-0.5, 23}}});
+    w.addObstacle(Polygon{{{-0.5, -23}, {0.5, -23}, {0.5, -3}, {-0.5, -3}}});
+    AgentDef a;
+    a.type = pedestrianType().name;
+    a.position = {-1.9, 11.0};
+    a.heading = 0.5 * kPi + 0.04;  // facing north, the gap 8 m south
+    a.goal = {20.0, 4.3};
+    a.goal_tolerance = 0.5;
+    w.addAgent(a);
+    w.setMethod(makeAutoRvo());
+    const Inspection ins = inspectAgent(w, 0);
+    REQUIRE(ins.target.y < 3.5);  // the roadmap aims at the gap's corner
+    // d° points down the wall towards the corner, or up the wall away from it.
+    CHECK((std::sin(ins.preferred_direction) < 0.0) == follows);
+    for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) w.step();
+    CHECK(w.agents()[0].reached_goal == follows);
   }
 }

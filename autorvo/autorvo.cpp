@@ -816,6 +816,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // is then cast about the target's direction; a moving one keeps its heading's (a walker that
   // just stepped back from a body in its way would turn into it again), and so does one with
   // another walker within 1 m (two face to face turned to and fro into each other, dense-200).
+  bool fan_turned = false;  // the fan is about the target, not the heading
   if (ped && p.ped_fan_follows_goal && !A.reached_goal && std::abs(s0.v) < 0.05 &&
       std::abs(goal_rel) > fan.span) {
     constexpr double kWalkerClear = 1.0;  // m
@@ -825,9 +826,13 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       walker_near = !sl.obstacle && sl.type->motion == MotionModel::Pedestrian &&
                     sl.sep_now < kWalkerClear;
     }
-    if (!walker_near) fan.heading = wrapAngle(s0.theta + goal_rel);
+    if (!walker_near) {
+      fan.heading = wrapAngle(s0.theta + goal_rel);
+      fan_turned = true;
+    }
   }
-  const double fan_goal_rel = wrapAngle(goal_rel + s0.theta - fan.heading);
+  // Angles in the fan's frame (bit for bit the body's when the fan is about the heading).
+  const double fan_goal_rel = fan_turned ? wrapAngle(goal_rel + s0.theta - fan.heading) : goal_rel;
   fan.range = range;
   fan.cut = goal_dist + wp.remaining;
   const double free_width = p.sigma * T.width;
@@ -851,7 +856,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       choosePreferredDirection(fan, S.gaps, fan_goal_rel, pass_width, p.right_bias);
   const bool free_now = pd.goal_free;
   // An agent at its goal holds its heading. d_rel is relative to the body's heading.
-  const double d_rel = A.reached_goal ? 0.0 : wrapAngle(fan.heading + pd.rel - s0.theta);
+  const double d_rel = A.reached_goal ? 0.0
+                       : fan_turned     ? wrapAngle(fan.heading + pd.rel - s0.theta)
+                                        : pd.rel;
   const double d_abs = wrapAngle(s0.theta + d_rel);
 
   // ---- 3. Preferred steering phi° (vehicles) or heading theta° (pedestrians).

@@ -71,7 +71,7 @@ struct AutoRvoParams {
   /// A standing walker whose target lies beyond ped_fan_span of its heading casts its fan about
   /// the target's direction unless another walker is within 1 m (off: about its heading, as
   /// the paper).
-  bool ped_fan_follows_goal = true;
+  bool ped_fan_follows_goal = false;
   double right_bias = 0.05;      ///< rad, a left detour gap must be this much nearer to win
   /// m: d° passes a gap's boundary point at half the agent's width plus this (0: the paper;
   /// 0.6 since 2026-12-20, docs/robustness.md)

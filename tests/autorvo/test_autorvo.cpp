@@ -1366,9 +1366,9 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
   // wheels at full lock, a walker pinned behind it, three riders beside. The car's backward arc
   // at full lock has no room (reverse_unwind finds a steering that has), and the walker's
   // +-90 degree window holds only the car and the riders (ped_step_back samples the circle).
-  // Each rule alone leaves agents standing; with both every agent reaches its goal. (The later
-  // ped_fan_follows_goal gets the walker round without the unwind too: off here, on in the
-  // defaults' run, the last setting.)
+  // Each rule alone leaves agents standing; with both every agent reaches its goal. (The opt-in
+  // ped_fan_follows_goal gets the walker round without the unwind too; the last setting checks
+  // that it does not undo the step back.)
   registerAll();
   struct Setting {
     bool unwind, step_back, fan_follows;

@@ -61,6 +61,7 @@ const std::vector<std::string> kSamplingRanges = {"current", "literal"};
 const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
 const std::vector<std::string> kFreeDistances = {"arc", "heading"};
 const std::vector<std::string> kPredictDecel = {"off", "soft", "hard"};
+const std::vector<std::string> kPedFanFollows = {"off", "obstacles", "always"};
 
 }  // namespace
 
@@ -82,6 +83,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a fan space is free when wider than sigma x the agent's width"),
       realSpec("autorvo.kappa", p.kappa, 0, 10, "s",
                "look-ahead of the wait / speed-up prediction"),
+      realSpec("autorvo.kappa_follow", p.kappa_follow, 0, 10, "s",
+               "a vehicle with its goal beyond its steering range, blocked now and after kappa, "
+               "waits if h clears with the vehicles ahead going its way this far on (0: off)"),
       realSpec("autorvo.detour_clearance", p.detour_clearance, 0, 5, "m",
                "d° passes a fan space's boundary point at half the agent's width plus this "
                "(0: the paper's half width)"),
@@ -119,10 +123,12 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "pedestrians sample headings theta° +- this"),
       realSpec("autorvo.ped_fan_span", p.ped_fan_span, 0.05, kPi / 2, "rad",
                "half-angle of a pedestrian's fan spaces about its heading"),
-      boolSpec("autorvo.ped_fan_follows_goal", p.ped_fan_follows_goal,
-               "a standing walker whose target lies beyond its fan casts the fan about the "
-               "target's direction instead of its heading, unless another walker is within 1 m "
-               "(it turns on the spot; beyond the paper)"),
+      choiceSpec("autorvo.ped_fan_follows_goal", static_cast<int>(p.ped_fan_follows_goal),
+                 kPedFanFollows,
+                 "a standing walker whose target lies beyond its fan casts the fan about the "
+                 "target's direction instead of its heading, unless another walker is within 1 m: "
+                 "never, only with a static obstacle in its neighbour range, or always (it turns "
+                 "on the spot; beyond the paper)"),
       realSpec("autorvo.ped_escape_speed", p.ped_escape_speed, 0, 2.5, "m/s",
                "a walker whose preferred heading allows less takes the best sampled heading"),
       boolSpec("autorvo.ped_step_back", p.ped_step_back,
@@ -147,6 +153,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
       realSpec("autorvo.turn_round_angle", p.turn_round_angle, 0, kPi, "rad",
                "a vehicle whose target is farther behind than this leaves f5 out (pi: never; "
                "beyond the paper)"),
+      realSpec("autorvo.turn_round_standing_angle", p.turn_round_standing_angle, 0, kPi, "rad",
+               "the same for a vehicle that begins its turn standing, until the target is "
+               "within it (the lower of the two applies; pi: as moving)"),
       realSpec("autorvo.reverse_reaction_time", p.reverse_reaction_time, 0, 5, "s",
                "a backward sample stops within the free road behind after this long at the "
                "reverse gear's rate (the backward v_max2; 0 disables)"),
@@ -256,6 +265,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.normalize_floor = get("autorvo.normalize_floor", p.normalize_floor);
   p.sigma = get("autorvo.sigma", p.sigma);
   p.kappa = get("autorvo.kappa", p.kappa);
+  p.kappa_follow = get("autorvo.kappa_follow", p.kappa_follow);
   p.right_bias = get("autorvo.right_bias", p.right_bias);
   p.detour_clearance = get("autorvo.detour_clearance", p.detour_clearance);
   p.wait_brake = getBool("autorvo.wait_brake", p.wait_brake);
@@ -275,7 +285,8 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.literal_window = getInt("autorvo.sampling_range", p.literal_window ? 1 : 0) == 1;
   p.ped_heading_span = get("autorvo.ped_heading_span", p.ped_heading_span);
   p.ped_fan_span = std::clamp(get("autorvo.ped_fan_span", p.ped_fan_span), 1e-3, kPi / 2);
-  p.ped_fan_follows_goal = getBool("autorvo.ped_fan_follows_goal", p.ped_fan_follows_goal);
+  p.ped_fan_follows_goal = static_cast<PedFanFollows>(
+      std::clamp(getInt("autorvo.ped_fan_follows_goal", static_cast<int>(p.ped_fan_follows_goal)), 0, 2));
   p.ped_escape_speed = get("autorvo.ped_escape_speed", p.ped_escape_speed);
   p.ped_step_back = getBool("autorvo.ped_step_back", p.ped_step_back);
   p.reverse = getBool("autorvo.reverse", p.reverse);
@@ -284,6 +295,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_speed_factor = get("autorvo.reverse_speed_factor", p.reverse_speed_factor);
   p.reverse_margin = get("autorvo.reverse_margin", p.reverse_margin);
   p.turn_round_angle = get("autorvo.turn_round_angle", p.turn_round_angle);
+  p.turn_round_standing_angle = get("autorvo.turn_round_standing_angle", p.turn_round_standing_angle);
   p.orbit_breaker = getBool("autorvo.orbit_breaker", p.orbit_breaker);
   p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
   p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
@@ -442,8 +454,9 @@ struct Candidate {
 struct Scratch {
   std::vector<Neighbour> found;
   std::vector<Slot> slots;
-  std::vector<Occlusion> occ, occ_later;
-  std::vector<FanGap> gaps, gaps_later;
+  std::vector<Occlusion> occ, occ_later, occ_follow;
+  std::vector<FanGap> gaps, gaps_later, gaps_follow;
+  PlacedShape follow_shape;  // a leading vehicle at kappa_follow
   std::vector<PlacedShape> later;   // agent slots at kappa
   std::vector<double> times;        // check times (s)
   std::vector<double> required;     // separation each slot must keep per check (m)
@@ -816,17 +829,26 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // is then cast about the target's direction; a moving one keeps its heading's (a walker that
   // just stepped back from a body in its way would turn into it again), and so does one with
   // another walker within 1 m (two face to face turned to and fro into each other, dense-200).
+  // "obstacles" (the default) applies it only with a static obstacle among the neighbours: that
+  // is where a fan about the heading misled walkers, and in open space (the validation clips
+  // have no obstacles) the rule moved AutoRVO's entropy off the real walkers (SDD video2 @381,
+  // 4.759 -> 5.222 nats with "always"; docs/validation.md).
   bool fan_turned = false;  // the fan is about the target, not the heading
-  if (ped && p.ped_fan_follows_goal && !A.reached_goal && std::abs(s0.v) < 0.05 &&
-      std::abs(goal_rel) > fan.span) {
+  if (ped && p.ped_fan_follows_goal != PedFanFollows::Off && !A.reached_goal &&
+      std::abs(s0.v) < 0.05 && std::abs(goal_rel) > fan.span) {
     constexpr double kWalkerClear = 1.0;  // m
     bool walker_near = false;
+    bool obstacle_near = false;
     for (std::size_t k = 0; k < n_slots && !walker_near; ++k) {
       const Slot& sl = S.slots[k];
-      walker_near = !sl.obstacle && sl.type->motion == MotionModel::Pedestrian &&
-                    sl.sep_now < kWalkerClear;
+      if (sl.obstacle) {
+        obstacle_near = obstacle_near || sl.neighbour;
+        continue;
+      }
+      walker_near = sl.type->motion == MotionModel::Pedestrian && sl.sep_now < kWalkerClear;
     }
-    if (!walker_near) {
+    const bool applies = p.ped_fan_follows_goal == PedFanFollows::Always || obstacle_near;
+    if (applies && !walker_near) {
       fan.heading = wrapAngle(s0.theta + goal_rel);
       fan_turned = true;
     }
@@ -865,7 +887,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   double phi_pref = 0.0;
   double theta_pref = s0.theta;
   bool orbiting = false;  // the orbit breaker drives straight: f5 would pull it back in
-  bool turning_round = false;  // target behind beyond turn_round_angle
+  bool turning_round = false;  // target behind beyond turn_round_angle: f5 left out
+  bool turning_lock = false;   // beyond turn_round_angle itself: either lock gets there
+  bool round_from_standing = false;  // the turn round was begun standing (or goes on from it)
   if (ped) {
     theta_pref = d_abs;
   } else {
@@ -896,7 +920,20 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     // first moves it away: the distance term f5 then rates standing still best and outweighs v°
     // (the bottleneck's bicycle stood beside the wall for 75 s with v° = 0.7 m/s). f5 is left out
     // until the target is within turn_round_angle of the heading.
-    if (!A.reached_goal && std::abs(goal_rel) > p.turn_round_angle) turning_round = true;
+    // A standing vehicle has only [0, a_max tau] to choose from: f5's few millimetres, stretched
+    // by the normalisation, then beat v° already from 90 degrees (traffic-1's tricycle stood
+    // 38 s with its goal 137 degrees behind). Standing, turn_round_standing_angle applies, and
+    // while it drives forward it goes on applying (AgentMemory::turning_round) until the target
+    // is within it: with the wider angle back once it moved, f5 stopped it again, and it crept
+    // in pulses. (Rolling backwards f5 stays: it is what stops the roll.)
+    const bool standing = std::abs(s0.v) < 0.05;
+    const bool kept = A.memory.turning_round && s0.v > -0.05;
+    const double round_angle = standing || kept
+                                   ? std::min(p.turn_round_angle, p.turn_round_standing_angle)
+                                   : p.turn_round_angle;
+    if (!A.reached_goal && std::abs(goal_rel) > round_angle) turning_round = true;
+    round_from_standing = standing || kept;
+    turning_lock = turning_round && std::abs(goal_rel) > p.turn_round_angle;
   }
 
   // ---- 4. Speed bounds. l = free distance of the whole shape along a direction.
@@ -1008,8 +1045,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     return d;
   };
   // Turning round, either lock gets there; pure pursuit's side (the sign of the angle) may face
-  // a wall. Take the other lock when its arc has more free road by a wheelbase.
-  if (turning_round) {
+  // a wall. Take the other lock when its arc has more free road by a wheelbase. (Not for a
+  // target between the two angles: there the goal's side is the way, and a body on that side
+  // is for backing out, reverse_static.)
+  if (turning_lock) {
     const double lock = phi_pref >= 0.0 ? T.phi_max : -T.phi_max;
     if (arcFreeDistance(-lock) > arcFreeDistance(lock) + T.wheelbase) phi_pref = -lock;
   }
@@ -1047,7 +1086,45 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   }
   buildFanGaps(fan, S.occ_later, free_width, S.gaps_later);
   const bool free_later = goalDirectionFree(fan, S.gaps_later, fan_goal_rel, pass_width);
-  const bool waited = !A.reached_goal && !free_now && free_later;
+  // [choice, beyond the paper] Falling in behind: a car whose goal lies beyond its steering
+  // range, with a vehicle ahead going its way on that side, sees h blocked now and after kappa
+  // (the other keeps pace while this one is held still for only kappa), so it detoured the other
+  // way and was led off beside it (traffic-6: car 4 drove 8 s beside car 3 and ended 20 m off
+  // its route). Such neighbours (moving, heading within 60 degrees, ahead) are also
+  // extrapolated kappa_follow ahead; if h is free then, the car waits and turns in behind.
+  bool fell_in_behind = false;
+  if (!ped && !A.reached_goal && !free_now && !free_later && p.kappa_follow > p.kappa &&
+      std::abs(goal_rel) > fan.span) {
+    const Vec2 u = unitFromAngle(s0.theta);
+    bool any_leader = false;
+    S.occ_follow.clear();
+    for (std::size_t k = 0; k < n_slots; ++k) {
+      const Slot& s = S.slots[k];
+      if (!s.neighbour) continue;
+      if (s.obstacle) {
+        addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
+                             static_cast<int>(k), S.occ_follow);
+        continue;
+      }
+      const bool leads = s.type->motion == MotionModel::Car && s.state.v > 0.5 &&
+                         dot(u, unitFromAngle(s.state.theta)) > 0.5 &&
+                         dot(u, footprintCentreOf(*s.type, s.state) - centre) > 0.0;
+      if (!leads) {
+        addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_follow);
+        continue;
+      }
+      any_leader = true;
+      const AgentState st =
+          integrateArc(s.state, s.type->wheelbase, 1.0, s.state.phi, s.state.v * p.kappa_follow);
+      placeShapeInto(s.type->shape, poseOf(st), S.follow_shape);
+      addShapeOcclusions(fan, S.follow_shape, static_cast<int>(k), S.occ_follow);
+    }
+    if (any_leader) {
+      buildFanGaps(fan, S.occ_follow, free_width, S.gaps_follow);
+      fell_in_behind = goalDirectionFree(fan, S.gaps_follow, fan_goal_rel, pass_width);
+    }
+  }
+  const bool waited = !A.reached_goal && !free_now && (free_later || fell_in_behind);
   const bool sped_up = !A.reached_goal && free_now && !free_later && p.speedup != SpeedupRule::Off;
   if (waited) {
     v_pref = 0.0;
@@ -1199,6 +1276,10 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       if (!reversing) next.back_steer = kNaN;
     }
   }
+  // Only a turn begun standing is remembered: a moving vehicle's turn round stays at
+  // turn_round_angle (kept to 90 degrees, a car that had overshot the bottleneck's gap looped
+  // wide round the wall's end).
+  next.turning_round = turning_round && round_from_standing && !reversing && s0.v > -0.05;
   if (reversing) {
     v_pref = -p.reverse_speed_factor * T.v_reverse;
     phi_pref = -std::clamp(goal_rel, -T.phi_max, T.phi_max);
@@ -1924,6 +2005,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     r.gaps_later = S.gaps_later;
     r.goal_free_later = free_later;
     r.waited = waited;
+    r.fell_in_behind = fell_in_behind;
     r.sped_up = sped_up;
     r.escaped = escaped;
     r.speed_window = speed_w;

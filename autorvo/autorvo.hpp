@@ -58,6 +58,14 @@ enum class PredictDecel {
   Hard,  ///< "hard": the same, required at every level
 };
 
+/// The "autorvo.ped_fan_follows_goal" choice: when a standing walker's fan is cast about its
+/// target instead of its heading.
+enum class PedFanFollows {
+  Off,        ///< "off": never (the paper)
+  Obstacles,  ///< "obstacles": only with a static obstacle among its neighbours
+  Always,     ///< "always": wherever the target lies beyond the fan
+};
+
 /// Parameter values cached once per control step by prepare() (defaults = the table defaults).
 struct AutoRvoParams {
   // Cost weights (spec 4.2) and normalisation.
@@ -67,11 +75,15 @@ struct AutoRvoParams {
   // Fan spaces and prediction.
   double sigma = 1.5;            ///< free-space width factor (x agent width)
   double kappa = 1.0;            ///< s, look-ahead of the wait / speed-up rule
+  /// s: a vehicle whose goal lies beyond its steering range, blocked now and after kappa, also
+  /// waits when h is free with the vehicles ahead going its way extrapolated this far (it falls
+  /// in behind instead of being led off beside them; 0 or <= kappa: off). 3 s since 2026-12-21.
+  double kappa_follow = 3.0;
   double ped_fan_span = kPi / 2; ///< rad, pedestrians' fan half-angle
   /// A standing walker whose target lies beyond ped_fan_span of its heading casts its fan about
-  /// the target's direction unless another walker is within 1 m (off: about its heading, as
-  /// the paper).
-  bool ped_fan_follows_goal = false;
+  /// the target's direction unless another walker is within 1 m (Off: about its heading, as the
+  /// paper; Obstacles: only with a static obstacle among its neighbours).
+  PedFanFollows ped_fan_follows_goal = PedFanFollows::Obstacles;
   double right_bias = 0.05;      ///< rad, a left detour gap must be this much nearer to win
   /// m: d° passes a gap's boundary point at half the agent's width plus this (0: the paper;
   /// 0.6 since 2026-12-20, docs/robustness.md)
@@ -144,6 +156,10 @@ struct AutoRvoParams {
   PredictDecel predict_decel = PredictDecel::Soft;
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
+  /// rad: the same for a standing vehicle (|v| < 0.05 m/s), and for one driving forward on a
+  /// turn it began standing (AgentMemory::turning_round); the lower of the two applies.
+  /// 90 degrees since 2026-12-21 (pi: as a moving one).
+  double turn_round_standing_angle = kPi / 2;
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle
   bool roadmap = true;              ///< steer for the next corner of a path round obstacles
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width

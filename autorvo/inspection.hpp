@@ -100,6 +100,7 @@ struct Inspection {
   bool goal_free_later = false;
   bool waited = false;    ///< h blocked now, free after kappa: v° = 0
   bool sped_up = false;   ///< h free now, blocked after kappa: speed-up rule applied
+  bool fell_in_behind = false;  ///< waited because h clears behind the vehicles ahead (kappa_follow)
   bool escaped = false;   ///< walker: theta° was blocked, the best sampled heading replaced it
   bool stepped_back = false;  ///< walker: no moving sample passed, the whole circle was sampled
 

@@ -129,6 +129,7 @@ void SimulatorTransition::initAux(std::size_t agent, int k, const double* mean,
   for (int i = 0; i < 4; ++i) aux[kAuxEmitX + i] = mean[i];
   aux[kAuxHeld] = 0.0;
   aux[kAuxBackSteer] = AgentMemory{}.back_steer;
+  aux[kAuxTurningRound] = 0.0;
 }
 
 void SimulatorTransition::step(int, const std::vector<int>& agents, const double* x,
@@ -182,6 +183,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     AgentMemory memory;
     memory.held = m[kAuxHeld];
     memory.back_steer = m[kAuxBackSteer];
+    memory.turning_round = m[kAuxTurningRound] != 0.0;
     world.setAgentDynamics(sh.defs[a].id, st, u, m[kAuxReached] > 0.5, memory);
   }
   for (int i = 0; i < sh.options.substeps; ++i) world.step();
@@ -206,6 +208,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     m[kAuxReached] = ag.reached_goal ? 1.0 : 0.0;
     m[kAuxHeld] = ag.memory.held;
     m[kAuxBackSteer] = ag.memory.back_steer;
+    m[kAuxTurningRound] = ag.memory.turning_round ? 1.0 : 0.0;
     for (int j = 0; j < 4; ++j) m[kAuxEmitX + j] = s[j];
   }
 }

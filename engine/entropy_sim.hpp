@@ -42,6 +42,7 @@ enum SimulatorAux : int {
   kAuxEmitX, kAuxEmitY, kAuxEmitVx, kAuxEmitVy,
   kAuxHeld,  ///< the method's per-agent memory (AgentMemory::held, s): part of each member's state
   kAuxBackSteer,  ///< AgentMemory::back_steer (rad, NaN: none), the same
+  kAuxTurningRound,  ///< AgentMemory::turning_round (0 or 1), the same
   kAuxCount
 };
 

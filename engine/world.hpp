@@ -48,6 +48,9 @@ struct AgentMemory {
   /// rad: the forward steering whose arc a parked body blocked when this vehicle began backing
   /// out (autorvo.reverse_static); it backs until that arc is clear. NaN: not backing for that.
   double back_steer = std::numeric_limits<double>::quiet_NaN();
+  /// The vehicle is turning round with f5 left out (autorvo.turn_round_standing_angle): it goes
+  /// on until its target is within that angle, moving or not.
+  bool turning_round = false;
 };
 
 /// One agent as the world stores it. The type is a resolved copy (scene overrides applied).

@@ -1186,6 +1186,7 @@ struct App {
                 in.escaped ? "  escape" : "");
     if (in.path_remaining > 0.0)
       ImGui::Text("routed: h aims at (%.1f, %.1f), +%.1f m", in.target.x, in.target.y, in.path_remaining);
+    if (in.fell_in_behind) ImGui::Text("falls in behind: h clears behind the vehicles ahead (kappa_follow)");
     if (in.orbit_breaker) ImGui::Text("orbit breaker: goal inside turning circle");
     if (in.yields_to >= 0)
       ImGui::Text("standoff: agent %lld backs out first (%.1f s)",

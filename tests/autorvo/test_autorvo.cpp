@@ -1366,9 +1366,9 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
   // wheels at full lock, a walker pinned behind it, three riders beside. The car's backward arc
   // at full lock has no room (reverse_unwind finds a steering that has), and the walker's
   // +-90 degree window holds only the car and the riders (ped_step_back samples the circle).
-  // Each rule alone leaves agents standing; with both every agent reaches its goal. (The opt-in
-  // ped_fan_follows_goal gets the walker round without the unwind too; the last setting checks
-  // that it does not undo the step back.)
+  // Each rule alone leaves agents standing (ped_fan_follows_goal off); with both every agent
+  // reaches its goal. (ped_fan_follows_goal, "obstacles" by default, gets the walker round
+  // without the unwind too; the last setting checks that it does not undo the step back.)
   registerAll();
   struct Setting {
     bool unwind, step_back, fan_follows;
@@ -1402,13 +1402,24 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
   // docs/cases/parked-tricycle.json (cut from traffic-2): the car's goal is 95 degrees to its
   // left behind the parked tricycle. The forward arcs that have room lead away from the goal, so
   // the backing-out rule of "no roomy arc" never fires and standing rates best (the car stood
-  // 32 s). With reverse_static it backs out (three-point turn) and reaches its goal.
+  // 32 s). With reverse_static it backs out (three-point turn) and reaches its goal. Since
+  // turn_round_standing_angle (90 degrees) it also gets there without reverse_static: standing,
+  // f5 is left out, so it moves instead of standing, and the generic backing-out rule takes it
+  // from there.
   registerAll();
-  for (const bool on : {false, true}) {
-    CAPTURE(on);
+  struct Setting {
+    bool reverse_static;
+    double standing_angle;
+  };
+  for (const Setting st : {Setting{false, kPi}, Setting{true, kPi}, Setting{true, kPi / 2},
+                           Setting{false, kPi / 2}}) {
+    CAPTURE(st.reverse_static);
+    CAPTURE(st.standing_angle);
+    const bool on = st.reverse_static;
     Scene scene = loadCase("parked-tricycle");
     REQUIRE(scene.agents.size() == 2);
     REQUIRE_FALSE(scene.params.set("autorvo.reverse_static", on ? 1.0 : 0.0));
+    REQUIRE_FALSE(scene.params.set("autorvo.turn_round_standing_angle", st.standing_angle));
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     const Vec2 start = w.agents()[0].state.p;
@@ -1431,6 +1442,8 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
     CHECK(w.agents()[1].reached_goal);  // the tricycle stays parked
     if (on) {
       CHECK(backed);
+      CHECK(w.agents()[0].reached_goal);
+    } else if (st.standing_angle < kPi) {
       CHECK(w.agents()[0].reached_goal);
     } else {
       CHECK_FALSE(w.agents()[0].reached_goal);
@@ -1466,10 +1479,13 @@ TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same in
 TEST_CASE("ped_fan_follows_goal: a walker facing away from its gap along a wall turns to it") {
   // bottleneck (d = 0.51): a walker pushed 8 m up the wall faced north with its route's corner
   // behind it; its fan about the heading saw only the way north, and it stood there for good.
-  for (const bool follows : {true, false}) {
+  // "obstacles" (the default) and "always" turn it (the wall is within its range); "off" not.
+  for (const int mode : {0, 1, 2}) {
+    CAPTURE(mode);
+    const bool follows = mode != 0;
     ensureParams();
     ParamSet params = ParamSet::defaults();
-    REQUIRE_FALSE(params.set("autorvo.ped_fan_follows_goal", follows ? 1.0 : 0.0));
+    REQUIRE_FALSE(params.set("autorvo.ped_fan_follows_goal", mode));
     World w(WorldConfig{}, {pedestrianType()}, params);
     w.addObstacle(Polygon{{{-0.5, 3}, {0.5, 3}, {0.5, 23}, {-0.5, 23}}});
     w.addObstacle(Polygon{{{-0.5, -23}, {0.5, -23}, {0.5, -3}, {-0.5, -3}}});
@@ -1487,5 +1503,105 @@ TEST_CASE("ped_fan_follows_goal: a walker facing away from its gap along a wall 
     CHECK((std::sin(ins.preferred_direction) < 0.0) == follows);
     for (int k = 0; k < 30 * 40 && !w.agents()[0].reached_goal; ++k) w.step();
     CHECK(w.agents()[0].reached_goal == follows);
+  }
+}
+
+TEST_CASE("ped_fan_follows_goal obstacles: in open space a standing walker's fan stays about its heading") {
+  // The validation clips have no obstacles: there only "always" turns a fan (it moved the
+  // entropy off the real walkers, docs/validation.md).
+  for (const int mode : {1, 2}) {
+    CAPTURE(mode);
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.ped_fan_follows_goal", mode));
+    World w(WorldConfig{}, {pedestrianType()}, params);
+    AgentDef a;
+    a.type = pedestrianType().name;
+    a.position = {0.0, 0.0};
+    a.heading = 0.5 * kPi;  // north; the goal is 150 degrees to its left, beyond the fan
+    a.goal = {10.0 * std::cos(0.5 * kPi + 2.618), 10.0 * std::sin(0.5 * kPi + 2.618)};
+    w.addAgent(a);
+    w.setMethod(makeAutoRvo());
+    const Inspection ins = inspectAgent(w, 0);
+    if (mode == 2)
+      CHECK(std::abs(wrapAngle(ins.fan.heading - (0.5 * kPi + 2.618))) < 1e-6);
+    else
+      CHECK(ins.fan.heading == doctest::Approx(0.5 * kPi));
+  }
+}
+
+TEST_CASE("kappa_follow: a car with a car ahead on its goal's side waits and turns in behind it") {
+  // traffic-6: car 4's goal lay far to its left, past its steering range, and car 3 drove ahead
+  // of it on that side at its speed. Held still for kappa = 1 s, car 4 still saw h blocked, so
+  // it detoured the other way and was led 20 m off beside car 3. Here car 0's goal is 74
+  // degrees left; car 1 is ahead on the left at the same 3 m/s.
+  for (const double kf : {0.0, 3.0}) {
+    CAPTURE(kf);
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.kappa_follow", kf));
+    World w(WorldConfig{}, {carType()}, params);
+    AgentDef a;
+    a.type = "car";
+    a.position = {0.0, 0.0};
+    a.heading = 0.0;
+    a.speed = 3.0;
+    a.goal = {10.0, 30.0};
+    a.goal_tolerance = 1.5;
+    w.addAgent(a);
+    AgentDef b = a;
+    b.position = {5.0, 2.6};
+    b.goal = {80.0, 2.6};
+    w.addAgent(b);
+    w.setMethod(makeAutoRvo());
+    const Inspection ins = inspectAgent(w, 0);
+    CHECK_FALSE(ins.goal_free_now);
+    CHECK_FALSE(ins.goal_free_later);  // at kappa car 1 still blocks the left
+    CHECK(ins.fell_in_behind == (kf > 0.0));
+    CHECK(ins.waited == (kf > 0.0));
+    double east = -1e9, arrived = -1.0;
+    double closest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 30 * 30 && arrived < 0.0; ++k) {
+      w.step();
+      closest = std::min(closest, minPairSeparation(w));
+      for (const Agent& g : w.agents())
+        if (g.id == 0) {
+          east = std::max(east, g.state.p.x);
+          if (g.reached_goal) arrived = w.time();
+        }
+    }
+    CHECK(closest > 0.0);
+    REQUIRE(arrived > 0.0);
+    if (kf > 0.0) {
+      CHECK(east < 11.0);  // it turned in behind car 1
+      CHECK(arrived < 16.0);
+    } else {
+      CHECK(east > 15.0);  // led past its goal's x beside car 1
+      CHECK(arrived > 17.0);
+    }
+  }
+}
+
+TEST_CASE("turn_round_standing_angle: a standing car with its goal 130 degrees behind turns round") {
+  // Standing, a car samples only [0, a_max tau]; every forward sample takes it away from a goal
+  // behind, and f5's millimetres, normalised, outweigh f1's pull towards v° (traffic-1: a
+  // tricycle stood 38 s). Below 150 degrees turn_round_angle did not apply.
+  for (const double angle : {kPi / 2, kPi}) {
+    CAPTURE(angle);
+    ensureParams();
+    ParamSet params = ParamSet::defaults();
+    REQUIRE_FALSE(params.set("autorvo.turn_round_standing_angle", angle));
+    World w(WorldConfig{}, {carType()}, params);
+    AgentDef a;
+    a.type = "car";
+    a.position = {0.0, 0.0};
+    a.heading = 0.5 * kPi;
+    const double goal_dir = 0.5 * kPi + 130.0 * kPi / 180.0;
+    a.goal = {12.0 * std::cos(goal_dir), 12.0 * std::sin(goal_dir)};
+    a.goal_tolerance = 1.5;
+    w.addAgent(a);
+    w.setMethod(makeAutoRvo());
+    for (int k = 0; k < 30 * 30 && !w.agents()[0].reached_goal; ++k) w.step();
+    CHECK(w.agents()[0].reached_goal == (angle < kPi));
   }
 }

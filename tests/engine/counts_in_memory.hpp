@@ -1,6 +1,6 @@
 // A test method that counts its own control steps in AgentMemory::held (reads the agent's
-// memory, returns it + 1), counts down in AgentMemory::back_steer (NaN counts as 0) and leaves
-// every control at zero.
+// memory, returns it + 1), counts down in AgentMemory::back_steer (NaN counts as 0), flips
+// AgentMemory::turning_round and leaves every control at zero.
 #pragma once
 
 #include <cmath>
@@ -18,6 +18,7 @@ class CountsInMemory final : public Method {
     const AgentMemory& m = (*snap.agents)[i].memory;
     d.memory.held = m.held + 1.0;
     d.memory.back_steer = (std::isnan(m.back_steer) ? 0.0 : m.back_steer) - 1.0;
+    d.memory.turning_round = !m.turning_round;
     return d;
   }
 };

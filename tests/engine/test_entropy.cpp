@@ -570,6 +570,7 @@ void readWorld(const World& w, std::vector<double>& x, std::vector<double>& aux)
     for (int i = 0; i < 4; ++i) m[kAuxEmitX + i] = s[i];
     m[kAuxHeld] = a.memory.held;
     m[kAuxBackSteer] = a.memory.back_steer;
+    m[kAuxTurningRound] = a.memory.turning_round ? 1.0 : 0.0;
     aux.insert(aux.end(), m, m + kAuxCount);
   }
 }
@@ -643,6 +644,17 @@ TEST_CASE("entropy adapter: a method's per-agent memory belongs to the ensemble 
   CHECK(backAfterStep(std::nan("")) == -1.0);
   CHECK(backAfterStep(3.0) == 2.0);
   CHECK(backAfterStep(std::nan("")) == -1.0);  // nothing left over from the previous member
+  // The third (AgentMemory::turning_round) as 0 or 1.
+  auto turningAfterStep = [&](double turning_in) {
+    std::vector<double> in = aux;
+    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxTurningRound] = turning_in;
+    f.step(0, agents, x.data(), in.data(), fx.data(), faux.data());
+    return faux[kAuxTurningRound];
+  };
+  CHECK(aux[kAuxTurningRound] == 0.0);  // initAux: not turning round
+  CHECK(turningAfterStep(0.0) == 1.0);
+  CHECK(turningAfterStep(1.0) == 0.0);
+  CHECK(turningAfterStep(0.0) == 1.0);
 }
 
 TEST_CASE("entropy adapter: the simulator scores its own tracks, deterministically") {

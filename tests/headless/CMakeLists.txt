@@ -20,6 +20,20 @@ foreach(scene ${SCENES})
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:autorvo> -DSCENE=${scene} -DMETHOD=direct
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${stem}-direct
             -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
+  # Issue 3's done-when per scene (AutoRVO), and the baselines run on every scene. Label
+  # "acceptance": the asan test preset leaves them out (minutes under the sanitizers).
+  add_test(NAME acceptance/${stem}/autorvo
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:autorvo> -DSCENE=${scene}
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/acceptance/${stem}-autorvo
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/acceptance.cmake)
+  set_tests_properties(acceptance/${stem}/autorvo PROPERTIES LABELS acceptance)
+  foreach(method cnd orca)
+    add_test(NAME acceptance/${stem}/${method}
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:autorvo> -DSCENE=${scene} -DMETHOD=${method}
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/acceptance/${stem}-${method}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
+    set_tests_properties(acceptance/${stem}/${method} PROPERTIES LABELS acceptance)
+  endforeach()
 endforeach()
 
 # A small sweep through GNU parallel (skipped, exit 77, when `parallel` is not installed).

@@ -1,0 +1,28 @@
+# Issue 3's done-when on one scene: `autorvo run SCENE --method autorvo` at the defaults has no
+# colliding pair, no obstacle collision, no kinematic violation, no gridlocked agent, and at
+# least 95 % of its agents at their goals (reached_goal_ever; docs/scene-table.md).
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${CLI} run ${SCENE} --method autorvo --out ${OUT} --quiet
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "autorvo run ${SCENE} exited ${rc}\n${out}\n${err}")
+endif()
+file(READ ${OUT}/metrics.json metrics)
+set(failed "")
+foreach(key collision_pairs obstacle_collisions kinematic_violations gridlocked)
+  string(JSON value GET ${metrics} ${key})
+  if(NOT value EQUAL 0)
+    string(APPEND failed " ${key}=${value} (expected 0)")
+  endif()
+endforeach()
+string(JSON agents GET ${metrics} agents)
+string(JSON reached GET ${metrics} reached_goal_ever)
+math(EXPR reached_x100 "${reached} * 100")
+math(EXPR needed_x100 "${agents} * 95")
+if(reached_x100 LESS needed_x100)
+  string(APPEND failed " reached_goal_ever=${reached} of ${agents} (expected at least 95 %)")
+endif()
+if(failed)
+  message(FATAL_ERROR "${SCENE}:${failed}")
+endif()
+message(STATUS "ok: ${SCENE}: ${reached} of ${agents} at goal, no collision, no gridlock")

@@ -456,7 +456,8 @@ struct Scratch {
   std::vector<Slot> slots;
   std::vector<Occlusion> occ, occ_later, occ_follow;
   std::vector<FanGap> gaps, gaps_later, gaps_follow;
-  PlacedShape follow_shape;  // a leading vehicle at kappa_follow
+  std::vector<PlacedShape> follow;  // leading vehicles' slots at kappa_follow
+  std::vector<char> leads;          // per slot: a leading vehicle (kappa_follow)
   std::vector<PlacedShape> later;   // agent slots at kappa
   std::vector<double> times;        // check times (s)
   std::vector<double> required;     // separation each slot must keep per check (m)
@@ -862,17 +863,23 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   // the body then grazes it, the filter keeps it off, and it creeps behind (narrow-street's
   // standoff, docs/robustness.md). detour_clearance widens that line for h and the detours.
   const double pass_width = T.width + 2.0 * p.detour_clearance;
-  S.occ.clear();
-  for (std::size_t k = 0; k < n_slots; ++k) {
-    const Slot& s = S.slots[k];
-    if (!s.neighbour) continue;
-    if (s.obstacle)
-      addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
-                           static_cast<int>(k), S.occ);
-    else
-      addShapeOcclusions(fan, (*snap.shapes)[static_cast<std::size_t>(s.index)],
-                         static_cast<int>(k), S.occ);
-  }
+  // The neighbours' occlusions: obstacles as they stand, agent slot k as shapeOf(k) (now, at
+  // kappa, or with the leaders at kappa_follow).
+  auto castOcclusions = [&](std::vector<Occlusion>& out, auto&& shapeOf) {
+    out.clear();
+    for (std::size_t k = 0; k < n_slots; ++k) {
+      const Slot& s = S.slots[k];
+      if (!s.neighbour) continue;
+      if (s.obstacle)
+        addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
+                             static_cast<int>(k), out);
+      else
+        addShapeOcclusions(fan, shapeOf(k), static_cast<int>(k), out);
+    }
+  };
+  castOcclusions(S.occ, [&](std::size_t k) -> const PlacedShape& {
+    return (*snap.shapes)[static_cast<std::size_t>(S.slots[k].index)];
+  });
   buildFanGaps(fan, S.occ, free_width, S.gaps);
   const PreferredDirection pd =
       choosePreferredDirection(fan, S.gaps, fan_goal_rel, pass_width, p.right_bias);
@@ -1063,15 +1070,9 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
 
   // ---- 5. kappa-prediction: neighbours extrapolated at their current (v, phi), agent still.
   ensureShapes(S.later, n_slots);
-  S.occ_later.clear();
   for (std::size_t k = 0; k < n_slots; ++k) {
     const Slot& s = S.slots[k];
-    if (!s.neighbour) continue;
-    if (s.obstacle) {
-      addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
-                           static_cast<int>(k), S.occ_later);
-      continue;
-    }
+    if (!s.neighbour || s.obstacle) continue;
     // The agent stands still, so a neighbour heading into it stops at contact instead of
     // passing through (otherwise oncoming traffic always looks "gone after kappa").
     double travel = std::max(0.0, s.state.v) * p.kappa;
@@ -1082,8 +1083,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
     }
     const AgentState st = integrateArc(s.state, s.type->wheelbase, 1.0, s.state.phi, travel);
     placeShapeInto(s.type->shape, poseOf(st), S.later[k]);
-    addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_later);
   }
+  castOcclusions(S.occ_later, [&](std::size_t k) -> const PlacedShape& { return S.later[k]; });
   buildFanGaps(fan, S.occ_later, free_width, S.gaps_later);
   const bool free_later = goalDirectionFree(fan, S.gaps_later, fan_goal_rel, pass_width);
   // [choice, beyond the paper] Falling in behind: a car whose goal lies beyond its steering
@@ -1097,29 +1098,25 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
       std::abs(goal_rel) > fan.span) {
     const Vec2 u = unitFromAngle(s0.theta);
     bool any_leader = false;
-    S.occ_follow.clear();
+    ensureShapes(S.follow, n_slots);
+    S.leads.assign(n_slots, 0);
     for (std::size_t k = 0; k < n_slots; ++k) {
       const Slot& s = S.slots[k];
-      if (!s.neighbour) continue;
-      if (s.obstacle) {
-        addPolygonOcclusions(fan, (*snap.obstacles)[static_cast<std::size_t>(s.index)],
-                             static_cast<int>(k), S.occ_follow);
+      if (!s.neighbour || s.obstacle) continue;
+      if (s.type->motion != MotionModel::Car || !(s.state.v > 0.5) ||
+          dot(u, unitFromAngle(s.state.theta)) <= 0.5 ||
+          dot(u, footprintCentreOf(*s.type, s.state) - centre) <= 0.0)
         continue;
-      }
-      const bool leads = s.type->motion == MotionModel::Car && s.state.v > 0.5 &&
-                         dot(u, unitFromAngle(s.state.theta)) > 0.5 &&
-                         dot(u, footprintCentreOf(*s.type, s.state) - centre) > 0.0;
-      if (!leads) {
-        addShapeOcclusions(fan, S.later[k], static_cast<int>(k), S.occ_follow);
-        continue;
-      }
       any_leader = true;
+      S.leads[k] = 1;
       const AgentState st =
           integrateArc(s.state, s.type->wheelbase, 1.0, s.state.phi, s.state.v * p.kappa_follow);
-      placeShapeInto(s.type->shape, poseOf(st), S.follow_shape);
-      addShapeOcclusions(fan, S.follow_shape, static_cast<int>(k), S.occ_follow);
+      placeShapeInto(s.type->shape, poseOf(st), S.follow[k]);
     }
     if (any_leader) {
+      castOcclusions(S.occ_follow, [&](std::size_t k) -> const PlacedShape& {
+        return S.leads[k] ? S.follow[k] : S.later[k];
+      });
       buildFanGaps(fan, S.occ_follow, free_width, S.gaps_follow);
       fell_in_behind = goalDirectionFree(fan, S.gaps_follow, fan_goal_rel, pass_width);
     }

@@ -94,22 +94,19 @@ bool Roadmap::visible(Vec2 a, Vec2 b, double need) const {
   return true;
 }
 
-Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
-  Waypoint direct{goal, 0.0, true};
-  if (obstacles_.empty()) return direct;
+bool Roadmap::search(Vec2 from, Vec2 goal, std::vector<double>& dist, std::vector<int>& first,
+                     std::vector<int>& prev) const {
   // Near its ends a sight line only needs the room its end point has.
   const double need_from = std::min(clearance_, 0.9 * pointClearance(from));
   const double need_goal = std::min(clearance_, 0.9 * pointClearance(goal));
-  if (visible(from, goal, std::min(need_from, need_goal))) return direct;
+  if (visible(from, goal, std::min(need_from, need_goal))) return false;
   const std::size_t m = nodes_.size();
-  if (m == 0) return direct;
-  // Dijkstra from `from` over the corners to `goal`; index m is the goal.
   // Per-thread buffers: decide() allocates nothing once warm.
-  thread_local std::vector<double> dist, to_goal;
-  thread_local std::vector<int> first;  // first corner on the best path to each node
+  thread_local std::vector<double> to_goal;
   thread_local std::vector<char> done;
   dist.assign(m + 1, std::numeric_limits<double>::infinity());
   first.assign(m + 1, -1);
+  prev.assign(m + 1, -1);
   to_goal.assign(m, -1.0);
   done.assign(m + 1, 0);
   for (std::size_t j = 0; j < m; ++j)
@@ -139,6 +136,7 @@ Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
       if (d + w < dist[v] - 1e-12) {
         dist[v] = d + w;
         first[v] = first[uu];
+        prev[v] = u;
         push({dist[v], static_cast<int>(v)});
       }
     };
@@ -146,9 +144,34 @@ Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
       if (edge_[uu * m + v] >= 0.0) relax(v, edge_[uu * m + v]);
     if (to_goal[uu] >= 0.0) relax(m, to_goal[uu]);
   }
+  return true;
+}
+
+Waypoint Roadmap::next(Vec2 from, Vec2 goal) const {
+  Waypoint direct{goal, 0.0, true};
+  if (obstacles_.empty() || nodes_.empty()) return direct;
+  thread_local std::vector<double> dist;
+  thread_local std::vector<int> first, prev;  // first corner on the best path to each node
+  if (!search(from, goal, dist, first, prev)) return direct;
+  const std::size_t m = nodes_.size();
   if (first[m] < 0) return direct;
   const std::size_t k = static_cast<std::size_t>(first[m]);
   return {nodes_[k], dist[m] - dist[k], false};
+}
+
+std::vector<Vec2> Roadmap::route(Vec2 from, Vec2 goal) const {
+  if (obstacles_.empty()) return {from, goal};
+  std::vector<double> dist;
+  std::vector<int> first, prev;
+  if (!search(from, goal, dist, first, prev)) return {from, goal};
+  const std::size_t m = nodes_.size();
+  if (first[m] < 0) return {};
+  std::vector<Vec2> path{goal};
+  for (int u = prev[m]; u >= 0; u = prev[static_cast<std::size_t>(u)])
+    path.push_back(nodes_[static_cast<std::size_t>(u)]);
+  path.push_back(from);
+  std::reverse(path.begin(), path.end());
+  return path;
 }
 
 }  // namespace arvo

@@ -30,6 +30,9 @@ class Roadmap {
   /// every obstacle, relaxed near its ends to the room the point has (an agent pressed against
   /// a wall can still leave it). Unreachable or no obstacles: the goal, direct.
   Waypoint next(Vec2 from, Vec2 goal) const;
+  /// The whole shortest path under the same rules: `from`, the corners, `goal`. Empty when the
+  /// corners do not connect them (the goal is unreachable with this clearance).
+  std::vector<Vec2> route(Vec2 from, Vec2 goal) const;
 
   double clearance() const { return clearance_; }
   std::size_t nodeCount() const { return nodes_.size(); }
@@ -38,6 +41,10 @@ class Roadmap {
  private:
   double pointClearance(Vec2 x) const;
   bool visible(Vec2 a, Vec2 b, double need) const;
+  /// Dijkstra from `from` over the corners to `goal` (index nodes_.size()): fills the path
+  /// lengths, the first corner and the predecessor of each node; false when the goal is in sight.
+  bool search(Vec2 from, Vec2 goal, std::vector<double>& dist, std::vector<int>& first,
+              std::vector<int>& prev) const;
 
   struct Box {
     Vec2 lo, hi;

@@ -9,6 +9,7 @@
 #include "headless/cli.hpp"
 #include "headless/calibrate_command.hpp"
 #include "headless/evaluate_command.hpp"
+#include "headless/generate_command.hpp"
 #include "headless/sweep_command.hpp"
 
 using namespace arvo;
@@ -78,6 +79,8 @@ int main(int argc, char** argv) {
   sweep_cmds.add(app, command_line);
   cli::SceneFromRunCommand from_run_cmd;
   from_run_cmd.add(app);
+  cli::GenerateCommand generate_cmd;
+  generate_cmd.add(app);
 
   try {
     app.parse(argc, argv);
@@ -102,6 +105,7 @@ int main(int argc, char** argv) {
     if (const int rc = calibrate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = sweep_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = from_run_cmd.dispatch(); rc >= 0) return rc;
+    if (const int rc = generate_cmd.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);
     return cli::kInvalidInput;

@@ -79,3 +79,29 @@ TEST_CASE("roadmap: a gap narrower than twice the clearance is no way through") 
   REQUIRE_FALSE(w.direct);
   CHECK(w.point.y > 19.0);  // round the wall's upper end: no sight line through the gap
 }
+
+TEST_CASE("roadmap: route gives the whole path through the gap, and nothing when walled off") {
+  const std::vector<Polygon> walls = {box(0, 1.5, 1, 20), box(0, -20, 1, -1.5)};
+  const Roadmap map(walls, 0.5);
+  const Vec2 from{-3, 6}, goal{4, 6};
+  const std::vector<Vec2> path = map.route(from, goal);
+  REQUIRE(path.size() == 4);
+  CHECK(path.front() == from);
+  CHECK(path.back() == goal);
+  CHECK(path[1].x == doctest::Approx(-0.5));
+  CHECK(path[2].x == doctest::Approx(1.5));
+  double length = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) length += norm(path[k] - path[k - 1]);
+  const Waypoint w = map.next(from, goal);
+  CHECK(length == doctest::Approx(norm(w.point - from) + w.remaining));
+  // In sight: just the two ends.
+  CHECK(map.route({-3, 6}, {-3, -6}).size() == 2);
+  // The gap (3 m) is narrower than twice a clearance of 1.6 m: the route goes round the wall.
+  const std::vector<Vec2> round = Roadmap(walls, 1.6).route(from, goal);
+  REQUIRE(round.size() >= 3);
+  CHECK(round[1].y > 20.0);
+  // A goal inside a closed room: no route.
+  const std::vector<Polygon> room = {box(2, 3, 8, 3.5), box(2, 8.5, 8, 9), box(2, 3, 2.5, 9),
+                                     box(7.5, 3, 8, 9)};
+  CHECK(Roadmap(room, 0.5).route(from, {5, 6}).empty());
+}

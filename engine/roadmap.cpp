@@ -18,6 +18,29 @@ double segmentSegmentDistance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
                    pointSegmentDistance(c, a, b), pointSegmentDistance(d, a, b)});
 }
 
+double pointSegmentDistanceSq(Vec2 x, Vec2 a, Vec2 b) {  // pointSegmentDistance squared
+  const Vec2 ab = b - a;
+  const double len_sq = normSq(ab);
+  const double t = len_sq > 0.0 ? std::clamp(dot(x - a, ab) / len_sq, 0.0, 1.0) : 0.0;
+  return normSq(x - (a + ab * t));
+}
+
+/// segmentSegmentDistance(a, b, c, d) < limit with the same decision, from squared distances
+/// where they clear the limit by a relative 1e-9 (hypot is the dear part), else exactly.
+bool segmentsCloser(Vec2 a, Vec2 b, Vec2 c, Vec2 d, double limit) {
+  if (!(limit > 0.0)) return false;  // distances are >= 0
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return true;
+  const double sq = std::min({pointSegmentDistanceSq(a, c, d), pointSegmentDistanceSq(b, c, d),
+                              pointSegmentDistanceSq(c, a, b), pointSegmentDistanceSq(d, a, b)});
+  const double hi = limit * (1.0 + 1e-9), lo = limit * (1.0 - 1e-9);
+  if (sq > hi * hi) return false;
+  if (sq < lo * lo) return true;
+  return segmentSegmentDistance(a, b, c, d) < limit;
+}
+
 double signedArea(const Polygon& p) {
   double s = 0.0;
   const std::size_t n = p.vertices.size();
@@ -87,9 +110,17 @@ bool Roadmap::visible(Vec2 a, Vec2 b, double need) const {
     const Polygon& poly = obstacles_[k];
     const std::size_t n = poly.vertices.size();
     if (pointInPolygon(poly, a) || pointInPolygon(poly, b)) return false;
-    for (std::size_t i = 0; i < n; ++i)
-      if (segmentSegmentDistance(a, b, poly.vertices[i], poly.vertices[(i + 1) % n]) < limit)
-        return false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 c = poly.vertices[i], d = poly.vertices[(i + 1) % n];
+      // An edge whose box lies farther than the limit from the sight line's box cannot be
+      // nearer than it (the margin keeps the exact test's decision where they are close).
+      const double gap_x = std::max(std::min(c.x, d.x) - std::max(a.x, b.x),
+                                    std::min(a.x, b.x) - std::max(c.x, d.x));
+      const double gap_y = std::max(std::min(c.y, d.y) - std::max(a.y, b.y),
+                                    std::min(a.y, b.y) - std::max(c.y, d.y));
+      if (std::max(gap_x, gap_y) > limit + 1e-9 * (1.0 + std::abs(limit))) continue;
+      if (segmentsCloser(a, b, c, d, limit)) return false;
+    }
   }
   return true;
 }

@@ -33,8 +33,8 @@ Vec2 roundPoint(Vec2 p) { return {roundTo(p.x, 1e3), roundTo(p.y, 1e3)}; }
 /// Free road a type demands ahead at the start beyond its braking distance (m): a vehicle whose
 /// nose starts against another body cannot get away without reversing.
 double defaultLookahead(const AgentType& t) {
-  if (t.motion == MotionModel::Pedestrian) return 1.0;
-  return std::clamp(1.3 * t.length(), 2.5, 6.0);
+  if (t.motion == MotionModel::Pedestrian) return 0.5;
+  return std::clamp(0.5 * t.length(), 1.0, 2.5);
 }
 
 double goalToleranceFor(const AgentType& t) {
@@ -216,6 +216,37 @@ Polygon regularPolygon(Vec2 centre, double radius, int sides, double phase) {
 
 double polygonArea(const Polygon& p) { return std::abs(signedArea(p)); }
 
+Polygon clipToBox(const Polygon& p, Vec2 lo, Vec2 hi) {
+  std::vector<Vec2> out = p.vertices;
+  // One half-plane at a time: keep points with side(q) >= 0.
+  auto clip = [&](auto side, auto cut) {
+    std::vector<Vec2> in;
+    in.swap(out);
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      const Vec2 a = in[i], b = in[(i + 1) % in.size()];
+      const bool ka = side(a) >= 0.0, kb = side(b) >= 0.0;
+      if (ka) out.push_back(a);
+      if (ka != kb) out.push_back(roundPoint(cut(a, b)));
+    }
+  };
+  auto atX = [](double x) {
+    return [x](Vec2 a, Vec2 b) { return Vec2{x, a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)}; };
+  };
+  auto atY = [](double y) {
+    return [y](Vec2 a, Vec2 b) { return Vec2{a.x + (b.x - a.x) * (y - a.y) / (b.y - a.y), y}; };
+  };
+  clip([&](Vec2 q) { return q.x - lo.x; }, atX(lo.x));
+  clip([&](Vec2 q) { return hi.x - q.x; }, atX(hi.x));
+  clip([&](Vec2 q) { return q.y - lo.y; }, atY(lo.y));
+  clip([&](Vec2 q) { return hi.y - q.y; }, atY(hi.y));
+  // Drop repeated points (a vertex on the box edge is kept and also cut).
+  Polygon r;
+  for (const Vec2 q : out)
+    if (r.vertices.empty() || q != r.vertices.back()) r.vertices.push_back(q);
+  while (r.vertices.size() > 1 && r.vertices.front() == r.vertices.back()) r.vertices.pop_back();
+  return r;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Build
 
@@ -243,10 +274,11 @@ double Build::knob(const std::string& name) const {
   throw std::logic_error("scene generator: family " + family.name + " has no knob " + name);
 }
 
-void Build::setZone(std::vector<Polygon> pieces) {
+void Build::setZone(std::vector<Polygon> pieces, const std::vector<Polygon>& holes) {
   zone_ = std::move(pieces);
   zone_area_ = 0.0;
   for (const Polygon& p : zone_) zone_area_ += polygonArea(p);
+  for (const Polygon& p : holes) zone_area_ -= polygonArea(p);
 }
 
 int Build::agentCount() const {
@@ -366,6 +398,61 @@ bool Build::fits(const PreparedShape& body, const PreparedShape& road, Vec2 dir,
   return true;
 }
 
+bool Build::canTurnOnto(int t, Vec2 centre, double heading, const std::vector<Vec2>& path) const {
+  const AgentType& ty = type(t);
+  const double radius = turningRadius(ty.phi_max, ty.wheelbase);
+  // The route's point 2 R + 2 m on (or its end) must lie ahead on a forward arc no tighter than
+  // the turning circle: (x^2 + y^2) / 2|y| >= R in the rear-axle frame.
+  double left = 2.0 * radius + 2.0;
+  Vec2 target = path.back();
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const double leg = norm(path[k] - path[k - 1]);
+    if (leg >= left) {
+      target = path[k - 1] + (path[k] - path[k - 1]) * (left / leg);
+      break;
+    }
+    left -= leg;
+  }
+  const Vec2 rear = centre - rotate(ty.footprintCentre(), heading);
+  const Vec2 rel = rotate(target - rear, -heading);
+  if (rel.x <= 0.0) return false;
+  return std::abs(rel.y) < 1e-9 || normSq(rel) / (2.0 * std::abs(rel.y)) >= radius;
+}
+
+bool Build::canDriveOut(int t, Vec2 centre, double heading) const {
+  // A parked vehicle gets out by driving straight on a little, then a quarter turn at full lock
+  // either way, clear of every obstacle (other agents move too and are not counted).
+  const AgentType& ty = type(t);
+  const double radius = turningRadius(ty.phi_max, ty.wheelbase);
+  const Vec2 rear0 = centre - rotate(ty.footprintCentre(), heading);
+  const Vec2 dir = unitFromAngle(heading);
+  PreparedShape body;
+  auto clear = [&](Vec2 rear, double theta) {
+    placePrepared(type_shapes_[static_cast<std::size_t>(t)], {rear, theta}, body);
+    for (std::size_t k = 0; k < scene.obstacles.size(); ++k)
+      if (near(body, obstacle_edges_[k], 0.05) &&
+          preparedPolygonSeparation(body, obstacle_edges_[k], scene.obstacles[k], 0.05) < 0.05)
+        return false;
+    return true;
+  };
+  for (double straight = 0.0; straight <= 4.0 + 1e-9; straight += 0.5) {
+    bool line = true;
+    for (double s = 0.25; s <= straight + 1e-9 && line; s += 0.25) line = clear(rear0 + dir * s, heading);
+    if (!line) break;  // longer straights hit the same obstacle
+    for (const double side : {1.0, -1.0}) {
+      bool ok = true;
+      for (int step = 1; step <= 30 && ok; ++step) {
+        const double a = 0.5 * kPi * step / 30.0;
+        const Vec2 rear = rear0 + dir * straight +
+                          (dir * std::sin(a) + perp(dir) * (side * (1.0 - std::cos(a)))) * radius;
+        ok = clear(rear, heading + side * a);
+      }
+      if (ok) return true;
+    }
+  }
+  return false;
+}
+
 bool Build::routeMeetsZone(const std::vector<Vec2>& path) const {
   for (const Polygon& piece : zone_) {
     if (pointInPolygon(piece, path.front())) return true;
@@ -380,6 +467,7 @@ bool Build::routeMeetsZone(const std::vector<Vec2>& path) const {
 
 const Roadmap& Build::roadmapFor(int t) {
   if (roadmap_obstacles_ != scene.obstacles.size() || roadmap_type_.size() != scene.types.size()) {
+    // Obstacles are only ever added (or replaced at once in finish), so their count tells.
     roadmaps_.clear();
     roadmap_type_.assign(scene.types.size(), -1);
     roadmap_obstacles_ = scene.obstacles.size();
@@ -401,31 +489,66 @@ bool Build::placeOne(int t, int fi, int tries) {
   const double v0 = flow.at_rest ? 0.0 : roundTo(knob("start_speed") * pref, 100.0);
   const double braking = v0 * 0.5 + v0 * v0 / (2.0 * ty.b_max);  // 0.5 s reaction, then b_max
   const double ahead = (flow.lookahead >= 0.0 ? flow.lookahead : defaultLookahead(ty)) + braking;
+  const Region& s = flow.start;
+  auto lateral = [&](const Region& r) {
+    const double lo = r.l_lo + half_width, hi = r.l_hi - half_width;
+    return lo <= hi ? rng.uniform(lo, hi) : 0.5 * (r.l_lo + r.l_hi);
+  };
   for (int attempt = 0; attempt < tries; ++attempt) {
-    const Region& s = flow.start;
-    auto lateral = [&](const Region& r) {
-      const double lo = r.l_lo + half_width, hi = r.l_hi - half_width;
-      return lo <= hi ? rng.uniform(lo, hi) : 0.5 * (r.l_lo + r.l_hi);
-    };
-    const double d = rng.uniform(s.d_lo, std::max(s.d_lo, s.d_hi));
+    // A growing region fills from the front: after a few misses, look in its last 15 m.
+    const double d_hi = flow.grow ? std::max(s.d_hi, entryDepth(flow.entry)) : s.d_hi;
+    const double d_from = flow.grow && attempt >= 10 ? std::max(s.d_lo, d_hi - 15.0) : s.d_lo;
+    const double d = rng.uniform(d_from, std::max(d_from, d_hi));
     const Vec2 centre = roundPoint(s.at(d, lateral(s)));
-    const double gd = rng.uniform(flow.goal.d_lo, flow.goal.d_hi);
-    const Vec2 goal = roundPoint(flow.goal.at(gd, lateral(flow.goal)));
-    const double base = flow.face_goal ? angleOf(goal - centre) : angleOf(-s.u);
-    const double heading_deg =
-        roundTo(radToDeg(base) + rng.uniform(-flow.jitter_deg, flow.jitter_deg), 100.0);
-    const double heading = degToRad(heading_deg);
-    const Vec2 dir = unitFromAngle(heading);
-    PreparedShape body;
-    placePrepared(type_shapes_[static_cast<std::size_t>(t)],
-                  {centre - rotate(ty.footprintCentre(), heading), heading}, body);
-    const Vec2 nose = centre + dir * (0.5 * ty.length());
-    const PreparedShape road = capsule(nose, nose + dir * ahead, half_width);
-    if (!fits(body, road, dir, v0 > 0.0)) continue;
+    const Region& g = flow.goal;
+    const double gd = rng.uniform(g.d_lo, g.d_hi);
+    double gl = lateral(g);
+    if (flow.goal_spread >= 0.0) {
+      const double lo = g.l_lo + half_width, hi = std::max(lo, g.l_hi - half_width);
+      gl = std::clamp(dot(centre - g.o, perp(g.u)) + rng.uniform(-flow.goal_spread, flow.goal_spread),
+                      lo, hi);
+    }
+    const Vec2 goal = roundPoint(g.at(gd, gl));
+    const double jitter = rng.uniform(-flow.jitter_deg, flow.jitter_deg);
     if (!clearOfObstacles(goal, half_width, kGeneratorObstacleMargin)) continue;
-    const std::vector<Vec2> path =
-        scene.obstacles.empty() ? std::vector<Vec2>{centre, goal} : roadmapFor(t).route(centre, goal);
-    if (path.empty() || !routeMeetsZone(path)) continue;
+    // Open ground: the heading follows the route, so the route comes first.
+    std::vector<Vec2> path;
+    auto routeOk = [&] {
+      if (flow.route != Flow::Route::Search) {
+        path = {centre, goal};
+        return flow.route == Flow::Route::None || routeMeetsZone(path);
+      }
+      path = scene.obstacles.empty() ? std::vector<Vec2>{centre, goal}
+                                     : roadmapFor(t).route(centre, goal);
+      return !path.empty() && routeMeetsZone(path);
+    };
+    auto poseFits = [&](double heading) {
+      const Vec2 dir = unitFromAngle(heading);
+      PreparedShape body;
+      placePrepared(type_shapes_[static_cast<std::size_t>(t)],
+                    {centre - rotate(ty.footprintCentre(), heading), heading}, body);
+      const Vec2 nose = centre + dir * (0.5 * ty.length());
+      PreparedShape road = capsule(nose, nose + dir * ahead, half_width);
+      if (!fits(body, road, dir, v0 > 0.0)) return false;
+      pending_ = {std::move(body), std::move(road), dir, flow.entry, {}, 0};
+      return true;
+    };
+    double heading = 0.0;
+    if (flow.face_goal) {
+      // The route is dear: first the pose facing the goal straight (most crowded candidates fail
+      // there), then the route and the pose along its first leg.
+      if (!poseFits(degToRad(roundTo(radToDeg(angleOf(goal - centre)) + jitter, 100.0))) ||
+          !routeOk())
+        continue;
+      heading = degToRad(roundTo(radToDeg(angleOf(path[1] - path[0])) + jitter, 100.0));
+      if (!poseFits(heading)) continue;
+    } else {
+      heading = degToRad(roundTo(radToDeg(angleOf(-s.u)) + jitter, 100.0));
+      if (!poseFits(heading) || !routeOk()) continue;
+    }
+    if (ty.motion == MotionModel::Car &&
+        !(flow.at_rest ? canDriveOut(t, centre, heading) : canTurnOnto(t, centre, heading, path)))
+      continue;
     AgentDef a;
     a.id = static_cast<AgentId>(scene.agents.size());
     a.type = ty.name;
@@ -436,7 +559,11 @@ bool Build::placeOne(int t, int fi, int tries) {
     a.goal_tolerance = goalToleranceFor(ty);
     a.preferred_speed = pref;
     scene.agents.push_back(a);
-    placed_.push_back({body, road, dir, flow.entry});
+    if (flow.route == Flow::Route::Search) {
+      pending_.path = std::move(path);
+      pending_.path_obstacles = scene.obstacles.size();
+    }
+    placed_.push_back(std::move(pending_));
     if (flow.entry >= static_cast<int>(per_entry_.size())) per_entry_.resize(static_cast<std::size_t>(flow.entry) + 1, 0);
     ++per_entry_[static_cast<std::size_t>(flow.entry)];
     depth_used_[f] = std::max(depth_used_[f], d + 0.5 * ty.length());
@@ -445,6 +572,17 @@ bool Build::placeOne(int t, int fi, int tries) {
     return true;
   }
   return false;
+}
+
+double& Build::entryDepthRef(int entry) {
+  const std::size_t e = static_cast<std::size_t>(entry);
+  if (entry_depth_.size() <= e) entry_depth_.resize(e + 1, 0.0);
+  return entry_depth_[e];
+}
+
+double Build::entryDepth(int entry) const {
+  const std::size_t e = static_cast<std::size_t>(entry);
+  return e < entry_depth_.size() ? entry_depth_[e] : 0.0;
 }
 
 int Build::addFlow(Flow flow) {
@@ -477,40 +615,73 @@ void Build::place(const std::vector<int>& types) {
     // Random sequential packing fills about half the plane: twice the footprint with its gaps.
     need[k] += 2.0 * (t.length() + defaultLookahead(t)) * (t.width + 2.0 * kGeneratorBodyMargin);
   }
+  // Flows of one entry share its start region: they deepen it together.
+  std::vector<double> entry_need;
   for (std::size_t k = 0; k < flows_.size(); ++k) {
-    Region& s = flows_[k].start;
     if (!flows_[k].grow) continue;
-    const double width = std::max(1.0, s.l_hi - s.l_lo);
-    s.d_hi = std::max(s.d_hi, s.d_lo + need[k] / width);
+    const Region& s = flows_[k].start;
+    const std::size_t e = static_cast<std::size_t>(flows_[k].entry);
+    if (entry_need.size() <= e) entry_need.resize(e + 1, 0.0);
+    entry_need[e] += need[k] / std::max(1.0, s.l_hi - s.l_lo);
+  }
+  for (std::size_t k = 0; k < flows_.size(); ++k) {
+    if (!flows_[k].grow) continue;
+    const Region& s = flows_[k].start;
+    double& depth = entryDepthRef(flows_[k].entry);
+    depth = std::max(depth, s.d_lo + entry_need[static_cast<std::size_t>(flows_[k].entry)]);
   }
   const std::string option = req_.density > 0.0 ? "--density" : "--agents";
   for (std::size_t i = 0; i < types.size(); ++i) {
-    const int f = flow_of[i];
-    Region& s = flows_[static_cast<std::size_t>(f)].start;
-    while (!placeOne(types[i], f, 30)) {
-      if (!flows_[static_cast<std::size_t>(f)].grow || s.d_hi - s.d_lo > 600.0)
+    int f = flow_of[i];
+    // A full fixed region (a sidewalk, a crossing) passes its agent on to a growing flow of
+    // the same class, the first by weight.
+    if (!flows_[static_cast<std::size_t>(f)].grow && !placeOne(types[i], f, 40)) {
+      const bool walker = isWalker(types[i]);
+      int best = -1;
+      for (std::size_t k = 0; k < flows_.size(); ++k) {
+        const double w = walker ? flows_[k].weight.walker : flows_[k].weight.vehicle;
+        const double wb = best < 0 ? 0.0
+                                   : walker ? flows_[static_cast<std::size_t>(best)].weight.walker
+                                            : flows_[static_cast<std::size_t>(best)].weight.vehicle;
+        if (flows_[k].grow && w > wb) best = static_cast<int>(k);
+      }
+      if (best < 0)
         fail(option, std::to_string(types.size()) + " agents do not fit in this " + family.name +
                          " (no room left for a " + type(types[i]).name + " in flow " +
                          flows_[static_cast<std::size_t>(f)].name + "); ask for fewer");
-      s.d_hi += 2.0;
+      f = best;
+    } else if (!flows_[static_cast<std::size_t>(f)].grow) {
+      continue;  // placed
+    }
+    const Region& s = flows_[static_cast<std::size_t>(f)].start;
+    double& depth = entryDepthRef(flows_[static_cast<std::size_t>(f)].entry);
+    // No room: deepen the region by about half the agent's own length with its free road.
+    const AgentType& ty = type(types[i]);
+    const double step = std::max(2.0, 0.5 * (ty.length() + defaultLookahead(ty)) + 1.0);
+    while (!placeOne(types[i], f, 30)) {
+      if (depth - s.d_lo > 600.0)
+        fail(option, std::to_string(types.size()) + " agents do not fit in this " + family.name +
+                         " (no room left for a " + ty.name + " in flow " +
+                         flows_[static_cast<std::size_t>(f)].name + "); ask for fewer");
+      depth += step;
     }
   }
 }
 
-void Build::setBounds(const std::vector<Vec2>& extra, double pad) {
-  Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  Vec2 hi = -lo;
-  auto take = [&](Vec2 p) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+void Build::setBounds(const std::vector<Vec2>& extra, Vec2 pad) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec2 lo{inf, inf}, hi{-inf, -inf};
+  auto take = [&](Vec2 p, Vec2 grow) {
+    lo = {std::min(lo.x, p.x - grow.x), std::min(lo.y, p.y - grow.y)};
+    hi = {std::max(hi.x, p.x + grow.x), std::max(hi.y, p.y + grow.y)};
   };
   for (const AgentDef& a : scene.agents) {
-    take(a.position);
-    take(a.goal);
+    take(a.position, pad);
+    take(a.goal, pad);
   }
-  for (const Vec2 p : extra) take(p);
-  scene.bounds_min = {std::floor(lo.x - pad), std::floor(lo.y - pad)};
-  scene.bounds_max = {std::ceil(hi.x + pad), std::ceil(hi.y + pad)};
+  for (const Vec2 p : extra) take(p, {0.0, 0.0});
+  scene.bounds_min = {std::floor(lo.x), std::floor(lo.y)};
+  scene.bounds_max = {std::ceil(hi.x), std::ceil(hi.y)};
 }
 
 void Build::finish() {
@@ -522,7 +693,9 @@ void Build::finish() {
     return p.x >= scene.bounds_min.x - 1e-9 && p.x <= scene.bounds_max.x + 1e-9 &&
            p.y >= scene.bounds_min.y - 1e-9 && p.y <= scene.bounds_max.y + 1e-9;
   };
-  // Walls added after placement must keep every body clear and every route open.
+  // Every body clear of every obstacle (walls may have come after the agents) and every route
+  // open, inside the bounds and through the zone. The obstacles are trimmed to the bounds only
+  // afterwards: trimming removes obstacle outside them, so margins and routes still hold.
   double slowest = 0.0;
   for (std::size_t i = 0; i < scene.agents.size(); ++i) {
     const AgentDef& a = scene.agents[i];
@@ -531,15 +704,36 @@ void Build::finish() {
       if (preparedPolygonSeparation(placed_[i].body, obstacle_edges_[k], scene.obstacles[k],
                                     kGeneratorObstacleMargin) < kGeneratorObstacleMargin - 1e-9)
         bug("agent " + std::to_string(a.id) + " is too close to an obstacle");
-    std::vector<Vec2> path = scene.obstacles.empty() ? std::vector<Vec2>{a.position, a.goal}
-                                                     : roadmapFor(t).route(a.position, a.goal);
+    std::vector<Vec2> path = placed_[i].path;
+    if (path.empty() || placed_[i].path_obstacles != scene.obstacles.size())
+      path = scene.obstacles.empty() ? std::vector<Vec2>{a.position, a.goal}
+                                     : roadmapFor(t).route(a.position, a.goal);
     if (path.empty()) bug("agent " + std::to_string(a.id) + " cannot reach its goal");
+    if (!routeMeetsZone(path)) bug("agent " + std::to_string(a.id) + " never enters the conflict zone");
     double length = 0.0;
     for (std::size_t k = 0; k < path.size(); ++k) {
       if (!inside(path[k])) bug("agent " + std::to_string(a.id) + "'s route leaves the bounds");
       if (k > 0) length += norm(path[k] - path[k - 1]);
     }
     slowest = std::max(slowest, length / a.preferred_speed);
+  }
+  // Walls and blocks may be built long: trim them to the bounds grown by 0.5 m, and close the
+  // bounds with a 1 m frame outside them, so no route runs round a trimmed end outside the scene.
+  if (!scene.obstacles.empty()) {
+    const Vec2 lo = scene.bounds_min, hi = scene.bounds_max, grow{0.5, 0.5};
+    std::vector<Polygon> clipped;
+    for (const Polygon& poly : scene.obstacles) {
+      Polygon c = clipToBox(poly, lo - grow, hi + grow);
+      if (c.vertices.size() >= 3 && polygonArea(c) > 1e-6) clipped.push_back(std::move(c));
+    }
+    auto box = [](double x0, double y0, double x1, double y1) {
+      return Polygon{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
+    };
+    clipped.push_back(box(lo.x - 1.0, lo.y - 1.0, hi.x + 1.0, lo.y));
+    clipped.push_back(box(lo.x - 1.0, hi.y, hi.x + 1.0, hi.y + 1.0));
+    clipped.push_back(box(lo.x - 1.0, lo.y, lo.x, hi.y));
+    clipped.push_back(box(hi.x, lo.y, hi.x + 1.0, hi.y));
+    scene.obstacles = std::move(clipped);
   }
   // Duration: 1.5 x the slowest free-flow trip, plus 1 s per agent of the busiest entry (a
   // queue discharging about one agent a second), plus 10 s; whole tens of seconds, >= 30 s.

@@ -60,11 +60,21 @@ struct Flow {
   int entry = 0;          ///< queue the agent joins (agents per entry enter the duration rule)
   Region start, goal;
   ClassWeights weight;
-  bool face_goal = false; ///< heading towards the goal (open ground) instead of along -start.u
+  /// Heading along the first leg of the route (towards the goal on open ground) instead of
+  /// along -start.u.
+  bool face_goal = false;
+  /// >= 0: the goal's lateral coordinate is the start's, projected on the goal region's lateral
+  /// axis, +- this (m), clamped to the region (walkers crossing a road cross it, not along it).
+  double goal_spread = -1;
   double jitter_deg = 2;  ///< heading jitter, uniform +-
   bool at_rest = false;   ///< starts standing (parked); else at start_speed x preferred speed
   double lookahead = -1;  ///< free road demanded ahead (m); < 0: the type's default
   bool grow = true;       ///< the start region deepens when the agents do not fit
+  /// While placing: search the route round the obstacles (reachability, zone crossing, the
+  /// heading of face_goal flows); or only check that the straight line meets the zone (the
+  /// layout guarantees a route close to it); or nothing (the layout guarantees both). finish()
+  /// checks every route anyway.
+  enum class Route { Search, Straight, None } route = Route::Search;
 };
 
 /// One generation in progress: the request resolved, the RNG, the scene being built and the
@@ -84,8 +94,9 @@ class Build {
   double knob(const std::string& name) const;
   int knobInt(const std::string& name) const { return static_cast<int>(knob(name)); }
 
-  /// The conflict zone as pieces that do not overlap (area = sum of theirs).
-  void setZone(std::vector<Polygon> pieces);
+  /// The conflict zone as pieces that do not overlap; its area is theirs less that of the
+  /// `holes` (obstacles inside the pieces).
+  void setZone(std::vector<Polygon> pieces, const std::vector<Polygon>& holes = {});
   const std::vector<Polygon>& zone() const { return zone_; }
   double zoneArea() const { return zone_area_; }
   /// Agents to generate: the request's, or density x zone area, or the family default.
@@ -120,11 +131,13 @@ class Build {
   /// Agents placed in flow f.
   int placedIn(int f) const { return placed_in_[static_cast<std::size_t>(f)]; }
 
-  /// Bounds: the box of every start, goal and the given extra points, grown by `pad` (m).
-  void setBounds(const std::vector<Vec2>& extra, double pad);
+  /// Bounds: the box of every start and goal grown by `pad` (m, per axis) and of the given
+  /// extra points. finish() closes them with a frame when there are obstacles.
+  void setBounds(const std::vector<Vec2>& extra, Vec2 pad);
 
-  /// Final checks (bodies against every obstacle, routes within the bounds), duration,
-  /// name, description and parameters. Called after the family's builder.
+  /// The final checks (bodies against every obstacle, routes within the bounds and through the
+  /// zone), then clips the obstacles to the bounds grown by 0.5 m (walls may be built long),
+  /// duration, name, description and parameters. Called after the family's builder.
   void finish();
 
   /// Preferred speed of a new agent of that type (m/s), from the family's speed context.
@@ -141,11 +154,22 @@ class Build {
     PreparedShape road;  // the free road ahead of the body (one capsule)
     Vec2 dir;         // heading as a unit vector
     int entry = 0;
+    std::vector<Vec2> path;          // its route when placing searched one
+    std::size_t path_obstacles = 0;  // obstacles there were then
   };
   bool fits(const PreparedShape& body, const PreparedShape& road, Vec2 dir, bool moving) const;
   const Roadmap& roadmapFor(int type_index);
+  /// A moving vehicle can follow its route: the route's point 2 R + 2 m on lies on a forward
+  /// arc no tighter than its turning radius R.
+  bool canTurnOnto(int type_index, Vec2 centre, double heading, const std::vector<Vec2>& path) const;
+  /// A vehicle at rest gets out: straight ahead 0-4 m, then a quarter turn at full lock either
+  /// way, clear of the obstacles.
+  bool canDriveOut(int type_index, Vec2 centre, double heading) const;
   /// Does a route start in the conflict zone or cross it (the density counts only such agents)?
   bool routeMeetsZone(const std::vector<Vec2>& path) const;
+  /// How deep the start regions of an entry's growing flows reach (m; they grow together).
+  double entryDepth(int entry) const;
+  double& entryDepthRef(int entry);
 
   const GeneratorRequest& req_;
   std::vector<std::pair<std::string, double>> mix_;  // normalised shares, request order
@@ -153,6 +177,7 @@ class Build {
   std::vector<Polygon> zone_;
   double zone_area_ = 0.0;
   std::vector<Placed> placed_;
+  Placed pending_;  // the last pose that fitted, kept by placeOne
   std::vector<Flow> flows_;
   std::vector<double> depth_used_, goal_depth_used_;
   std::vector<int> placed_in_;
@@ -160,6 +185,7 @@ class Build {
   std::vector<Roadmap> roadmaps_;
   std::size_t roadmap_obstacles_ = 0;  // obstacles the roadmaps were built with
   std::vector<int> per_entry_;         // agents per entry
+  std::vector<double> entry_depth_;    // start-region depth per entry (growing flows)
   std::vector<double> obstacle_r_;     // bounding radius of each obstacle about obstacle_c_
   std::vector<Vec2> obstacle_c_;
   std::vector<PreparedShape> obstacle_edges_;  // per obstacle, bound = its box's circle
@@ -167,6 +193,9 @@ class Build {
 };
 
 /// Polygon helpers (m).
+/// The part of a polygon inside the box (Sutherland-Hodgman; exact for convex polygons and for
+/// polygons that leave the box once).
+Polygon clipToBox(const Polygon& p, Vec2 lo, Vec2 hi);
 Polygon rectangle(Vec2 centre, double length, double width, double angle);
 Polygon regularPolygon(Vec2 centre, double radius, int sides, double phase);
 double polygonArea(const Polygon& p);  ///< absolute

@@ -25,6 +25,7 @@
 #include "engine/kinematics.hpp"
 #include "engine/render/renderer.hpp"
 #include "gui/editor_model.hpp"
+#include "gui/generator_form.hpp"
 #include "gui/scene_view.hpp"
 #include "gui/simulation.hpp"
 
@@ -39,7 +40,7 @@ constexpr float kLeftW = 300.f, kRightW = 380.f;
 
 enum class Tool { Select, Agent, Obstacle };
 enum class Drag { None, Pan, Move, Goal, Heading, Box, Place, Vertex, MoveObstacle };
-enum class Pending { None, New, Open, Quit };
+enum class Pending { None, New, Open, Quit, Generate };
 
 struct App {
   AppOptions opt;
@@ -73,6 +74,10 @@ struct App {
   // Dialogs.
   Pending pending = Pending::None;
   bool open_unsaved_popup = false, open_open_popup = false, open_saveas_popup = false;
+  bool open_generator_popup = false;
+  GeneratorForm gen_form;          // File > New from generator
+  GeneratorRequest gen_request;    // what Generate asked for (runs once unsaved changes are settled)
+  std::string gen_error;
   std::string path_buffer;
   std::string pending_open_path;
   bool quit_after_save = false;
@@ -198,8 +203,26 @@ struct App {
       perform(what);
     }
   }
+  void generateDocument() {
+    try {
+      editor.newFromGenerator(gen_request);
+      gen_error.clear();
+      documentChanged();
+      note("generated " + editor.scene().name + " (untitled: Save asks for a file); " +
+           generatorCommand(gen_request));
+    } catch (const InputErrors& e) {
+      gen_error.clear();
+      for (const InputError& err : e.errors()) gen_error += err.format() + "\n";
+      open_generator_popup = true;  // back to the dialog, which shows what is wrong
+    } catch (const std::exception& e) {
+      gen_error = e.what();
+      open_generator_popup = true;
+    }
+  }
   void perform(Pending what) {
-    if (what == Pending::New) {
+    if (what == Pending::Generate) {
+      generateDocument();
+    } else if (what == Pending::New) {
       editor.newScene();
       documentChanged();
     } else if (what == Pending::Open) {
@@ -541,6 +564,10 @@ struct App {
     menu_h = ImGui::GetWindowSize().y;
     if (ImGui::BeginMenu("File")) {
       if (ImGui::MenuItem("New", "Ctrl+N")) guarded(Pending::New);
+      if (ImGui::MenuItem("New from generator...")) open_generator_popup = true;
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("a randomised, valid scene of one of the generator's families "
+                          "(autorvo generate; docs/generator.md)");
       if (ImGui::MenuItem("Open...", "Ctrl+O")) {
         pending_open_path.clear();
         guarded(Pending::Open);
@@ -1247,6 +1274,107 @@ struct App {
     }
   }
 
+  /// File > New from generator: every field of GeneratorForm, every knob of the chosen family
+  /// from the generator's table (range, unit and doc in the tooltips).
+  void generatorDialog() {
+    if (!ImGui::BeginPopupModal("New from generator", nullptr, ImGuiWindowFlags_AlwaysAutoResize))
+      return;
+    GeneratorForm& f = gen_form;
+    const auto& families = generatorFamilies();
+    ImGui::SetNextItemWidth(260);
+    if (ImGui::BeginCombo("family", f.familyInfo().name.c_str())) {
+      for (int i = 0; i < static_cast<int>(families.size()); ++i) {
+        if (ImGui::Selectable(families[static_cast<std::size_t>(i)].name.c_str(), i == f.family))
+          f.selectFamily(i);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", families[static_cast<std::size_t>(i)].doc.c_str());
+      }
+      ImGui::EndCombo();
+    }
+    rect("gen:family");
+    ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 460);
+    ImGui::TextDisabled("%s", f.familyInfo().doc.c_str());
+    ImGui::PopTextWrapPos();
+    int seed = static_cast<int>(std::min<std::uint64_t>(f.seed, 2147483647u));
+    ImGui::SetNextItemWidth(160);
+    if (ImGui::InputInt("seed", &seed)) f.seed = static_cast<std::uint64_t>(std::max(0, seed));
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("the scene is a function of the seed and these settings; seeds from 1000 on "
+                        "are kept for reporting (issue 20)");
+    ImGui::SameLine();
+    if (ImGui::Button("next seed")) ++f.seed;
+    int mode = static_cast<int>(f.count);
+    ImGui::RadioButton("family default", &mode, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("agents", &mode, 1);
+    ImGui::SameLine();
+    ImGui::RadioButton("density", &mode, 2);
+    f.count = static_cast<GeneratorForm::Count>(mode);
+    if (f.count == GeneratorForm::Count::Agents) {
+      ImGui::SetNextItemWidth(200);
+      ImGui::SliderInt("agents##n", &f.agents, 1, kGeneratorMaxAgents);
+    } else if (f.count == GeneratorForm::Count::Density) {
+      float d = static_cast<float>(f.density);
+      ImGui::SetNextItemWidth(200);
+      if (ImGui::SliderFloat("per 100 m^2", &d, 0.1f, static_cast<float>(kGeneratorMaxDensity), "%.2f"))
+        f.density = d;
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("agents per 100 m^2 of the family's conflict zone (every agent starts in "
+                          "it or crosses it)");
+    } else {
+      ImGui::TextDisabled("%d agents", f.familyInfo().default_agents);
+    }
+    ImGui::Checkbox("custom mix", &f.custom_mix);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("shares of the agent types (normalised); off: the family's");
+    if (f.custom_mix) {
+      for (auto& [name, share] : f.mix) {
+        float v = static_cast<float>(share);
+        ImGui::SetNextItemWidth(200);
+        if (ImGui::SliderFloat(("mix " + name).c_str(), &v, 0.f, 1.f, "%.2f")) share = v;
+      }
+    }
+    if (!f.familyInfo().knobs.empty()) {
+      ImGui::Separator();
+      ImGui::TextUnformatted("knobs");
+    }
+    for (std::size_t k = 0; k < f.familyInfo().knobs.size(); ++k) {
+      const GeneratorKnob& knob = f.familyInfo().knobs[k];
+      double& value = f.knobs[k];
+      ImGui::SetNextItemWidth(200);
+      if (knob.integer && knob.hi - knob.lo == 1.0) {
+        bool on = value != knob.lo;
+        if (ImGui::Checkbox(knob.name.c_str(), &on)) value = on ? knob.hi : knob.lo;
+      } else if (knob.integer) {
+        int v = static_cast<int>(value);
+        if (ImGui::SliderInt(knob.name.c_str(), &v, static_cast<int>(knob.lo), static_cast<int>(knob.hi)))
+          value = v;
+      } else {
+        float v = static_cast<float>(value);
+        if (ImGui::SliderFloat(knob.name.c_str(), &v, static_cast<float>(knob.lo),
+                               static_cast<float>(knob.hi), "%.2f"))
+          value = v;
+      }
+      rect("gen:knob:" + knob.name);
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s\n%s in [%g, %g]%s, default %g", knob.doc.c_str(),
+                          knob.integer ? "integer" : "number", knob.lo, knob.hi,
+                          knob.unit == "1" ? "" : (" " + knob.unit).c_str(), knob.def);
+    }
+    ImGui::TextDisabled("%s", generatorCommand(f.request()).c_str());
+    if (!gen_error.empty()) ImGui::TextColored(ImVec4(0.8f, 0.1f, 0.1f, 1.f), "%s", gen_error.c_str());
+    if (ImGui::Button("Generate")) {
+      ImGui::CloseCurrentPopup();
+      gen_request = f.request();
+      guarded(Pending::Generate);
+    }
+    rect("gen:generate");
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) {
+      gen_error.clear();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+
   void dialogs() {
     if (open_unsaved_popup) ImGui::OpenPopup("Unsaved changes");
     if (open_open_popup) {
@@ -1254,7 +1382,9 @@ struct App {
       ImGui::OpenPopup("Open scene");
     }
     if (open_saveas_popup) ImGui::OpenPopup("Save scene as");
-    open_unsaved_popup = open_open_popup = open_saveas_popup = false;
+    if (open_generator_popup) ImGui::OpenPopup("New from generator");
+    open_unsaved_popup = open_open_popup = open_saveas_popup = open_generator_popup = false;
+    generatorDialog();
 
     if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
       ImGui::Text("The scene has unsaved changes.");
@@ -1388,6 +1518,12 @@ int runApp(const AppOptions& opt) {
   App& a = *app;
   a.opt = opt;
   a.show_types = opt.show_types;
+  if (!opt.generator.empty()) {
+    const auto& fams = generatorFamilies();
+    for (std::size_t i = 0; i < fams.size(); ++i)
+      if (fams[i].name == opt.generator) a.gen_form.selectFamily(static_cast<int>(i));
+    a.open_generator_popup = true;
+  }
   a.view.inspection.sample_horizon = opt.sample_horizon;
   a.view.inspection.sample_px = 3.5f;
   if (opt.tool == "agent") a.tool = Tool::Agent;

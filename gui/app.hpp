@@ -21,6 +21,7 @@ struct AppOptions {
   long long inspect = -1;            ///< select this agent id at start (inspector)
   std::string layout;                ///< write widget rectangles + camera here (tests, JSON)
   bool show_types = false;           ///< open the agent-type editor at start
+  std::string generator;             ///< open File > New from generator with this family selected
   std::string tool;                  ///< initial tool: select, agent, obstacle
   std::string view;                  ///< "x0,y0,x1,y1" initial view (m); "" = fit
   double sample_horizon = -1.0;      ///< candidates drawn after this many s (< 0: H_c)

@@ -59,6 +59,14 @@ void Editor::setDocument(Scene scene, const std::string& path) {
   clearSelection();
 }
 
+void Editor::newFromGenerator(const GeneratorRequest& request) {
+  initialiseRegistry();
+  Scene s = generateScene(request).scene;  // throws InputErrors; document untouched then
+  s.path.clear();
+  setDocument(std::move(s), "");
+  saved_revision_ = 0;  // never saved: revisions start at 1
+}
+
 void Editor::save(const std::string& path) {
   const std::string target = path.empty() ? path_ : path;
   if (target.empty()) throw std::runtime_error("no file name: use Save As");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/scene.hpp"
+#include "engine/scene_generator.hpp"
 
 namespace arvo::gui {
 
@@ -45,6 +46,10 @@ class Editor {
   void open(const std::string& path);
   /// Replaces the document with `scene` (clears history); `path` may be "".
   void setDocument(Scene scene, const std::string& path);
+  /// File > New from generator: the generated scene becomes a new untitled document (fresh
+  /// history; unsaved, so Save asks for a path and New/Open/Quit ask first). Throws InputErrors
+  /// (naming the option) for a bad request and keeps the current document then.
+  void newFromGenerator(const GeneratorRequest& request);
   /// Writes the scene atomically (engine/io.hpp writeFileAtomic) to `path` ("" = the current
   /// path). Throws std::runtime_error when there is no path or the write fails.
   void save(const std::string& path = "");

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string>
 
+#include "engine/scene_generator.hpp"
 #include "gui/app.hpp"
 
 namespace {
@@ -19,6 +20,7 @@ const char* kUsage =
     "  --view x0,y0,x1,y1     initial view rectangle (m)\n"
     "  --tool select|agent|obstacle   initial editing tool\n"
     "  --types                open the agent-type editor\n"
+    "  --generator FAMILY     open File > New from generator with FAMILY selected\n"
     "  --sample-horizon S     draw candidates S seconds ahead (default: the decision's H_c)\n"
     "  --frames N             exit after N frames (with --screenshot: write it at the last one)\n"
     "  --screenshot FILE.png  screenshot target (menu File > Screenshot, F12, --frames)\n"
@@ -93,6 +95,13 @@ int main(int argc, char** argv) {
       o.sample_horizon = std::strtod(v, &end);
       if (!end || *end != '\0' || !(o.sample_horizon <= 30.0)) {
         std::cerr << "autorvo-gui: --sample-horizon expects seconds (< 0: the decision's H_c)\n";
+        return 2;
+      }
+    } else if (a == "--generator") {
+      o.generator = value("--generator");
+      if (!arvo::findGeneratorFamily(o.generator)) {
+        std::cerr << "autorvo-gui: --generator: unknown family '" << o.generator
+                  << "' (autorvo generate --list)\n";
         return 2;
       }
     } else if (a == "--types") {

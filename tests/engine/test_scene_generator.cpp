@@ -11,7 +11,10 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <thread>
+#include <vector>
 
+#include "engine/kinematics.hpp"
 #include "engine/roadmap.hpp"
 #include "engine/scene_generator.hpp"
 
@@ -54,6 +57,49 @@ bool segmentMeetsPolygon(Vec2 a, Vec2 b, const Polygon& poly) {
   const std::size_t n = poly.vertices.size();
   for (std::size_t i = 0; i < n; ++i)
     if (segmentsIntersect(a, b, poly.vertices[i], poly.vertices[(i + 1) % n])) return true;
+  return false;
+}
+
+/// A parked vehicle gets out: straight 0-4 m, then a quarter turn at full lock either way, its
+/// body at least 5 cm from every obstacle all along.
+bool drivesOut(const Scene& s, const AgentType& t, Vec2 rear0, double heading, double radius) {
+  const Vec2 dir = unitFromAngle(heading);
+  // Only obstacles within reach of the manoeuvre (4 m straight, then the turning circle), each
+  // with a bounding circle for a quick reject per pose.
+  const double reach = 4.0 + 2.0 * radius + t.bounding_radius + 2.0 * t.length();
+  std::vector<std::pair<const Polygon*, Circle>> near;
+  for (const Polygon& poly : s.obstacles) {
+    if (polygonSignedDistance(poly, rear0) >= reach) continue;
+    Vec2 lo = poly.vertices[0], hi = poly.vertices[0];
+    for (const Vec2 v : poly.vertices) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+    }
+    near.push_back({&poly, {(lo + hi) * 0.5, 0.5 * norm(hi - lo)}});
+  }
+  auto clear = [&](Vec2 rear, double theta) {
+    const PlacedShape body = placeShape(t.shape, {rear, theta});
+    for (const auto& [poly, bound] : near)
+      if (norm(bound.c - body.bound.c) < bound.r + body.bound.r + 0.05 &&
+          shapePolygonSignedDistance(body, *poly) < 0.05)
+        return false;
+    return true;
+  };
+  for (double straight = 0.0; straight <= 4.0; straight += 0.5) {
+    bool line = true;
+    for (double d = 0.25; d <= straight + 1e-9 && line; d += 0.25) line = clear(rear0 + dir * d, heading);
+    if (!line) return false;
+    for (const double side : {1.0, -1.0}) {
+      bool ok = true;
+      for (int step = 1; step <= 30 && ok; ++step) {
+        const double angle = 0.5 * kPi * step / 30.0;
+        ok = clear(rear0 + dir * straight +
+                       (dir * std::sin(angle) + perp(dir) * (side * (1.0 - std::cos(angle)))) * radius,
+                   heading + side * angle);
+      }
+      if (ok) return true;
+    }
+  }
   return false;
 }
 
@@ -112,11 +158,30 @@ std::string problems(const GeneratedScene& g) {
                     static_cast<long long>(a.id));
       return buf;
     }
-    // Vehicles face along their route: the first leg within 60 degrees of the heading.
+    // Vehicles face along their route: moving ones can follow it forwards (its point 2 R + 2 m
+    // on lies on a forward arc no tighter than the turning radius R), parked ones drive out.
     if (t.motion == MotionModel::Car) {
-      const Vec2 leg = path[1] - path[0];
-      if (norm(leg) > 1.0 && dot(normalized(leg), unitFromAngle(a.heading)) < 0.5) {
-        std::snprintf(buf, sizeof buf, "vehicle %lld does not face along its route",
+      const double radius = turningRadius(t.phi_max, t.wheelbase);
+      const Vec2 rear = a.position - rotate(t.footprintCentre(), a.heading);
+      bool ok = false;
+      if (a.speed > 0.0) {
+        double left = 2.0 * radius + 2.0;
+        Vec2 target = path.back();
+        for (std::size_t k = 1; k < path.size(); ++k) {
+          const double leg = norm(path[k] - path[k - 1]);
+          if (leg >= left) {
+            target = path[k - 1] + (path[k] - path[k - 1]) * (left / leg);
+            break;
+          }
+          left -= leg;
+        }
+        const Vec2 rel = rotate(target - rear, -a.heading);
+        ok = rel.x > 0.0 && (std::abs(rel.y) < 1e-9 || normSq(rel) / (2.0 * std::abs(rel.y)) >= radius);
+      } else {
+        ok = drivesOut(s, t, rear, a.heading, radius);
+      }
+      if (!ok) {
+        std::snprintf(buf, sizeof buf, "vehicle %lld cannot follow its route from its start pose",
                       static_cast<long long>(a.id));
         return buf;
       }
@@ -155,29 +220,70 @@ TEST_CASE("generator: the family table is complete and documented") {
   }
 }
 
+/// Worker threads for the many-seed test (scenes do not depend on the thread): 2, or
+/// AUTORVO_TEST_THREADS.
+int workerCount() {
+  if (const char* env = std::getenv("AUTORVO_TEST_THREADS")) return std::max(1, std::atoi(env));
+  return 2;
+}
+
 TEST_CASE("generator: 1,000 seeds per family load, keep their margins and bounds, reach their "
           "goals and are identical on a second call") {
   const int seeds = seedCount();
+  const int workers = workerCount();
+  const char* only = std::getenv("AUTORVO_GENERATOR_FAMILY");  // one family, for profiling
   for (const GeneratorFamily& f : generatorFamilies()) {
+    if (only && f.name != only) continue;
     const auto t0 = std::chrono::steady_clock::now();
-    int agents = 0;
-    for (int seed = 1; seed <= seeds; ++seed) {
-      CAPTURE(f.name);
-      CAPTURE(seed);
-      const GeneratorRequest req = request(f.name, static_cast<std::uint64_t>(seed));
-      const GeneratedScene g = generateScene(req);
-      // g.scene is g.json as parseScene reads it (which checks overlaps and bounds itself).
-      const Scene& parsed = g.scene;
-      CHECK(parsed.name == f.name + "-s" + std::to_string(seed));
-      CHECK(parsed.seed == static_cast<std::uint64_t>(seed));
-      CHECK(parsed.description.find(generatorCommand(req)) != std::string::npos);
-      const std::string why = problems(g);
-      REQUIRE_MESSAGE(why.empty(), why);
-      REQUIRE(generateSceneJson(req) == g.json);
-      agents += static_cast<int>(parsed.agents.size());
+    // Each worker takes every workers-th seed and keeps its first problem; doctest's
+    // assertions stay on this thread.
+    std::vector<std::string> problem(static_cast<std::size_t>(workers));
+    std::vector<long> agents(static_cast<std::size_t>(workers), 0);
+    auto work = [&](int w) {
+      for (int seed = 1 + w; seed <= seeds && problem[static_cast<std::size_t>(w)].empty(); seed += workers) {
+        const std::string where = f.name + " seed " + std::to_string(seed) + ": ";
+        std::string& why = problem[static_cast<std::size_t>(w)];
+        try {
+          const GeneratorRequest req = request(f.name, static_cast<std::uint64_t>(seed));
+          // g.scene is g.json as parseScene reads it (which checks overlaps and bounds itself).
+          const GeneratedScene g = generateScene(req);
+          if (g.scene.name != f.name + "-s" + std::to_string(seed)) why = where + "name";
+          else if (g.scene.seed != static_cast<std::uint64_t>(seed)) why = where + "seed";
+          else if (g.scene.description.find(generatorCommand(req)) == std::string::npos)
+            why = where + "description without the command";
+          else if (const std::string p = problems(g); !p.empty()) why = where + p;
+          else if (generateSceneJson(req) != g.json) why = where + "a second call differs";
+          agents[static_cast<std::size_t>(w)] += static_cast<long>(g.scene.agents.size());
+        } catch (const std::exception& e) {
+          why = where + e.what();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
+    work(0);
+    for (std::thread& t : pool) t.join();
+    long total = 0;
+    for (int w = 0; w < workers; ++w) {
+      CHECK_MESSAGE(problem[static_cast<std::size_t>(w)].empty(), problem[static_cast<std::size_t>(w)]);
+      total += agents[static_cast<std::size_t>(w)];
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    MESSAGE(f.name << ": " << seeds << " seeds, " << agents << " agents, " << s << " s");
+    MESSAGE(f.name << ": " << seeds << " seeds, " << total << " agents, " << s << " s on " << workers
+                   << " threads");
+  }
+}
+
+TEST_CASE("generator: the same request gives the same JSON on four threads at once") {
+  for (const GeneratorFamily& f : generatorFamilies()) {
+    const GeneratorRequest req = request(f.name, 77);
+    const std::string want = generateSceneJson(req);
+    std::vector<std::string> got(4);
+    std::vector<std::thread> pool;
+    for (std::size_t k = 0; k < got.size(); ++k)
+      pool.emplace_back([&, k] { got[k] = generateSceneJson(req); });
+    for (std::thread& t : pool) t.join();
+    for (const std::string& g : got) CHECK_MESSAGE(g == want, f.name);
   }
 }
 

@@ -87,11 +87,18 @@ Roadmap::Roadmap(const std::vector<Polygon>& obstacles, double clearance)
       nodes_.push_back(node);
     }
   }
+  for (const Vec2 node : nodes_) node_outside_.push_back(outsideAll(node));
   const std::size_t m = nodes_.size();
   edge_.assign(m * m, -1.0);
   for (std::size_t i = 0; i < m; ++i)
     for (std::size_t j = i + 1; j < m; ++j)
-      if (visible(nodes_[i], nodes_[j], clearance_)) edge_[i * m + j] = edge_[j * m + i] = norm(nodes_[j] - nodes_[i]);
+      if (visible(nodes_[i], nodes_[j], clearance_, node_outside_[i], node_outside_[j])) edge_[i * m + j] = edge_[j * m + i] = norm(nodes_[j] - nodes_[i]);
+}
+
+bool Roadmap::outsideAll(Vec2 x) const {
+  for (const Polygon& poly : obstacles_)
+    if (pointInPolygon(poly, x)) return false;
+  return true;
 }
 
 double Roadmap::pointClearance(Vec2 x) const {
@@ -100,7 +107,7 @@ double Roadmap::pointClearance(Vec2 x) const {
   return std::max(0.0, best);
 }
 
-bool Roadmap::visible(Vec2 a, Vec2 b, double need) const {
+bool Roadmap::visible(Vec2 a, Vec2 b, double need, bool a_outside, bool b_outside) const {
   const double limit = need - kSlack;
   const Vec2 lo{std::min(a.x, b.x) - need, std::min(a.y, b.y) - need};
   const Vec2 hi{std::max(a.x, b.x) + need, std::max(a.y, b.y) + need};
@@ -109,7 +116,7 @@ bool Roadmap::visible(Vec2 a, Vec2 b, double need) const {
     if (box.hi.x < lo.x || box.lo.x > hi.x || box.hi.y < lo.y || box.lo.y > hi.y) continue;
     const Polygon& poly = obstacles_[k];
     const std::size_t n = poly.vertices.size();
-    if (pointInPolygon(poly, a) || pointInPolygon(poly, b)) return false;
+    if ((!a_outside && pointInPolygon(poly, a)) || (!b_outside && pointInPolygon(poly, b))) return false;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec2 c = poly.vertices[i], d = poly.vertices[(i + 1) % n];
       // An edge whose box lies farther than the limit from the sight line's box cannot be
@@ -130,7 +137,8 @@ bool Roadmap::search(Vec2 from, Vec2 goal, std::vector<double>& dist, std::vecto
   // Near its ends a sight line only needs the room its end point has.
   const double need_from = std::min(clearance_, 0.9 * pointClearance(from));
   const double need_goal = std::min(clearance_, 0.9 * pointClearance(goal));
-  if (visible(from, goal, std::min(need_from, need_goal))) return false;
+  const bool from_out = outsideAll(from), goal_out = outsideAll(goal);
+  if (visible(from, goal, std::min(need_from, need_goal), from_out, goal_out)) return false;
   const std::size_t m = nodes_.size();
   // Per-thread buffers: decide() allocates nothing once warm.
   thread_local std::vector<double> to_goal;
@@ -141,7 +149,7 @@ bool Roadmap::search(Vec2 from, Vec2 goal, std::vector<double>& dist, std::vecto
   to_goal.assign(m, -1.0);
   done.assign(m + 1, 0);
   for (std::size_t j = 0; j < m; ++j)
-    if (visible(nodes_[j], goal, need_goal)) to_goal[j] = norm(goal - nodes_[j]);
+    if (visible(nodes_[j], goal, need_goal, node_outside_[j], goal_out)) to_goal[j] = norm(goal - nodes_[j]);
   using Item = std::pair<double, int>;
   thread_local std::vector<Item> open;  // min-heap on path length
   open.clear();
@@ -150,7 +158,7 @@ bool Roadmap::search(Vec2 from, Vec2 goal, std::vector<double>& dist, std::vecto
     std::push_heap(open.begin(), open.end(), std::greater<Item>{});
   };
   for (std::size_t j = 0; j < m; ++j) {
-    if (!visible(from, nodes_[j], need_from)) continue;
+    if (!visible(from, nodes_[j], need_from, from_out, node_outside_[j])) continue;
     dist[j] = norm(nodes_[j] - from);
     first[j] = static_cast<int>(j);
     push({dist[j], static_cast<int>(j)});

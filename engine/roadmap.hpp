@@ -40,7 +40,9 @@ class Roadmap {
 
  private:
   double pointClearance(Vec2 x) const;
-  bool visible(Vec2 a, Vec2 b, double need) const;
+  bool outsideAll(Vec2 x) const;  ///< in no obstacle (pointInPolygon false for each)
+  /// a_outside / b_outside: the point is known to lie outside every obstacle (no inside test).
+  bool visible(Vec2 a, Vec2 b, double need, bool a_outside, bool b_outside) const;
   /// Dijkstra from `from` over the corners to `goal` (index nodes_.size()): fills the path
   /// lengths, the first corner and the predecessor of each node; false when the goal is in sight.
   bool search(Vec2 from, Vec2 goal, std::vector<double>& dist, std::vector<int>& first,
@@ -53,6 +55,7 @@ class Roadmap {
   std::vector<Box> boxes_;  // per obstacle, for a quick reject
   double clearance_ = 0.0;
   std::vector<Vec2> nodes_;
+  std::vector<char> node_outside_;  // outsideAll(node), so sight lines skip the inside tests
   std::vector<double> edge_;  // nodes_.size()^2 path lengths, < 0 where not visible
 };
 

@@ -37,6 +37,8 @@ double defaultLookahead(const AgentType& t) {
   return std::clamp(0.5 * t.length(), 1.0, 2.5);
 }
 
+constexpr double kGoalRoom = 8.0;  // m of scene beyond every goal (along padded axes)
+
 double goalToleranceFor(const AgentType& t) {
   if (t.motion == MotionModel::Pedestrian) return 0.5;
   return std::clamp(0.33 * t.length(), 1.0, 1.5);
@@ -675,9 +677,12 @@ void Build::setBounds(const std::vector<Vec2>& extra, Vec2 pad) {
     lo = {std::min(lo.x, p.x - grow.x), std::min(lo.y, p.y - grow.y)};
     hi = {std::max(hi.x, p.x + grow.x), std::max(hi.y, p.y + grow.y)};
   };
+  // Room past every goal: an agent that cannot quite reach its goal in a crowd must not be
+  // pressed against the edge of the scene.
+  const Vec2 goal_pad{std::max(pad.x, kGoalRoom), std::max(pad.y, kGoalRoom)};
   for (const AgentDef& a : scene.agents) {
     take(a.position, pad);
-    take(a.goal, pad);
+    take(a.goal, {pad.x > 0.0 ? goal_pad.x : 0.0, pad.y > 0.0 ? goal_pad.y : 0.0});
   }
   for (const Vec2 p : extra) take(p, {0.0, 0.0});
   scene.bounds_min = {std::floor(lo.x), std::floor(lo.y)};

@@ -131,8 +131,9 @@ class Build {
   /// Agents placed in flow f.
   int placedIn(int f) const { return placed_in_[static_cast<std::size_t>(f)]; }
 
-  /// Bounds: the box of every start and goal grown by `pad` (m, per axis) and of the given
-  /// extra points. finish() closes them with a frame when there are obstacles.
+  /// Bounds: the box of every start grown by `pad` (m, per axis), of every goal grown by at
+  /// least 8 m along the axes with a pad (room to get past a crowd at the goal), and of the
+  /// given extra points. finish() closes them with a frame when there are obstacles.
   void setBounds(const std::vector<Vec2>& extra, Vec2 pad);
 
   /// The final checks (bodies against every obstacle, routes within the bounds and through the

@@ -94,8 +94,8 @@ void corridor(Build& b) {
   westbound.weight = {1.0 - east, 1.0 - east};
   const int fe = b.addFlow(eastbound), fw = b.addFlow(westbound);
   b.place(b.agentTypes(n));
-  const double x0 = -hl - std::max(b.depthUsed(fe), 2.0 + b.goalDepthUsed(fw)) - 3.0;
-  const double x1 = hl + std::max(b.depthUsed(fw), 2.0 + b.goalDepthUsed(fe)) + 3.0;
+  const double x0 = -hl - std::max(b.depthUsed(fe) + 3.0, 2.0 + b.goalDepthUsed(fw) + 8.0);
+  const double x1 = hl + std::max(b.depthUsed(fw) + 3.0, 2.0 + b.goalDepthUsed(fe) + 8.0);
   for (const double sy : {-1.0, 1.0})
     b.addObstacle(rectangle({0.5 * (x0 + x1), sy * (hw + 0.5 * kWall)}, x1 - x0, kWall, 0.0));
   b.setBounds({{x0, -hw - kWall}, {x1, hw + kWall}}, {3.0, 0.0});
@@ -424,11 +424,13 @@ void street(Build& b) {
 
 void funnel(Build& b) {
   const double wide = r1(b.rng.uniform(18.0, 28.0)), narrow = r1(b.rng.uniform(6.0, 9.0));
-  const double taper = r1(b.rng.uniform(10.0, 25.0)), channel = r1(b.rng.uniform(15.0, 25.0));
+  const double taper = r1(b.rng.uniform(10.0, 25.0));
   // The channel's axis may sit anywhere across the approach: one side may run straight on.
   const double offset = r1(b.rng.uniform(-1.0, 1.0) * 0.5 * (wide - narrow));
   const double counter = b.knob("counterflow_share");
-  const double hw = 0.5 * wide, hn = 0.5 * narrow, end = taper + channel;
+  const double hw = 0.5 * wide, hn = 0.5 * narrow;
+  // Goals (sinks) over 10 m of the channel past the zone; it runs on 8 m beyond them.
+  const double goals_from = taper + kZoneArm + 2.0, end = goals_from + 10.0;
   for (const double sy : {-1.0, 1.0}) {
     const double edge_wide = sy * hw, edge_narrow = offset + sy * hn, back = sy * (hw + kFar);
     b.addObstacle(poly({{-kFar, edge_wide}, {0, edge_wide}, {taper, edge_narrow},
@@ -442,20 +444,20 @@ void funnel(Build& b) {
   merge.name = "merging";
   merge.entry = 0;
   merge.start = {{-1.0, 0}, {-1, 0}, 0.0, 0.0, -(hw - kEdge), hw - kEdge};
-  merge.goal = {{end - 7.0, offset}, {1, 0}, 0.0, 5.0, -(hn - kEdge), hn - kEdge};
+  merge.goal = {{goals_from, offset}, {1, 0}, 0.0, 10.0, -(hn - kEdge), hn - kEdge};
   merge.weight = {1.0 - counter, 1.0 - counter};
   b.addFlow(merge);
   if (counter > 0.0) {
     Flow back;
     back.name = "against the merge";
     back.entry = 1;
-    back.start = {{end + 1.0, offset}, {1, 0}, 0.0, 0.0, -(hn - kEdge), hn - kEdge};
-    back.goal = {{-6.0, 0}, {-1, 0}, 0.0, 6.0, -(hw - kEdge), hw - kEdge};
+    back.start = {{end + 8.0, offset}, {1, 0}, 0.0, 0.0, -(hn - kEdge), hn - kEdge};
+    back.goal = {{-6.0, 0}, {-1, 0}, 0.0, 10.0, -(hw - kEdge), hw - kEdge};
     back.weight = {counter, counter};
     b.addFlow(back);
   }
   b.place(b.agentTypes(count));
-  b.setBounds({{-1.0, -hw - 1.0}, {end + 1.0, hw + 1.0}}, {3.0, 0.0});
+  b.setBounds({{-1.0, -hw - 1.0}, {end + 8.0, hw + 1.0}}, {3.0, 0.0});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -718,9 +720,9 @@ const std::vector<FamilyEntry>& familyTable() {
     t.push_back(
         {{"funnel",
           "A walled approach 18-28 m wide narrowing over 10-25 m to a channel 6-9 m wide (its "
-          "axis anywhere across the approach) that everybody merges into; optionally a share "
-          "coming the other way out of the channel. Conflict zone: the taper and the first 10 m "
-          "of the channel.",
+          "axis anywhere across the approach) that everybody merges into and leaves by (goals "
+          "over 10 m of it, past the zone); optionally a share coming the other way out of the "
+          "channel. Conflict zone: the taper and the first 10 m of the channel.",
           true,
           60,
           {{"counterflow_share", "1", "share of agents coming out of the channel against the merge",

@@ -53,6 +53,15 @@ constexpr double kSlack = 1e-6;
 
 }  // namespace
 
+Vec2 pointAlong(const std::vector<Vec2>& path, double distance) {
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const double leg = norm(path[k] - path[k - 1]);
+    if (leg >= distance && leg > 0.0) return path[k - 1] + (path[k] - path[k - 1]) * (distance / leg);
+    distance -= leg;
+  }
+  return path.empty() ? Vec2{} : path.back();
+}
+
 Roadmap::Roadmap(const std::vector<Polygon>& obstacles, double clearance)
     : obstacles_(obstacles), clearance_(clearance) {
   for (const Polygon& poly : obstacles_) {

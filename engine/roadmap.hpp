@@ -18,6 +18,9 @@ struct Waypoint {
   bool direct = true;      ///< the goal is in sight
 };
 
+/// The point at arc length `distance` (m) along a polyline (its last point when it is shorter).
+Vec2 pointAlong(const std::vector<Vec2>& path, double distance);
+
 class Roadmap {
  public:
   Roadmap() = default;

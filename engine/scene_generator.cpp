@@ -405,16 +405,7 @@ bool Build::canTurnOnto(int t, Vec2 centre, double heading, const std::vector<Ve
   const double radius = turningRadius(ty.phi_max, ty.wheelbase);
   // The route's point 2 R + 2 m on (or its end) must lie ahead on a forward arc no tighter than
   // the turning circle: (x^2 + y^2) / 2|y| >= R in the rear-axle frame.
-  double left = 2.0 * radius + 2.0;
-  Vec2 target = path.back();
-  for (std::size_t k = 1; k < path.size(); ++k) {
-    const double leg = norm(path[k] - path[k - 1]);
-    if (leg >= left) {
-      target = path[k - 1] + (path[k] - path[k - 1]) * (left / leg);
-      break;
-    }
-    left -= leg;
-  }
+  const Vec2 target = pointAlong(path, 2.0 * radius + 2.0);
   const Vec2 rear = centre - rotate(ty.footprintCentre(), heading);
   const Vec2 rel = rotate(target - rear, -heading);
   if (rel.x <= 0.0) return false;

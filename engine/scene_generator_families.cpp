@@ -180,7 +180,9 @@ void junctionFlows(Build& b, const std::vector<Arm>& arms, Vec2 centre, double t
       for (const bool walker : {false, true}) {
         Flow f;
         f.name = "arm " + std::to_string(i) + " to " + std::to_string(j) + (walker ? " (walking)" : "");
-        f.entry = static_cast<int>(i);
+        // Walkers queue apart from the vehicles: they start near the junction, not behind the
+        // vehicles' queue.
+        f.entry = static_cast<int>(walker ? 2 * arms.size() + i : i);
         f.start = inbound(arms[i], centre, walker);
         f.goal = outbound(arms[j], centre, walker);
         const double share = arms[i].entry_weight * w / total;

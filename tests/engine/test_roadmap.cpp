@@ -105,3 +105,12 @@ TEST_CASE("roadmap: route gives the whole path through the gap, and nothing when
                                      box(7.5, 3, 8, 9)};
   CHECK(Roadmap(room, 0.5).route(from, {5, 6}).empty());
 }
+
+TEST_CASE("roadmap: pointAlong walks a polyline by arc length") {
+  const std::vector<Vec2> path{{0, 0}, {3, 0}, {3, 4}};
+  CHECK(pointAlong(path, 0.0) == Vec2{0, 0});
+  CHECK(pointAlong(path, 2.0) == Vec2{2, 0});
+  CHECK(pointAlong(path, 5.0) == Vec2{3, 2});
+  CHECK(pointAlong(path, 99.0) == Vec2{3, 4});
+  CHECK(pointAlong({{1, 1}}, 2.0) == Vec2{1, 1});
+}

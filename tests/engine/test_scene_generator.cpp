@@ -165,17 +165,7 @@ std::string problems(const GeneratedScene& g) {
       const Vec2 rear = a.position - rotate(t.footprintCentre(), a.heading);
       bool ok = false;
       if (a.speed > 0.0) {
-        double left = 2.0 * radius + 2.0;
-        Vec2 target = path.back();
-        for (std::size_t k = 1; k < path.size(); ++k) {
-          const double leg = norm(path[k] - path[k - 1]);
-          if (leg >= left) {
-            target = path[k - 1] + (path[k] - path[k - 1]) * (left / leg);
-            break;
-          }
-          left -= leg;
-        }
-        const Vec2 rel = rotate(target - rear, -a.heading);
+        const Vec2 rel = rotate(pointAlong(path, 2.0 * radius + 2.0) - rear, -a.heading);
         ok = rel.x > 0.0 && (std::abs(rel.y) < 1e-9 || normSq(rel) / (2.0 * std::abs(rel.y)) >= radius);
       } else {
         ok = drivesOut(s, t, rear, a.heading, radius);

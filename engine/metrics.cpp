@@ -43,6 +43,7 @@ void MetricsRecorder::begin(const World& world) {
   speed_samples_ = 0;
   update_us_sum_ = 0.0;
   control_steps_ = 0;
+  decisions_ = 0;
   observe(world, false);
 }
 
@@ -115,7 +116,11 @@ void MetricsRecorder::observe(const World& world, bool advance) {
     }
     const double goal_dist = norm(footprintCentreOf(type, a.state) - a.goal);
     track.at_goal = goal_dist <= a.goal_tolerance;
-    if (a.reached_goal || track.at_goal) track.reached = true;
+    if (track.type.empty()) track.type = type.name;
+    if ((a.reached_goal || track.at_goal) && !track.reached) {
+      track.reached = true;
+      track.arrival_t = world.time() - start_time_;
+    }
     if (advance) {
       if (std::fabs(a.state.v) < kStillSpeed && !track.reached) {
         // Counting whole steps keeps "more than T seconds" free of accumulated rounding.
@@ -158,6 +163,7 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
   if (now.stepCount() > 0 && (now.stepCount() - 1) % per_control == 0 && !now.agents().empty()) {
     update_us_sum_ += now.lastMeanDecisionMicros();
     ++control_steps_;
+    decisions_ += static_cast<std::int64_t>(now.agents().size());
   }
 
   observe(now, true);
@@ -236,6 +242,12 @@ nlohmann::json MetricsRecorder::result() const {
   j["stalled"] = stalled;
   j["mean_speed_mps"] =
       speed_samples_ > 0 ? speed_sum_ / static_cast<double>(speed_samples_) : 0.0;
+  j["decisions"] = decisions_;
+  nlohmann::json arrivals = nlohmann::json::array();
+  for (const auto& [id, track] : tracks_)
+    arrivals.push_back({{"id", id}, {"type", track.type},
+                        {"t", track.reached ? nlohmann::json(track.arrival_t) : nlohmann::json()}});
+  j["arrivals"] = std::move(arrivals);
   return j;
 }
 

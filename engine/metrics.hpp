@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <string>
 #include <utility>
 
 #include "engine/contact_check.hpp"
@@ -55,6 +56,9 @@ struct KinematicViolationCounts {
 /// * collisions / obstacle_contacts: one entry per colliding pair (ids, first time, deepest
 ///   depth), so a user can find the moment in trajectories.csv.
 /// * mean_update_us: mean of World::lastMeanDecisionMicros() over control steps with agents.
+/// * decisions: agent decisions made (agents present at each control step, summed).
+/// * arrivals: one entry per agent in id order: id, type name and t, the time (s since begin)
+///   of the first observed state counted by reached_goal_ever (null if never).
 class MetricsRecorder {
  public:
   /// Reads metrics.collision_depth, metrics.kinematic_tolerance and metrics.gridlock_time
@@ -86,6 +90,8 @@ class MetricsRecorder {
     bool has_best = false;
     std::uint64_t steps_without_progress = 0;
     bool stalled = false;
+    std::string type;                     ///< type name, for the arrivals list
+    double arrival_t = -1.0;              ///< s since begin when first reached; < 0: never
   };
   /// Returns true when the agent-step broke any limit.
   bool checkKinematics(const AgentType& type, const Track& track, const AgentState& now,
@@ -122,6 +128,7 @@ class MetricsRecorder {
   std::int64_t speed_samples_ = 0;
   double update_us_sum_ = 0.0;
   std::int64_t control_steps_ = 0;
+  std::int64_t decisions_ = 0;
 };
 
 }  // namespace arvo

@@ -106,7 +106,8 @@ TEST_CASE("metrics: result has exactly the documented keys") {
       "agents", "steps", "sim_time_s", "wall_s", "collision_pairs", "obstacle_collisions",
       "max_penetration_m", "min_separation_m", "reached_goal", "kinematic_violations",
       "mean_update_us", "gridlocked", "stood_still", "stalled", "mean_speed_mps", "kinematic_violations_by_kind",
-      "max_obstacle_penetration_m", "reached_goal_ever", "collisions", "obstacle_contacts"};
+      "max_obstacle_penetration_m", "reached_goal_ever", "collisions", "obstacle_contacts",
+      "decisions", "arrivals"};
   CHECK(keys == expected);
   std::set<std::string> kinds;
   for (auto it = m["kinematic_violations_by_kind"].begin();
@@ -190,6 +191,40 @@ TEST_CASE("metrics: reached_goal counts agents at their goal at the end, reached
   const nlohmann::json m = run(w, 60);
   CHECK(m["reached_goal"] == 0);
   CHECK(m["reached_goal_ever"] == 1);
+}
+
+TEST_CASE("metrics: arrivals give each agent's first time at its goal, null if never") {
+  World w = makeTestWorld();
+  // A walker 2 m short of its goal tolerance, walking towards it at 2 m/s from rest (a_max 2):
+  // at the goal tolerance (0.5 m of 2.5 m) after 1 s of accelerating plus 0.5 s at full speed.
+  AgentDef walker = def("pedestrian", {0, 0}, 0.0, {2.5, 0});
+  walker.goal_tolerance = 0.5;
+  w.addAgent(walker);
+  w.addAgent(def("car", {0, 20}, 0.0, {50, 20}));  // stands still: never arrives
+  w.setMethod(std::make_unique<ScriptedMethod>([](const Snapshot& snap, const Agent& a) {
+    Decision d = holdStill(snap, a);
+    if (snap.typeOf(a).motion == MotionModel::Pedestrian) {
+      d.controls.u_t = 1.0;
+      d.controls.heading = 0.0;
+    }
+    return d;
+  }));
+  const nlohmann::json m = run(w, 90);  // 3 s
+  REQUIRE(m["arrivals"].size() == 2);
+  const nlohmann::json& first = m["arrivals"][0];
+  CHECK(first["id"] == 0);
+  CHECK(first["type"] == "pedestrian");
+  REQUIRE(first["t"].is_number());
+  const double t = first["t"].get<double>();
+  CHECK(t > 1.0);
+  CHECK(t < 2.5);
+  // Recorded on a step boundary.
+  CHECK(std::fabs(t * 30.0 - std::round(t * 30.0)) < 1e-6);
+  CHECK(m["arrivals"][1]["id"] == 1);
+  CHECK(m["arrivals"][1]["type"] == "car");
+  CHECK(m["arrivals"][1]["t"].is_null());
+  // 90 steps at 3 steps per control interval: 30 control steps of 2 agents.
+  CHECK(m["decisions"] == 60);
 }
 
 TEST_CASE("metrics: an agent at its goal is counted in reached_goal") {

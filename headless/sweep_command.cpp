@@ -17,6 +17,7 @@
 #include "engine/param_file.hpp"
 #include "engine/scene.hpp"
 #include "headless/cli.hpp"
+#include "headless/csv_table.hpp"
 #include "headless/evaluate_command.hpp"
 
 namespace fs = std::filesystem;
@@ -31,60 +32,7 @@ const std::vector<std::string> kFixed{"row", "command", "target", "windows", "me
                                       "duration", "ensemble", "iterations", "params"};
 
 InputError err(const std::string& file, const std::string& pointer, const std::string& msg, int line = 0) {
-  InputError e;
-  e.file = file;
-  e.pointer = pointer;
-  e.line = line;
-  e.message = msg;
-  return e;
-}
-
-std::string csvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
-std::string csvLine(const std::vector<std::string>& fields) {
-  std::string line;
-  for (std::size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + csvField(fields[i]);
-  return line + "\n";
-}
-
-/// Splits one CSV line (RFC 4180 quotes); false on an unterminated quote.
-bool splitCsv(const std::string& line, std::vector<std::string>& out) {
-  out.clear();
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cur += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return !quoted;
-}
-
-std::string numText(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
+  return inputError(file, pointer, msg, line);
 }
 
 /// Paths in the grid are relative to the grid file.
@@ -219,42 +167,10 @@ int planRun(const SweepCommands::Plan& o) {
   return kOk;
 }
 
-struct JobsFile {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
+using JobsFile = CsvTable;
 
 JobsFile readJobs(const std::string& path) {
-  std::istringstream in(readFile(path));
-  JobsFile j;
-  std::string line;
-  int n = 0;
-  std::vector<InputError> errors;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    if (!splitCsv(line, f)) {
-      errors.push_back(err(path, "", "unterminated quote", n));
-      continue;
-    }
-    if (j.header.empty()) {
-      j.header = f;
-      if (f.size() < kFixed.size() || !std::equal(kFixed.begin(), kFixed.end(), f.begin()))
-        throw InputErrors({err(path, "", "not a jobs file from `autorvo sweep plan` (header must start "
-                                         "row,command,target,windows,method,seed,duration,ensemble,iterations,params)", n)});
-      continue;
-    }
-    if (f.size() != j.header.size()) {
-      errors.push_back(err(path, "", "expected " + std::to_string(j.header.size()) + " fields, got " +
-                                         std::to_string(f.size()), n));
-      continue;
-    }
-    j.rows.push_back(f);
-  }
-  if (!errors.empty()) throw InputErrors(std::move(errors));
-  if (j.header.empty()) throw InputErrors({err(path, "", "empty jobs file")});
-  return j;
+  return readCsvTable(path, kFixed, "a jobs file from `autorvo sweep plan`");
 }
 
 int runRow(const SweepCommands::Run& o, const std::string& command_line) {

@@ -183,7 +183,10 @@ std::vector<FreeFlow> freeFlowTimes(const Scene& scene) {
   std::map<double, Roadmap> roadmaps;  // by clearance: one per body width
   std::vector<FreeFlow> out;
   out.reserve(scene.agents.size());
+  AgentId next_id = 0;  // World::addAgent's rule, so ids match metrics.json's arrivals
   for (const AgentDef& a : scene.agents) {
+    const AgentId id = a.id >= 0 ? a.id : next_id;
+    next_id = std::max(next_id, id + 1);
     const auto t = std::find_if(scene.types.begin(), scene.types.end(),
                                 [&](const AgentType& ty) { return ty.name == a.type; });
     if (t == scene.types.end())
@@ -193,6 +196,7 @@ std::vector<FreeFlow> freeFlowTimes(const Scene& scene) {
     if (it == roadmaps.end()) it = roadmaps.emplace(clearance, Roadmap(scene.obstacles, clearance)).first;
     const Waypoint w = it->second.next(a.position, a.goal);
     FreeFlow f;
+    f.id = id;
     f.path_m = norm(w.point - a.position) + w.remaining;
     f.speed_mps = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, t->v_max) : 0.5 * t->v_max;
     f.time_s = freeFlowTime(f.path_m - a.goal_tolerance, a.speed, f.speed_mps, t->a_max);

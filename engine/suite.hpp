@@ -68,6 +68,7 @@ std::vector<PlanRow> buildPlan(const PlanRequest& req);
 /// its type's a_max up to its reference speed: the agent's preferred_speed (capped at v_max) if
 /// set, else 0.5 x v_max. Independent of the method and its parameters.
 struct FreeFlow {
+  AgentId id = -1;         ///< the id the world gives the agent (the scene's, else the next free)
   double path_m = 0.0;     ///< shortest path length, footprint centre to goal (m)
   double speed_mps = 0.0;  ///< reference speed (m/s)
   double time_s = 0.0;     ///< free-flow travel time (s); 0 when the agent starts at its goal

@@ -48,6 +48,7 @@ struct RunOptions {
   FrameOptions frames;
   std::string out_dir;                ///< "" = out/<scene stem>-<method>
   int record_every = 1;               ///< write every K-th step to trajectories.csv
+  bool write_trajectories = true;     ///< false: no trajectories.csv (the suite's rows, to save disk)
   bool quiet = false;
 };
 

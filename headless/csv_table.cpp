@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "engine/io.hpp"
@@ -62,6 +63,15 @@ bool splitCsv(const std::string& line, std::vector<std::string>& out) {
 std::string numText(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string shortNumText(double v) {
+  char b[64];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(b, sizeof b, "%.*g", digits, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
   return b;
 }
 

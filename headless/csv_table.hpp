@@ -20,6 +20,8 @@ std::string csvLine(const std::vector<std::string>& fields);
 bool splitCsv(const std::string& line, std::vector<std::string>& out);
 /// %.17g: the double reads back bit for bit.
 std::string numText(double v);
+/// The shortest %g text that reads back as the same double (0.1 -> "0.1").
+std::string shortNumText(double v);
 
 struct CsvTable {
   std::vector<std::string> header;

@@ -9,6 +9,7 @@
 #include "headless/cli.hpp"
 #include "headless/calibrate_command.hpp"
 #include "headless/evaluate_command.hpp"
+#include "headless/suite_command.hpp"
 #include "headless/sweep_command.hpp"
 
 using namespace arvo;
@@ -76,6 +77,8 @@ int main(int argc, char** argv) {
   calibrate_cmds.add(app, command_line);
   cli::SweepCommands sweep_cmds;
   sweep_cmds.add(app, command_line);
+  cli::SuiteCommands suite_cmds;
+  suite_cmds.add(app, command_line);
   cli::SceneFromRunCommand from_run_cmd;
   from_run_cmd.add(app);
 
@@ -101,6 +104,7 @@ int main(int argc, char** argv) {
     if (const int rc = evaluate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = calibrate_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = sweep_cmds.dispatch(); rc >= 0) return rc;
+    if (const int rc = suite_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = from_run_cmd.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);

@@ -74,7 +74,7 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   metrics.begin(world);
 
   std::string csv = trajectoryCsvHeader(true) + "\n";
-  appendTrajectoryRows(world, 0, true, csv);
+  if (opt.write_trajectories) appendTrajectoryRows(world, 0, true, csv);
   // Frames only when asked for: a run without --frames/--video never creates a GL context.
   std::unique_ptr<RunFrames> frames;
   if (opt.frames.enabled()) {
@@ -93,7 +93,8 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
     }
     checker.check(world.shapes(), report, &ids, 0.0);
     metrics.afterStep(world, report);
-    if (k % opt.record_every == 0 || k == steps) appendTrajectoryRows(world, k, true, csv);
+    if (opt.write_trajectories && (k % opt.record_every == 0 || k == steps))
+      appendTrajectoryRows(world, k, true, csv);
     if (!allFinite(world)) {
       finite = false;
       break;
@@ -134,7 +135,7 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   };
 
   fs::create_directories(out_dir);
-  writeFileAtomic((fs::path(out_dir) / "trajectories.csv").string(), csv);
+  if (opt.write_trajectories) writeFileAtomic((fs::path(out_dir) / "trajectories.csv").string(), csv);
   writeFileAtomic((fs::path(out_dir) / "run.json").string(), run.dump(2) + "\n");
   writeFileAtomic((fs::path(out_dir) / "metrics.json").string(), m.dump(2) + "\n");
 

@@ -170,6 +170,21 @@ TEST_CASE("suite: free-flow paths go round the obstacles with the agent's half w
   // The car is wider (1.8 m): its corners are 0.9 m out, so its path is longer.
   CHECK(round[1].path_m == doctest::Approx(2.0 * std::hypot(3.6, 5.9) + 2.8).epsilon(1e-6));
 
+  // Ids as the world assigns them: the scene's, else the next after the largest so far.
+  AgentDef third = walker;
+  third.id = -1;
+  scene.agents.push_back(third);
+  scene.agents[0].id = 5;
+  scene.agents[1].id = -1;
+  const std::vector<FreeFlow> ids = freeFlowTimes(scene);
+  World world = makeWorld(scene);
+  std::vector<AgentId> world_ids;
+  for (const Agent& a : world.agents()) world_ids.push_back(a.id);
+  CHECK(ids[0].id == 5);
+  CHECK(ids[1].id == 6);
+  CHECK(ids[2].id == 7);
+  CHECK(world_ids == std::vector<AgentId>{5, 6, 7});
+
   scene.agents[0].type = "hovercraft";
   CHECK_THROWS_AS(freeFlowTimes(scene), std::invalid_argument);
 }

@@ -105,11 +105,7 @@ std::string suiteReproduceCommand(const SuitePlanRow& r) {
   std::string scene = r.plan.scene;
   if (r.plan.family != suite::kFilesFamily) {
     scene = stem + ".json";
-    cmd = "autorvo generate " + shellQuote(r.plan.family) + " --seed " + std::to_string(r.plan.seed);
-    if (r.agents > 0) cmd += " --agents " + std::to_string(r.agents);
-    if (r.density > 0) cmd += " --density " + shortNumText(r.density);
-    if (!r.mix.empty()) cmd += " --mix " + shellQuote(r.mix);
-    for (const std::string& k : splitList(r.knobs)) cmd += " --knob " + shellQuote(k);
+    cmd = generatorCommand(suiteGeneratorRequest(r));
     cmd += " --out " + scene + " && ";
   }
   cmd += "autorvo run " + shellQuote(scene) + " --method " + shellQuote(r.plan.method);

@@ -42,6 +42,17 @@ add_test(NAME cli/sweep-through-gnu-parallel
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
 set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES SKIP_RETURN_CODE 77)
 
+# The benchmark suite end to end on two generated families (label "suite"), then the same plan
+# through GNU parallel (skipped, exit 77, without `parallel`), which needs the first one's results.
+add_test(NAME suite/smoke
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/suite_smoke.sh $<TARGET_FILE:autorvo> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/suite-smoke)
+add_test(NAME suite/gnu-parallel
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/suite_smoke.sh $<TARGET_FILE:autorvo> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/suite-smoke parallel)
+set_tests_properties(suite/smoke PROPERTIES LABELS suite FIXTURES_SETUP suite_smoke)
+set_tests_properties(suite/gnu-parallel PROPERTIES LABELS suite FIXTURES_REQUIRED suite_smoke SKIP_RETURN_CODE 77)
+
 # scripts/figures end to end on a fast subset (Fig. 3, Fig. 4, Fig. 7 from a quick bench run when
 # `autorvo bench` exists); --check fails unless each has a non-blank PNG and a CSV.
 add_test(NAME figures/script

@@ -178,7 +178,7 @@ std::string mdTable(const std::vector<const suite::GroupStats*>& groups, bool na
   for (const suite::GroupStats* g : groups) {
     t += "| ";
     if (name_column) t += g->group + " | ";
-    t += "`" + g->label + "` | " + std::to_string(g->scenes) + (g->failed ? " (+" + std::to_string(g->failed) + " failed)" : "") +
+    t += "`" + g->label + "` | " + std::to_string(g->scenes) + (g->failed ? " (+" + std::to_string(g->failed) + " not done)" : "") +
          " | " + thousands(g->at_goal) + " / " + thousands(g->agents) + " (" + fmt("%.1f", g->at_goal_pct) + " %)" +
          " | " + std::to_string(g->scenes_95) + " / " + std::to_string(g->scenes) + " (" + fmt("%.1f", g->scenes_95_pct) +
          " %) | " + thousands(g->collision_pairs) + " | " + thousands(g->obstacle_collisions) + " | " +

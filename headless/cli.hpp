@@ -167,4 +167,9 @@ struct FigureCommands {
 /// Prints every error of an InputErrors to stderr, one per line.
 void printInputErrors(const InputErrors& e);
 
+/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere), for reports of timings.
+std::string cpuModel();
+/// The 1-, 5- and 15-minute load averages from /proc/loadavg, as one string.
+std::string loadAverage();
+
 }  // namespace arvo::cli

@@ -60,6 +60,20 @@ bool splitCsv(const std::string& line, std::vector<std::string>& out) {
   return !quoted;
 }
 
+std::vector<std::string> splitList(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    std::size_t end = s.find(sep, start);
+    if (end == std::string::npos) end = s.size();
+    const std::string item = s.substr(start, end - start);
+    const auto a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
+    if (a != std::string::npos) out.push_back(item.substr(a, b - a + 1));
+    start = end + 1;
+  }
+  return out;
+}
+
 std::string numText(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.17g", v);

@@ -18,6 +18,8 @@ std::string csvField(const std::string& s);
 std::string csvLine(const std::vector<std::string>& fields);
 /// Splits one CSV line (RFC 4180 quotes); false on an unterminated quote.
 bool splitCsv(const std::string& line, std::vector<std::string>& out);
+/// "a, b,,c" -> {"a", "b", "c"}: items split at `sep`, spaces around them and empty items dropped.
+std::vector<std::string> splitList(const std::string& s, char sep = ',');
 /// %.17g: the double reads back bit for bit.
 std::string numText(double v);
 /// The shortest %g text that reads back as the same double (0.1 -> "0.1").

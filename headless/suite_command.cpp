@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
@@ -41,22 +40,6 @@ namespace arvo::cli {
 namespace {
 
 const char* const kCommandLine = "command line";
-
-std::vector<std::string> splitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != ' ') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  out.erase(std::remove(out.begin(), out.end(), std::string()), out.end());
-  return out;
-}
 
 std::string joinComma(const std::vector<std::string>& v) {
   std::string out;
@@ -136,7 +119,7 @@ PlannedSuite planSuite(const SuiteCommands::Plan& o) {
   if (o.families == "all") {
     for (const GeneratorFamily& f : generatorFamilies()) families.push_back(f.name);
   } else {
-    for (const std::string& f : splitComma(o.families)) {
+    for (const std::string& f : splitList(o.families)) {
       if (!familyNamed(f))
         errors.push_back(inputError(kCommandLine, "--families", "unknown family '" + f +
                                                                     "' (expected all or some of: " + knownFamilies() + ")"));
@@ -162,7 +145,7 @@ PlannedSuite planSuite(const SuiteCommands::Plan& o) {
 
   std::vector<suite::Variant> variants;
   const std::string methods = o.methods.empty() && o.variants.empty() ? "autorvo,cnd,orca" : o.methods;
-  for (const std::string& m : splitComma(methods)) {
+  for (const std::string& m : splitList(methods)) {
     if (!MethodRegistry::instance().find(m))
       errors.push_back(inputError(kCommandLine, "--methods", "unknown method '" + m + "' (expected one of: " +
                                                                  knownMethods() + ")"));
@@ -355,17 +338,6 @@ double processCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
-    }
-  return "unknown";
-}
-
 /// True when DIR/rows/K holds a finished run of exactly this plan line.
 bool rowDone(const SuiteFolder& f, long k) {
   const fs::path d = suiteRowDir(f.dir, k);
@@ -405,6 +377,7 @@ int suiteRow(const SuiteCommands::Row& o, const std::string& command_line) {
             {"version", buildVersion()},
             {"build_type", buildType()},
             {"cpu_model", cpuModel()},
+            {"cores", std::thread::hardware_concurrency()},
             {"threads", 1},
             {"command", command_line}};
   auto finish = [&](int rc, const std::string& error) {
@@ -439,6 +412,7 @@ int suiteRow(const SuiteCommands::Row& o, const std::string& command_line) {
     const double cpu0 = processCpuSeconds();
     rc = runCommand(ro, command_line);
     row["cpu_s"] = processCpuSeconds() - cpu0;
+    row["load_average"] = loadAverage();  // the machine's, as the row ends: wall times depend on it
 
     const ojson metrics = ojson::parse(readFile((dir / "metrics.json").string()));
     std::map<AgentId, ojson> arrival;

@@ -5,6 +5,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,6 +48,8 @@ struct RowInfo {
   suite::RowOutcome outcome;
   RowStatus status = RowStatus::NotRun;
   std::string error, version, cpu_model, method;
+  double load = -1.0;  ///< 1-minute load average as the row ended; < 0: not recorded
+  int cores = 0;
 };
 
 ojson num(double v) { return std::isfinite(v) ? ojson(v) : ojson(); }
@@ -78,6 +81,9 @@ RowInfo readRow(const SuiteFolder& f, std::size_t k) {
   }
   info.version = row.value("version", std::string());
   info.cpu_model = row.value("cpu_model", std::string());
+  info.cores = row.value("cores", 0);
+  const std::string load = row.value("load_average", std::string());
+  if (!load.empty()) info.load = std::strtod(load.c_str(), nullptr);
   info.error = row.value("error", std::string());
   if (row.value("exit_code", -1) != 0 || !fs::is_regular_file(d / "metrics.json", ec)) {
     info.status = RowStatus::Failed;
@@ -237,7 +243,14 @@ int suiteReport(const std::string& dir, const std::string& out_arg, bool quiet) 
 
   std::size_t n_ok = 0, n_failed = 0, n_not_run = 0;
   std::set<std::string> versions, cpus;
+  double load_min = INFINITY, load_max = -INFINITY;
+  int cores = 0;
   for (const RowInfo& i : infos) {
+    if (i.load >= 0.0) {
+      load_min = std::min(load_min, i.load);
+      load_max = std::max(load_max, i.load);
+    }
+    cores = std::max(cores, i.cores);
     if (i.status == RowStatus::Ok) ++n_ok;
     else if (i.status == RowStatus::Failed) ++n_failed;
     else ++n_not_run;
@@ -309,6 +322,8 @@ int suiteReport(const std::string& dir, const std::string& out_arg, bool quiet) 
                      {"builds", versions},
                      {"mixed_builds", versions.size() > 1},
                      {"cpu_models", cpus},
+                     {"cores", cores},
+                     {"load_average_1min", {{"min", num(load_min)}, {"max", num(load_max)}}},
                      {"groups", groups_json},
                      {"per_row", rows_json},
                      {"worst", worst_json}};
@@ -408,7 +423,12 @@ int suiteReport(const std::string& dir, const std::string& out_arg, bool quiet) 
   md += "| command | `" + f.meta.value("command", std::string()) + "` |\n";
   md += "| build | autorvo " + (build_line.empty() ? f.meta.value("version", std::string()) : build_line) + " (" +
         f.meta.value("build_type", std::string()) + ") |\n";
-  md += "| machine | " + (cpu_line.empty() ? std::string("–") : cpu_line) + "; one process and one thread per row |\n";
+  md += "| machine | " + (cpu_line.empty() ? std::string("–") : cpu_line) +
+        (cores > 0 ? ", " + std::to_string(cores) + " cores" : std::string()) +
+        "; one process and one thread per row" +
+        (load_max >= 0.0 ? "; 1-min load average as rows ended " + fmt("%.1f", load_min) + "–" + fmt("%.1f", load_max)
+                         : std::string()) +
+        " |\n";
   md += "| seeds | " + seed_line + " |\n";
   md += "| families | " + fam_line + " |\n";
   md += "| methods | " + methods_line + " |\n";

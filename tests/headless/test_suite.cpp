@@ -2,10 +2,8 @@
 // one row's outputs, bad input. The smoke run over generated families, resumption and the GNU
 // parallel path are tests/headless/suite_smoke.sh (CTest label "suite").
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,22 +12,11 @@
 #include <vector>
 
 #include "../scratch_dirs.hpp"
+#include "tests/hardening/cli_util.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Result {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 fs::path freshDir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("autorvo-suite-" + name + "-" + std::to_string(::getpid()));
@@ -39,19 +26,9 @@ fs::path freshDir(const std::string& name) {
   return d;
 }
 
-Result suite(const std::string& args) {
-  static int n = 0;
-  const fs::path d = freshDir("io" + std::to_string(n++));
-  const std::string cmd = std::string(AUTORVO_CLI) + " suite " + args + " >" + (d / "out").string() + " 2>" +
-                          (d / "err").string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = text(d / "out");
-  r.err = text(d / "err");
-  fs::remove_all(d);
-  return r;
-}
+hardening::CliResult suite(const std::string& args) { return hardening::runCli("suite " + args); }
+
+std::string text(const fs::path& p) { return hardening::slurp(p); }
 
 std::vector<std::string> lines(const std::string& s) {
   std::vector<std::string> out;
@@ -66,7 +43,7 @@ std::string scene(const char* stem) { return std::string(AUTORVO_SOURCE_DIR) + "
 
 TEST_CASE("suite plan: one row per scene x seed x method/variant, and suite.json") {
   const fs::path d = freshDir("plan");
-  const Result r = suite("plan --scenes " + scene("head-on") + " --seeds 1-2 --methods autorvo,orca --variant "
+  const hardening::CliResult r = suite("plan --scenes " + scene("head-on") + " --seeds 1-2 --methods autorvo,orca --variant "
                          "slow=autorvo,autorvo.pref_speed_factor=0.3 --set world.remove_at_goal=true --duration 2 --out " +
                          (d / "s").string());
   REQUIRE_MESSAGE(r.rc == 0, r.err);
@@ -93,16 +70,16 @@ TEST_CASE("suite plan: one row per scene x seed x method/variant, and suite.json
   const std::string again = "plan --scenes " + scene("head-on") + " --seeds 1-2 --methods autorvo,orca --variant "
                             "slow=autorvo,autorvo.pref_speed_factor=0.3 --set world.remove_at_goal=true --duration 2 --out " +
                             (d / "s").string();
-  const Result same = suite(again);
+  const hardening::CliResult same = suite(again);
   CHECK_MESSAGE(same.rc == 0, same.err);
   CHECK(same.out.find("kept") != std::string::npos);
-  const Result other = suite("plan --scenes " + scene("head-on") + " --seeds 1-3 --out " + (d / "s").string());
+  const hardening::CliResult other = suite("plan --scenes " + scene("head-on") + " --seeds 1-3 --out " + (d / "s").string());
   CHECK(other.rc == 3);
   CHECK(other.err.find("/parameters/seeds") != std::string::npos);
   CHECK(other.err.find("planned differently") != std::string::npos);
 
   // Reporting seeds are named as such.
-  const Result rep = suite("plan --scenes " + scene("head-on") + " --seeds 1000-1001 -q --out " + (d / "r").string());
+  const hardening::CliResult rep = suite("plan --scenes " + scene("head-on") + " --seeds 1000-1001 -q --out " + (d / "r").string());
   REQUIRE(rep.rc == 0);
   CHECK(nlohmann::json::parse(text(d / "r" / "suite.json"))["seed_policy"] == "reporting");
 }
@@ -111,7 +88,7 @@ TEST_CASE("suite row: scene, metrics and per-agent free-flow and arrival times; 
   const fs::path d = freshDir("row");
   const std::string s = (d / "s").string();
   REQUIRE(suite("plan --scenes " + scene("head-on") + " --methods orca -q --out " + s).rc == 0);
-  const Result r = suite("row " + s + " --row 0 -q");
+  const hardening::CliResult r = suite("row " + s + " --row 0 -q");
   REQUIRE_MESSAGE(r.rc == 0, r.err);
   const fs::path row = d / "s" / "rows" / "0";
   for (const char* f : {"scene.json", "run.json", "metrics.json", "row.json"}) CHECK(fs::exists(row / f));
@@ -130,7 +107,7 @@ TEST_CASE("suite row: scene, metrics and per-agent free-flow and arrival times; 
   CHECK(m["reached_goal_ever"] == 2);
   CHECK(m["decisions"].get<long>() > 0);
 
-  const Result rep = suite("report " + s + " -q");
+  const hardening::CliResult rep = suite("report " + s + " -q");
   REQUIRE_MESSAGE(rep.rc == 0, rep.err);
   const nlohmann::json report = nlohmann::json::parse(text(d / "s" / "report" / "report.json"));
   const nlohmann::json& g = report["groups"][0];
@@ -155,7 +132,7 @@ TEST_CASE("suite row: a scene file edited after the plan is refused, and the row
   REQUIRE(suite("plan --scenes " + (d / "mine.json").string() + " --methods orca -q --out " + s).rc == 0);
   std::string t = text(d / "mine.json");
   std::ofstream(d / "mine.json") << t << "\n";
-  const Result r = suite("row " + s + " --row 0");
+  const hardening::CliResult r = suite("row " + s + " --row 0");
   CHECK(r.rc == 3);
   CHECK(r.err.find("changed since the suite was planned") != std::string::npos);
   const nlohmann::json rj = nlohmann::json::parse(text(d / "s" / "rows" / "0" / "row.json"));
@@ -194,19 +171,19 @@ TEST_CASE("suite: bad input exits 3 (2 for usage) with a message naming the opti
       {"plan --families all --seeds 1 --agents 5 --density 2", 2, {"excludes"}},
   };
   for (const Case& c : cases) {
-    const Result r = suite(c.args + out);
+    const hardening::CliResult r = suite(c.args + out);
     CHECK_MESSAGE(r.rc == c.rc, c.args, "\n", r.err);
     for (const std::string& s : c.says) CHECK_MESSAGE(r.err.find(s) != std::string::npos, c.args, ": ", s, "\n", r.err);
     CHECK_FALSE(fs::exists(d / "s" / "suite.json"));
   }
   // Folders that are not suites.
-  const Result row = suite("row " + d.string() + " --row 0");
+  const hardening::CliResult row = suite("row " + d.string() + " --row 0");
   CHECK(row.rc == 3);
   CHECK(row.err.find("not a suite folder") != std::string::npos);
   CHECK(suite("report " + (d / "nothing").string()).rc == 3);
   fs::create_directories(d / "busy");
   std::ofstream(d / "busy" / "x.txt") << "not a suite";
-  const Result busy = suite("plan --scenes " + scene("head-on") + " --out " + (d / "busy").string());
+  const hardening::CliResult busy = suite("plan --scenes " + scene("head-on") + " --out " + (d / "busy").string());
   CHECK(busy.rc == 3);
   CHECK(busy.err.find("not a suite folder") != std::string::npos);
 }

@@ -1,0 +1,196 @@
+// AutoRVO, end of step 5, beyond the paper: backing out of a jam and head-on standoffs
+// (docs/autorvo-method.md, "Backing out of a jam", "Head-on standoffs", "Backing away from a
+// parked body").
+//
+// [choice, beyond the paper] Backing out: the paper's cars never reverse, so a vehicle that
+// stopped with its nose against a body (no reachable arc has reverse_trigger of free road) stays
+// there for good. It reverses instead, steering against the goal side so the nose swings towards
+// the goal, until some reachable arc has reverse_resume of free road.
+//
+// [choice, beyond the paper] Head-on standoffs: two vehicles stopped nose to nose used to back
+// out both at once, meet again and repeat (narrow street: a car backed 23 m with the oncoming car
+// following it). Of two reversible vehicles stopped or backing nose to nose, only the higher id
+// starts backing out; the lower id waits up to yield_patience for it (then backs too: the other
+// may be boxed in behind). Of two backing nose to nose the lower id stops. The time waited is
+// carried in AgentMemory::held.
+#include <algorithm>
+#include <cmath>
+
+#include "autorvo/autorvo_steps.hpp"
+#include "engine/kinematics.hpp"
+
+namespace arvo::autorvo {
+
+BackingOut backOut(Decider& d, Preferred& pref) {
+  const AutoRvoParams& p = d.p;
+  BackingOut out;
+  const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.A.reached_goal;
+  HeadOn head_on;
+  if (vehicle_reverses && p.reverse_yield) head_on = headOnOpponents(d);
+  if (head_on.passing >= 0 && !pref.waited) passBeside(d, head_on.passing, pref);
+  if (vehicle_reverses && !pref.waited) {
+    const bool stopped = std::abs(d.s0.v) < 0.05;
+    const bool backing = d.s0.v <= -0.05;
+    if (stopped || backing) {
+      bool reversing = boxedIn(d);
+      if (nosedAgainstStatic(d, pref, reversing, out)) reversing = true;
+      reversing = yieldHeadOn(d, head_on.opponent, reversing, out);
+      if (!reversing) out.next.back_steer = kNaN;
+      out.reversing = reversing;
+    }
+  }
+  if (out.reversing) {
+    pref.reversing = true;
+    pref.v = -p.reverse_speed_factor * d.T.v_reverse;
+    pref.phi = -std::clamp(pref.goal_rel, -d.T.phi_max, d.T.phi_max);
+    reverseUnwind(d, pref);
+  }
+  return out;
+}
+
+// The head-on opponent: the nearest reversible vehicle within yield_range that is stopped or
+// backing, whose heading is more than 120 degrees from this one's, each ahead of the other,
+// lateral offset at most the half widths plus 0.5 m. Passing: the nearest such vehicle backing
+// out within yield_pass_range.
+HeadOn headOnOpponents(Decider& d) {
+  const AutoRvoParams& p = d.p;
+  Scratch& S = d.S;
+  HeadOn h;
+  const Vec2 u = unitFromAngle(d.s0.theta);
+  double best = kInf, best_pass = kInf;
+  const double reach = std::max(p.yield_range, p.yield_pass_range);
+  for (std::size_t k = 0; k < d.nb.n_slots; ++k) {
+    const Slot& sl = S.slots[k];
+    if (sl.obstacle || sl.gap > reach) continue;
+    if (sl.type->motion != MotionModel::Car || !(sl.type->v_reverse > 0.0)) continue;
+    const Agent& B = d.agent(sl);
+    if (B.reached_goal || sl.state.v >= 0.05) continue;
+    const Vec2 ub = unitFromAngle(sl.state.theta);
+    const Vec2 dv = footprintCentreOf(*sl.type, sl.state) - d.centre;
+    if (dot(u, ub) >= -0.5 || dot(u, dv) <= 0.0 || dot(ub, dv) >= 0.0) continue;
+    if (std::abs(cross(u, dv)) > 0.5 * (d.T.width + sl.type->width) + 0.5) continue;
+    const double sep = fastSeparation(S.me_now, S.future_fast[k * d.nb.stride], reach);
+    if (p.yield_pass_range > 0.0 && sl.state.v <= -0.05 && d.s0.v > -0.05 &&
+        sep <= p.yield_pass_range && sep < best_pass) {
+      best_pass = sep;
+      h.passing = static_cast<int>(k);
+    }
+    if (sep > p.yield_range) continue;
+    if (sep < best ||
+        (sep == best && B.id < (*d.snap.agents)[static_cast<std::size_t>(h.opponent)].id)) {
+      best = sep;
+      h.opponent = sl.index;
+    }
+  }
+  return h;
+}
+
+// Passing: a vehicle whose opponent backs out for it does not follow it straight (their goals lie
+// behind each other, so d° points through it); phi° and the target of f5 become a point beside
+// it, on its right (keep right) or, when the free road sideways does not fit the pass on the
+// right and the left has more to spare, on its left.
+void passBeside(Decider& d, int passing, Preferred& pref) {
+  const AutoRvoParams& p = d.p;
+  Scratch& S = d.S;
+  const AgentType& T = d.T;
+  const std::size_t pass = static_cast<std::size_t>(passing);
+  const Slot& sl = S.slots[pass];
+  // Sides in the opponent's frame (fixed while this one moves): its left is this one's right.
+  const Vec2 b_left = unitFromAngle(sl.state.theta + 0.5 * kPi);
+  // Free road beside the opponent, against everything but the two of them.
+  auto beside = [&](Vec2 dir) {
+    const PlacedShape& shape = (*d.snap.shapes)[static_cast<std::size_t>(sl.index)];
+    double best = d.nb.range;
+    for (std::size_t n = 0; n < d.nb.n_slots; ++n) {
+      if (n == pass) continue;
+      best = std::min(best, rayDistance(shape, d.placedNow(S.slots[n]), dir, best, S.mink));
+    }
+    return best;
+  };
+  const double need = T.width + 2.0 * p.margin_vehicle + 0.2;
+  const double room_right = beside(b_left), room_left = beside(-b_left);  // this one's sides
+  const bool pass_right = room_right + 1e-9 >= std::min(room_left, need);
+  if (std::max(room_right, room_left) < need) return;  // no room to pass on either side
+  const Vec2 cb = footprintCentreOf(*sl.type, sl.state);
+  const double offset = 0.5 * (T.width + sl.type->width) + p.margin_vehicle + 0.5;
+  const Vec2 side = pass_right ? b_left : -b_left;
+  const Vec2 aim = cb + side * offset;  // beside it, on this one's right or left
+  pref.phi = steeringLawPhi(d, wrapAngle(angleOf(aim - d.apex) - d.s0.theta));
+  pref.target = aim;  // f5 measures the way to the passing point
+}
+
+bool boxedIn(Decider& d) {
+  const bool stopped = std::abs(d.s0.v) < 0.05;
+  const Window sw = steeringWindow(d.T, d.s0.phi, d.tau);
+  double room = 0.0;
+  for (int k = 0; k < 5; ++k) room = std::max(room, arcFreeDistance(d, gridValue(sw, k, 5)));
+  return room < (stopped ? d.p.reverse_trigger : d.p.reverse_resume);
+}
+
+// [choice, beyond the paper] Nose against a body that never moves: another steering with room
+// keeps boxedIn from firing, yet the cost rates standing best when every such arc leads away
+// from the goal (traffic-2: a car stood 32 s against a tricycle parked at its goal). The arc of
+// phi° counted against obstacles and parked agents only decides; backing goes on until that arc
+// has reverse_resume of road. While backing, the steering that started it is the one checked
+// (phi° itself may flip between the goal and a detour as the pose changes).
+bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, BackingOut& out) {
+  const AutoRvoParams& p = d.p;
+  if (!p.reverse_static) return false;
+  const bool stopped = std::abs(d.s0.v) < 0.05;
+  const bool backing = d.s0.v <= -0.05;
+  const bool remembered = backing && !std::isnan(d.A.memory.back_steer);
+  const double steer = remembered ? d.A.memory.back_steer : pref.phi;
+  if (!remembered && !(stopped && !reversing)) return false;
+  if (!(arcFreeDistanceUncached(d, steer, 1.0, true) <
+        (stopped ? p.reverse_trigger : p.reverse_resume)))
+    return false;
+  out.next.back_steer = steer;
+  return true;
+}
+
+bool yieldHeadOn(const Decider& d, int opponent, bool reversing, BackingOut& out) {
+  const Agent* B = opponent >= 0 ? &(*d.snap.agents)[static_cast<std::size_t>(opponent)] : nullptr;
+  if (B == nullptr || !(d.A.id < B->id)) return reversing;
+  const bool stopped = std::abs(d.s0.v) < 0.05;
+  const bool backing = d.s0.v <= -0.05;
+  out.next.held = d.A.memory.held + d.tau;  // time spent in this standoff
+  if (reversing && stopped && d.A.memory.held < d.p.yield_patience) {
+    out.yields_to = B->id;  // the opponent backs out first
+    return false;
+  }
+  if (reversing && backing && B->state.v <= -0.05) {
+    out.yields_to = B->id;  // both backing: this one stops
+    return false;
+  }
+  return reversing;
+}
+
+// [choice, beyond the paper] Backing out at full lock into a walker or a wall behind, with the
+// nose against a body, left every sample speed-limited to 0: a car stood 88 s at the
+// bottleneck's wall end. Standing, the wheels may turn anywhere, so phi° becomes the steering
+// nearest the goal's lock whose backward arc has room (else the roomiest); backing, the same
+// keeps it off the lock that has none.
+void reverseUnwind(Decider& d, Preferred& pref) {
+  const AutoRvoParams& p = d.p;
+  const AgentType& T = d.T;
+  const double need = p.reverse_stop_margin + 0.2;
+  if (!p.reverse_unwind || !(arcFreeDistance(d, pref.phi, -1.0) < need)) return;
+  const int n_probe = std::max(2, p.grid_phi);
+  double best_gap = kInf, best_room = arcFreeDistance(d, pref.phi, -1.0), roomiest = pref.phi;
+  double nearest = kNaN;
+  for (int j = 0; j < n_probe; ++j) {
+    const double phi = -T.phi_max + 2.0 * T.phi_max * j / (n_probe - 1);
+    const double room = arcFreeDistance(d, phi, -1.0);
+    if (room >= need && std::abs(phi - pref.phi) < best_gap) {
+      best_gap = std::abs(phi - pref.phi);
+      nearest = phi;
+    }
+    if (room > best_room) {
+      best_room = room;
+      roomiest = phi;
+    }
+  }
+  pref.phi = std::isnan(nearest) ? roomiest : nearest;
+}
+
+}  // namespace arvo::autorvo

@@ -1,0 +1,351 @@
+// AutoRVO: what prepare() caches, the per-decision context, and the geometry and free-road
+// queries several steps share (autorvo_steps.hpp).
+#include <algorithm>
+#include <cmath>
+
+#include "autorvo/autorvo_steps.hpp"
+#include "engine/kinematics.hpp"
+
+namespace arvo::autorvo {
+
+namespace {
+
+Circle polygonBound(const Polygon& poly) {
+  if (poly.vertices.empty()) return Circle{{0, 0}, 0.0};
+  Vec2 lo = poly.vertices[0], hi = poly.vertices[0];
+  for (const Vec2& v : poly.vertices) {
+    lo = {std::min(lo.x, v.x), std::min(lo.y, v.y)};
+    hi = {std::max(hi.x, v.x), std::max(hi.y, v.y)};
+  }
+  const Vec2 c = (lo + hi) * 0.5;
+  double r = 0.0;
+  for (const Vec2& v : poly.vertices) r = std::max(r, norm(v - c));
+  return {c, r};
+}
+
+double lookaheadMinFor(const AutoRvoParams& p, const AgentType& t) {
+  return t.type_code == 2 ? p.lookahead_min_bicycle : p.lookahead_min_wheelbases * t.wheelbase;
+}
+
+}  // namespace
+
+void Prepared::update(const Snapshot& snap) {
+  params = AutoRvoParams::from(snap.params);
+  templates.clear();
+  if (snap.types != nullptr)
+    for (const AgentType& t : *snap.types) templates.push_back(prepareShape(t.shape));
+  max_speed = 0.0;
+  if (snap.agents != nullptr)
+    for (const Agent& a : *snap.agents) max_speed = std::max(max_speed, std::abs(a.state.v));
+  const std::size_t n = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
+  obstacle_edges.resize(n);
+  obstacle_fast.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    polygonEdgesInto((*snap.obstacles)[k], obstacle_edges[k]);
+    obstacle_fast[k] = preparePolygonEdges((*snap.obstacles)[k]);
+  }
+  // Roadmaps per type: rebuilt only when the obstacles or a clearance change (static worlds
+  // build them once).
+  if (!params.roadmap || n == 0 || snap.types == nullptr) {
+    roadmaps.clear();
+    roadmap_key.clear();
+    return;
+  }
+  std::vector<double> key;
+  for (const Polygon& poly : *snap.obstacles) {
+    key.push_back(static_cast<double>(poly.vertices.size()));
+    for (const Vec2 v : poly.vertices) {
+      key.push_back(v.x);
+      key.push_back(v.y);
+    }
+  }
+  for (const AgentType& t : *snap.types) key.push_back(0.5 * t.width + params.roadmap_margin);
+  if (key != roadmap_key) {
+    roadmaps.clear();
+    for (const AgentType& t : *snap.types)
+      roadmaps.emplace_back(*snap.obstacles, 0.5 * t.width + params.roadmap_margin);
+    roadmap_key = std::move(key);
+  }
+}
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+Decider::Decider(const Prepared& pre, const Snapshot& snap_in, std::size_t index,
+                 bool exact_clearance_in)
+    : p(pre.params),
+      snap(snap_in),
+      S(scratch()),
+      i(index),
+      A((*snap_in.agents)[index]),
+      T(snap_in.typeOf(A)),
+      ped(T.motion == MotionModel::Pedestrian),
+      s0(A.state),
+      tau(snap_in.control_interval > 0.0 ? snap_in.control_interval : 0.1),
+      // The rollout replays the world's own integration: n_sub steps of stepAgent per interval.
+      n_sub(snap_in.dt > 0.0 ? std::max(1, static_cast<int>(std::lround(tau / snap_in.dt))) : 1),
+      dt_sub(tau / n_sub),
+      my_shape((*snap_in.shapes)[index]),
+      apex(referencePointOf(T, s0)),
+      centre(footprintCentreOf(T, s0)),
+      oedges(&pre.obstacle_edges),
+      ofast(&pre.obstacle_fast),
+      templates(&pre.templates),
+      my_template(nullptr),
+      max_speed(pre.max_speed),
+      roadmaps(&pre.roadmaps),
+      exact_clearance(exact_clearance_in) {
+  // Caches built by prepare(); rebuilt per thread (slow path) if prepare() did not see them.
+  const std::size_t n_obst = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
+  if (pre.obstacle_fast.size() != n_obst) {
+    ensureShapes(S.obstacle_edges, n_obst);
+    S.obstacle_fast.resize(n_obst);
+    for (std::size_t k = 0; k < n_obst; ++k) {
+      polygonEdgesInto((*snap.obstacles)[k], S.obstacle_edges[k]);
+      S.obstacle_fast[k] = preparePolygonEdges((*snap.obstacles)[k]);
+    }
+    oedges = &S.obstacle_edges;
+    ofast = &S.obstacle_fast;
+  }
+  if (pre.templates.size() != snap.types->size()) {
+    S.templates.clear();
+    for (const AgentType& t : *snap.types) S.templates.push_back(prepareShape(t.shape));
+    templates = &S.templates;
+  }
+  my_template = &(*templates)[static_cast<std::size_t>(A.type_index)];
+  for (const Circle& c : T.shape.circles) body_reach = std::max(body_reach, norm(c.c) + c.r);
+}
+
+void polygonEdgesInto(const Polygon& poly, PlacedShape& out) {
+  out.tuples.clear();
+  const std::size_t n = poly.vertices.size();
+  const std::size_t edges = n >= 3 ? n : (n == 2 ? 1 : 0);
+  for (std::size_t k = 0; k < edges; ++k)
+    out.tuples.push_back({{poly.vertices[k], 0.0}, {poly.vertices[(k + 1) % n], 0.0}});
+  out.bound = polygonBound(poly);
+}
+
+// Ray entry into other (+) (-me).
+double rayDistance(const PlacedShape& me, const PlacedShape& other, Vec2 dir, double best,
+                   MinkowskiSum& mink) {
+  const Vec2 o = other.bound.c - me.bound.c;
+  const double reach = me.bound.r + other.bound.r;
+  const double along = dot(o, dir);
+  if (std::abs(cross(dir, o)) > reach || along < -reach || along - reach >= best) return kInf;
+  mink.pieces.clear();
+  for (const Tuple& p : me.tuples)
+    for (const Tuple& q : other.tuples)
+      mink.pieces.push_back({Circle{q.a.c - p.a.c, q.a.r + p.a.r},
+                             Circle{q.b.c - p.a.c, q.b.r + p.a.r},
+                             Circle{q.a.c - p.b.c, q.a.r + p.b.r},
+                             Circle{q.b.c - p.b.c, q.b.r + p.b.r}});
+  return rayEntryTime(mink, dir);
+}
+
+// Braking at its type's rate (backing: the reverse gear's throttle rate, engine/kinematics), or
+// at the slot's own brake_rate.
+AgentState brakingPose(const Slot& sl, double tan_phi, double t) {
+  const double v = std::abs(sl.state.v);
+  const double b = sl.brake_rate > 0.0 ? sl.brake_rate
+                                       : (sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max);
+  if (b > 0.0) t = std::min(t, v / b);
+  return integrateArcTan(sl.state, sl.type->wheelbase, 1.0, sl.state.phi, tan_phi,
+                         std::copysign(v * t - 0.5 * b * t * t, sl.state.v));
+}
+
+// The disc of its farthest point, less the depth of that point inside the shape now (a walker
+// 0.25 - 0.15 = 0.10 m).
+double turnSweepGrowth(const AgentType& t) {
+  double reach = 0.0, inner = 0.0;
+  const std::vector<Circle>& cs = t.shape.circles;
+  for (const Circle& c : cs) {
+    reach = std::max(reach, norm(c.c) + c.r);
+    inner = std::max(inner, c.r - norm(c.c));
+  }
+  for (const auto& [ia, ib] : t.shape.edges) {
+    const Circle& a = cs[static_cast<std::size_t>(ia)];
+    const Circle& b = cs[static_cast<std::size_t>(ib)];
+    inner = std::max(inner, std::min(a.r, b.r) - pointSegmentDistance(Vec2{}, a.c, b.c));
+  }
+  return std::max(0.0, reach - inner);
+}
+
+// A rotated hull of discs stays within max_k |R c_k - c_k| <= 2 offset of itself; a centrally
+// symmetric one (like the two-shoulder walker) is the same after a half turn, so no turn needs
+// more than 90 degrees: sqrt(2) offset. Vehicles do not turn on the spot: 0.
+double turnSweep(const AgentType& t) {
+  if (t.motion != MotionModel::Pedestrian) return 0.0;
+  double offset = 0.0;
+  bool symmetric = true;
+  for (const Circle& c : t.shape.circles) {
+    offset = std::max(offset, norm(c.c));
+    bool found = false;
+    for (const Circle& d : t.shape.circles)
+      found = found || (norm(d.c + c.c) < 1e-9 && std::abs(d.r - c.r) < 1e-9);
+    symmetric = symmetric && found;
+  }
+  return (symmetric ? std::sqrt(2.0) : 2.0) * offset;
+}
+
+// Walkers: turning around (2 v tau), speeding up or braking (max(a, b) tau^2 / 2), and the
+// instant rotation of a non-round shape (turnSweep, from the first step on). Vehicles: the speed
+// change, plus the heading error of a steering change at the rate limit swinging the body (reach
+// from the rear axle).
+void predictionBuffer(const AgentType& t, const AgentState& s, double tau, double& now,
+                      double& at_tau) {
+  const double dv = 0.5 * std::max(t.a_max, t.b_max) * tau * tau;
+  double reach = 0.0;
+  for (const Circle& c : t.shape.circles) reach = std::max(reach, norm(c.c) + c.r);
+  if (t.motion == MotionModel::Pedestrian) {
+    now = turnSweep(t);
+    at_tau = 2.0 * std::max(0.0, s.v) * tau + dv;
+    return;
+  }
+  const double phi = std::clamp(s.phi, -t.phi_max, t.phi_max);
+  const double step = t.phi_rate_max * tau;
+  const double up = std::tan(std::min(t.phi_max, phi + step)) - std::tan(phi);
+  const double down = std::tan(phi) - std::tan(std::max(-t.phi_max, phi - step));
+  const double dkappa = std::max(std::abs(up), std::abs(down)) / t.wheelbase;
+  const double speed = std::abs(s.v);  // reversing vehicles swing the same way
+  const double dtheta = 0.5 * speed * tau * dkappa;
+  now = 0.0;
+  at_tau = dv + dtheta * (0.5 * speed * tau + reach);
+}
+
+double steeringLawPhi(const Decider& d, double alpha) {
+  SteeringQuery q;
+  q.alpha = alpha;
+  q.wheelbase = d.T.wheelbase;
+  q.v = d.s0.v;
+  q.phi_max = d.T.phi_max;
+  q.lookahead_gain = d.p.k_la;
+  q.lookahead_min = lookaheadMinFor(d.p, d.T);
+  return steeringLaws()[static_cast<std::size_t>(d.p.steering_law)].fn(q);
+}
+
+Controls controlsFor(const Decider& d, const Candidate& c) {
+  Controls u;
+  u.u_t = throttleFor(d.T, d.s0.v, c.v, d.tau);
+  if (d.ped) {
+    u.heading = wrapAngle(c.steer);
+  } else {
+    u.u_phi = steerFor(d.T, c.steer);
+    u.heading = d.s0.theta;
+    u.reverse = c.v < 0.0;
+  }
+  return u;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Free road. [choice, beyond the paper] Contact escape: a body within kContactRange now
+// (touching, or a few mm inside after an emergency) gives l = 0 in every direction, so every
+// speed limit is 0 and both stand for good (a tricycle and a car, 72 s on dense-200). With
+// contact_escape such a body blocks only motions that close on it; the filter still keeps every
+// separation.
+
+namespace {
+bool touching(const Decider& d, const Slot& s) {
+  return d.p.contact_escape && s.sep_now < kContactRange;
+}
+}  // namespace
+
+double freeDistance(Decider& d, const PlacedShape& shape, Vec2 dir) {
+  Scratch& S = d.S;
+  double best = d.nb.range;
+  bool shifted = false;  // S.shifted holds `shape` 1 cm along dir, made when first needed
+  for (const Slot& s : S.slots) {
+    const PlacedShape& other = d.placedNow(s);
+    if (touching(d, s)) {
+      if (!shifted) {
+        shifted = true;
+        S.shifted = shape;
+        const Vec2 step = dir * 0.01;
+        for (Tuple& t : S.shifted.tuples) {
+          t.a.c = t.a.c + step;
+          t.b.c = t.b.c + step;
+        }
+        S.shifted.bound.c = S.shifted.bound.c + step;
+      }
+      const double after = s.obstacle ? shapePolygonSignedDistance(S.shifted, d.polygon(s))
+                                      : shapeSeparation(S.shifted, other);
+      const double before = s.obstacle ? shapePolygonSignedDistance(shape, d.polygon(s))
+                                       : shapeSeparation(shape, other);
+      if (after >= before - 1e-6) continue;  // not closing on it (apart, or sliding along)
+    }
+    best = std::min(best, rayDistance(shape, other, dir, best, S.mink));
+  }
+  return best;
+}
+
+// The shape is translated as it stands: turning it first could touch a neighbour it is merely
+// brushing and zero the limit of every heading; the filter checks the turned shape anyway.
+double pedFreeDistance(Decider& d, double heading) {
+  return freeDistance(d, d.my_shape, unitFromAngle(heading));
+}
+
+double freeDistanceAhead(Decider& d) {
+  if (d.l_now < 0.0) d.l_now = freeDistance(d, d.my_shape, unitFromAngle(d.s0.theta));
+  return d.l_now;
+}
+
+// Vehicles in "arc" mode: free length along the arc of steering phi (the rear axle travels s),
+// by conservative advancement against the neighbours' current shapes. No body point moves
+// farther than s (1 + |kappa| reach), so stepping by clearance / that factor never skips a
+// contact; 2 cm steps at least (backing off if one lands in contact), 1 cm tolerance, and at
+// most 48 steps (then the distance reached, which is conservative).
+double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool static_only) {
+  if (!static_only && (!d.p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9)) {
+    if (direction > 0.0) return freeDistanceAhead(d);
+    if (d.l_back_now < 0.0) d.l_back_now = freeDistance(d, d.my_shape, -unitFromAngle(d.s0.theta));
+    return d.l_back_now;
+  }
+  Scratch& S = d.S;
+  const double range = d.nb.range;
+  const double tan_phi = std::tan(phi);
+  const double growth = 1.0 + std::abs(tan_phi) / d.T.wheelbase * d.body_reach;
+  double s = 0.0, s_safe = 0.0;
+  for (int it = 0; it < 48; ++it) {
+    const AgentState st = integrateArcTan(d.s0, d.T.wheelbase, direction, phi, tan_phi, s);
+    placeFast(*d.my_template, poseOf(st), S.probe);
+    double clear = range;
+    for (std::size_t n = 0; n < S.slots.size(); ++n) {
+      const Slot& sl = S.slots[n];
+      // static_only: only bodies that will not move (obstacles, agents parked at their goal).
+      if (static_only && !sl.obstacle &&
+          !(d.agent(sl).reached_goal && std::abs(sl.state.v) < 0.05))
+        continue;
+      const std::size_t k = static_cast<std::size_t>(sl.index);
+      const FastShape& other = sl.obstacle ? (*d.ofast)[k] : S.future_fast[n * d.nb.stride];
+      // A body in contact now counts by how much closer it gets (kContactRange to spare).
+      const double offset = touching(d, sl) ? kContactRange - sl.sep_now : 0.0;
+      if (fastNorm(S.probe.bound.c - other.bound.c) - S.probe.bound.r - other.bound.r +
+              offset >= clear)
+        continue;
+      // A lower bound beyond 1 m only shortens the step: still conservative.
+      clear = std::min(clear, offset + (sl.obstacle ? fastPolygonSeparation(
+                                                          S.probe, other, (*d.snap.obstacles)[k], 1.0)
+                                                    : fastSeparation(S.probe, other, 1.0)));
+    }
+    if (clear <= 0.0) return s_safe;  // a forced minimum step went in: back off
+    if (clear <= 0.01) return s;
+    s_safe = s;
+    s += std::max(clear / growth, 0.02);
+    if (s >= range) return range;
+  }
+  return s;
+}
+
+// The same arc is asked for several times per decision (the grid's columns, the back-out room,
+// the preferred steering): each (phi, direction) is advanced once.
+double arcFreeDistance(Decider& d, double phi, double direction) {
+  for (std::size_t k = 0; k < d.arc_memo_size; ++k)
+    if (d.arc_memo[k].phi == phi && d.arc_memo[k].direction == direction)
+      return d.arc_memo[k].distance;
+  const double dist = arcFreeDistanceUncached(d, phi, direction);
+  if (d.arc_memo_size < d.arc_memo.size()) d.arc_memo[d.arc_memo_size++] = {phi, direction, dist};
+  return dist;
+}
+
+}  // namespace arvo::autorvo

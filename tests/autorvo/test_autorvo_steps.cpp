@@ -1,0 +1,505 @@
+// AutoRVO's steps (autorvo/autorvo_steps.hpp) one at a time, each on a small constructed
+// situation: the built-in types, footprint centres as positions, tau = 0.1 s, dt = 1/30 s.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "autorvo/autorvo.hpp"
+#include "autorvo/autorvo_steps.hpp"
+#include "autorvo/registry.hpp"
+#include "engine/scene.hpp"
+
+using namespace arvo;
+using namespace arvo::autorvo;
+
+namespace {
+
+// A world of built-in types and a decision context for one of its agents.
+struct Situation {
+  World world;
+  std::optional<Snapshot> snap;
+  Prepared prepared;
+  std::optional<Decider> decider;
+
+  Situation() : world(WorldConfig{}, builtinTypes(), defaults()) {}
+  static ParamSet defaults() {
+    registerAll();
+    return ParamSet::defaults();
+  }
+  void set(const std::string& name, double value) {
+    ParamSet p = world.params();
+    REQUIRE_FALSE(p.set(name, value));
+    world.setParams(std::move(p));
+  }
+  std::size_t add(const std::string& type, Vec2 centre, double heading, double speed, Vec2 goal,
+                  double steer = 0.0) {
+    AgentDef a;
+    a.type = type;
+    a.position = centre;
+    a.heading = heading;
+    a.speed = speed;
+    a.steer = steer;
+    a.goal = goal;
+    world.addAgent(a);
+    return world.agents().size() - 1;
+  }
+  const AgentType& type(const std::string& name) const {
+    return world.types()[static_cast<std::size_t>(world.typeIndex(name))];
+  }
+  // Step 1 done: the context of agent i with its neighbourhood.
+  Decider& begin(std::size_t i) {
+    snap = world.snapshot();
+    prepared.update(*snap);
+    decider.emplace(prepared, *snap, i, false);
+    decider->nb = findNeighbourhood(*decider);
+    return *decider;
+  }
+};
+
+// A square obstacle of side 2 m whose left side lies at x = left.
+Polygon squareAt(double left, double y = 0.0) {
+  return Polygon{{{left, y - 1}, {left + 2, y - 1}, {left + 2, y + 1}, {left, y + 1}}};
+}
+
+const Slot* slotOf(const Decider& d, int agent_index) {
+  for (const Slot& s : d.S.slots)
+    if (!s.obstacle && !s.braking && s.index == agent_index) return &s;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("step 1: D_n, the K neighbours, the approach range and the filter-only safety set") {
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {100, 0});
+  s.add("pedestrian", {6, 3}, 0.0, 0.0, {6, 3});         // 1: within D_n
+  s.add("car", {26, 0}, kPi, 10.0, {-100, 0});           // 2: beyond D_n, closing at 10 m/s
+  s.add("car", {26, 8}, 0.0, 10.0, {200, 8});            // 3: beyond D_n, driving away
+  s.add("car", {16, 0}, kPi / 2, 12.0, {16, 100});       // 4: crossing, can reach within H_c
+  s.add("pedestrian", {0, 40}, 0.0, 0.0, {0, 40});       // 5: far and still
+  Decider& d = s.begin(car);
+  // Standing: D_n = max(range_car, 0 + body length) = 10 m.
+  CHECK(d.nb.range == doctest::Approx(10.0));
+  CHECK(d.nb.horizon == doctest::Approx(1.0));
+  // tau / dt = 3 integration steps, then every 0.1 s to 1 s: 3 + 9 checks.
+  CHECK(d.nb.nt == 12);
+  CHECK(d.nb.k_tau == 2);
+  CHECK(d.nb.n_slots == d.S.slots.size());
+
+  const Slot* walker = slotOf(d, 1);
+  REQUIRE(walker != nullptr);
+  CHECK(walker->neighbour);
+  CHECK(walker->margin == doctest::Approx(d.p.margin_other));
+  CHECK(walker->weight == doctest::Approx(1.0 + 4 - 1));  // f3 type weight 1 + C_car - C_walker
+  const Slot* oncoming = slotOf(d, 2);
+  REQUIRE(oncoming != nullptr);
+  CHECK(oncoming->gap > d.nb.range);  // counted for its approach over the reaction time
+  CHECK(oncoming->neighbour);
+  CHECK(oncoming->margin == doctest::Approx(d.p.margin_vehicle));
+  CHECK(slotOf(d, 3) == nullptr);     // can neither matter nor reach the agent
+  const Slot* crossing = slotOf(d, 4);
+  REQUIRE(crossing != nullptr);
+  CHECK_FALSE(crossing->neighbour);   // not one of the K, but the filter rolls it out
+  CHECK(slotOf(d, 5) == nullptr);
+
+  // Without the approach range the oncoming car is not seen yet: it cannot reach the agent
+  // within H_c either.
+  Situation t;
+  t.set("autorvo.range_approach", 0);
+  const std::size_t car2 = t.add("car", {0, 0}, 0.0, 0.0, {100, 0});
+  t.add("car", {26, 0}, kPi, 10.0, {-100, 0});
+  Decider& d2 = t.begin(car2);
+  CHECK(slotOf(d2, 1) == nullptr);
+}
+
+TEST_CASE("step 1 rule predict_braking: a braking copy of each moving agent, filter only") {
+  Situation s;
+  s.set("autorvo.predict_braking", 1);
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {100, 0});
+  s.add("car", {0, 6}, 0.0, 3.0, {100, 6});          // moving: copied
+  s.add("pedestrian", {5, -3}, 0.0, 0.0, {5, -3});   // standing: not copied
+  Decider& d = s.begin(car);
+  int copies = 0;
+  for (const Slot& sl : d.S.slots) {
+    if (!sl.braking) continue;
+    ++copies;
+    CHECK(sl.index == 1);
+    CHECK_FALSE(sl.neighbour);
+  }
+  CHECK(copies == 1);
+}
+
+TEST_CASE("step 2: a walker standing dead ahead blocks h and d° detours into the right-hand gap") {
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {50, 0});
+  s.add("pedestrian", {6, 0}, 0.0, 0.0, {6, 0});
+  Decider& d = s.begin(car);
+  const FanView v = fanAndPreferredDirection(d);
+  CHECK(v.goal_rel == doctest::Approx(0.0));
+  CHECK(v.fan.span == doctest::Approx(d.T.phi_max));
+  CHECK(v.fan.range == doctest::Approx(d.nb.range));
+  CHECK(v.free_width == doctest::Approx(d.p.sigma * d.T.width));
+  CHECK_FALSE(v.pd.goal_free);
+  CHECK(v.pd.detour);
+  CHECK(v.d_rel < 0.0);  // keep right
+  CHECK(v.d_rel > -v.fan.span);
+  REQUIRE(v.pd.gap >= 0);
+  CHECK(d.S.gaps[static_cast<std::size_t>(v.pd.gap)].free);
+  CHECK(v.d_abs == doctest::Approx(d.s0.theta + v.d_rel));
+
+  // Open road: d° = h.
+  Situation open;
+  const std::size_t car2 = open.add("car", {0, 0}, 0.0, 0.0, {30, 10});
+  Decider& d2 = open.begin(car2);
+  const FanView v2 = fanAndPreferredDirection(d2);
+  CHECK(v2.pd.goal_free);
+  CHECK_FALSE(v2.pd.detour);
+  CHECK(v2.d_rel == doctest::Approx(v2.goal_rel));
+}
+
+TEST_CASE("step 2 rule ped_fan_follows_goal: a standing walker by a wall casts its fan about its target") {
+  // Target behind the walker, beyond its +-90 degree fan.
+  auto fanOf = [](bool wall, int mode) {
+    Situation s;
+    s.set("autorvo.ped_fan_follows_goal", mode);
+    if (wall) s.world.addObstacle(squareAt(1.0, 2.5));
+    const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, 0.0, {-10, 0.5});
+    Decider& d = s.begin(ped);
+    return fanAndPreferredDirection(d);
+  };
+  const FanView by_wall = fanOf(true, 1);  // "obstacles", the default
+  CHECK(by_wall.fan_turned);
+  CHECK(by_wall.fan.heading == doctest::Approx(by_wall.goal_rel));  // heading 0: the target's angle
+  CHECK(std::abs(by_wall.fan_goal_rel) < 1e-12);
+  CHECK_FALSE(fanOf(false, 1).fan_turned);  // open space: about the heading
+  CHECK(fanOf(false, 2).fan_turned);        // "always"
+  CHECK_FALSE(fanOf(true, 0).fan_turned);   // "off": the paper
+}
+
+TEST_CASE("step 3: pure pursuit towards d°, the walker's heading, and the orbit breaker") {
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 2.0, {100, 0});
+  const std::size_t ped = s.add("pedestrian", {0, 20}, 0.0, 1.0, {0, 40});
+  Decider& d = s.begin(car);
+  FanView v;  // hand-made: d° 0.3 rad left of the heading, the goal far away
+  v.goal_rel = 0.3;
+  v.d_rel = 0.3;
+  v.d_abs = 0.3;
+  const SteeringPreference sp = preferredSteering(d, v);
+  SteeringQuery q;
+  q.alpha = 0.3;
+  q.wheelbase = d.T.wheelbase;
+  q.v = 2.0;
+  q.phi_max = d.T.phi_max;
+  q.lookahead_gain = d.p.k_la;
+  q.lookahead_min = d.p.lookahead_min_wheelbases * d.T.wheelbase;
+  CHECK(sp.phi == doctest::Approx(purePursuitLaw(q)).epsilon(1e-12));
+  CHECK(sp.phi > 0.0);
+  CHECK_FALSE(sp.orbiting);
+  CHECK_FALSE(sp.turning_round);
+
+  Decider& w = s.begin(ped);
+  v.d_abs = 1.2;
+  CHECK(preferredSteering(w, v).theta == doctest::Approx(1.2));
+
+  // A goal at the centre of the car's tightest left turn: steering for it would circle it.
+  auto orbit = [](bool breaker, SteeringPreference& out) {
+    Situation o;
+    o.set("autorvo.orbit_breaker", breaker ? 1 : 0);
+    const AgentType& T = o.type("car");
+    const double radius = T.wheelbase / std::tan(T.phi_max);
+    const Vec2 fc = T.footprintCentre();  // rear axle at -fc when the centre is at the origin
+    const std::size_t c = o.add("car", {0, 0}, 0.0, 3.0, {-fc.x, -fc.y + radius});
+    Decider& dd = o.begin(c);
+    out = preferredSteering(dd, fanAndPreferredDirection(dd));
+  };
+  SteeringPreference with, without;
+  orbit(true, with);
+  orbit(false, without);
+  CHECK(with.orbiting);
+  CHECK(with.phi == 0.0);
+  CHECK_FALSE(without.orbiting);
+  CHECK(without.phi > 0.3);
+}
+
+TEST_CASE("step 3 rule turn_round: a target behind leaves f5 out, standing from 90 degrees") {
+  auto steer = [](double speed) {
+    Situation s;
+    const std::size_t car = s.add("car", {0, 0}, 0.0, speed, {-20, 40});  // ~117 degrees left
+    Decider& d = s.begin(car);
+    return preferredSteering(d, fanAndPreferredDirection(d));
+  };
+  const SteeringPreference standing = steer(0.0);
+  CHECK(standing.turning_round);        // beyond turn_round_standing_angle (90)
+  CHECK(standing.round_from_standing);
+  CHECK_FALSE(standing.turning_lock);   // within turn_round_angle (150)
+  const SteeringPreference moving = steer(3.0);
+  CHECK_FALSE(moving.turning_round);
+}
+
+TEST_CASE("step 4: v_max2 from the free road to a wall, v_max1 of the turn, v° = v_max / 2") {
+  Situation s;
+  s.world.addObstacle(squareAt(2.25 + 5.0));  // 5 m beyond the car's front (half length 2.25)
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {100, 0});
+  Decider& d = s.begin(car);
+  SteeringPreference straight;
+  const SpeedBounds b = speedBounds(d, straight);
+  const double g = d.p.gravity, mu = d.p.mu, t = d.p.reaction_time;
+  CHECK(b.l == doctest::Approx(5.0).epsilon(1e-9));
+  CHECK(b.l_heading == doctest::Approx(5.0).epsilon(1e-9));
+  CHECK(std::isinf(b.v_max1));
+  CHECK(b.v_max2 == doctest::Approx(brakingSpeedLimit(5.0, t, g, mu)));
+  CHECK(b.v_max3 == doctest::Approx(d.T.v_max));
+  CHECK(b.v_max == doctest::Approx(b.v_max2));
+  CHECK(b.v_pref == doctest::Approx(d.p.pref_speed_factor * b.v_max2));
+
+  // Turning at 0.4 rad: the arc bends away from the wall, and v_max1 limits the speed.
+  SteeringPreference turn;
+  turn.phi = 0.4;
+  const SpeedBounds bt = speedBounds(d, turn);
+  CHECK(bt.l > 5.0);
+  CHECK(bt.v_max1 == doctest::Approx(centripetalSpeedLimit(turningRadius(0.4, d.T.wheelbase), g, mu)));
+  CHECK(bt.v_max == doctest::Approx(std::min({bt.v_max1, bt.v_max2, bt.v_max3})));
+}
+
+TEST_CASE("step 5: wait when h clears within kappa, speed up when it closes, and the arrival cap") {
+  auto kappa = [](Vec2 walker, double speed, Preferred& pref) {
+    Situation s;
+    const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {100, 0});
+    s.add("pedestrian", walker, kPi / 2, speed, {walker.x, 50});
+    Decider& d = s.begin(car);
+    const FanView v = fanAndPreferredDirection(d);
+    const SteeringPreference sp = preferredSteering(d, v);
+    const SpeedBounds b = speedBounds(d, sp);
+    const KappaOutcome k = kappaPrediction(d, v);
+    pref = preferredVelocity(d, v, sp, b, k);
+    return k;
+  };
+  Preferred pref;
+  // A walker on the line 9 m ahead crossing at 2.5 m/s: gone after kappa = 1 s.
+  const KappaOutcome wait = kappa({9, 0}, 2.5, pref);
+  CHECK_FALSE(wait.free_now);
+  CHECK(wait.free_later);
+  CHECK(wait.waited);
+  CHECK_FALSE(wait.sped_up);
+  CHECK(pref.waited);
+  CHECK(pref.v == 0.0);
+  // A walker 2.5 m right of the line crossing onto it within kappa: speed up to the window top.
+  const KappaOutcome up = kappa({9, -2.5}, 2.5, pref);
+  CHECK(up.free_now);
+  CHECK_FALSE(up.free_later);
+  CHECK(up.sped_up);
+  CHECK_FALSE(up.waited);
+  CHECK(pref.v == doctest::Approx(0.25));  // v' + a_max tau
+
+  // Arrival: 3 m from the goal, v° is capped so the car stops inside its goal zone.
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {3, 0});
+  Decider& d = s.begin(car);
+  const FanView v = fanAndPreferredDirection(d);
+  const SteeringPreference sp = preferredSteering(d, v);
+  const SpeedBounds b = speedBounds(d, sp);
+  const Preferred arrive = preferredVelocity(d, v, sp, b, kappaPrediction(d, v));
+  const double cap = std::sqrt(2.0 * d.p.arrival_decel * d.T.b_max * (3.0 - 0.5 * 1.0));
+  CHECK(arrive.arrival_cap == doctest::Approx(cap));
+  CHECK(arrive.v == doctest::Approx(std::min(b.v_pref, cap)));
+}
+
+TEST_CASE("step 5 rule backing out: a car nosed against a wall reverses with the opposite lock") {
+  Situation s;
+  s.world.addObstacle(squareAt(2.25 + 0.3));  // 0.3 m beyond the car's front
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {-5, 30});
+  Decider& d = s.begin(car);
+  const FanView v = fanAndPreferredDirection(d);
+  const SteeringPreference sp = preferredSteering(d, v);
+  const SpeedBounds b = speedBounds(d, sp);
+  Preferred pref = preferredVelocity(d, v, sp, b, kappaPrediction(d, v));
+  CHECK(boxedIn(d));
+  const BackingOut back = backOut(d, pref);
+  CHECK(back.reversing);
+  CHECK(pref.reversing);
+  CHECK(pref.v == doctest::Approx(-d.p.reverse_speed_factor * d.T.v_reverse));
+  CHECK(pref.phi < 0.0);  // goal to the left: back with the right lock, the nose swings left
+}
+
+TEST_CASE("step 6: the sampling box and the candidates at v' = 0, waiting, backing and arriving") {
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 0.0, {100, 0}, 0.1);
+  Decider& d = s.begin(car);
+  Preferred pref;
+  pref.v = 5.0;
+  pref.phi = 0.3;
+  const double tau = d.tau;
+  const SamplingBox box = sampleCandidates(d, pref);
+  CHECK(box.speed.lo == 0.0);
+  CHECK(box.speed.hi == doctest::Approx(d.T.a_max * tau));
+  CHECK(box.steer.lo == doctest::Approx(0.1 - d.T.phi_rate_max * tau));
+  CHECK(box.steer.hi == doctest::Approx(0.1 + d.T.phi_rate_max * tau));
+  REQUIRE(d.S.cands.size() == static_cast<std::size_t>(box.nv * box.nc + 2));
+  CHECK(d.S.cands.front().v == 0.0);
+  CHECK(d.S.cands.front().steer == doctest::Approx(box.steer.lo));  // right-hand side first
+  const Candidate& preferred = d.S.cands[d.S.cands.size() - 2];
+  CHECK(preferred.v == doctest::Approx(box.speed.hi));  // v° clipped into the box
+  CHECK(preferred.steer == doctest::Approx(box.steer.hi));
+  const Candidate& brake = d.S.cands.back();
+  CHECK(brake.v == 0.0);
+  CHECK(brake.steer == doctest::Approx(0.1));
+  CHECK(d.S.column_limit.size() == static_cast<std::size_t>(box.nc + 2));
+
+  Preferred waiting = pref;
+  waiting.waited = true;
+  const Window w = speedWindowFor(d, waiting);
+  CHECK(w.hi == w.lo);  // Wait brakes
+
+  Preferred backing = pref;
+  backing.reversing = true;
+  backing.v = -1.0;
+  const Window r = speedWindowFor(d, backing);
+  CHECK(r.lo == doctest::Approx(-d.T.b_max * tau));  // 0 - b_max tau, above -v_reverse
+  CHECK(r.hi == doctest::Approx(d.T.a_max * tau));
+
+  Preferred arriving = pref;
+  arriving.arrival_cap = 0.1;
+  CHECK(speedWindowFor(d, arriving).hi == doctest::Approx(0.1));
+}
+
+TEST_CASE("step 7: the filter rejects driving into a standing car 1 m ahead and accepts braking") {
+  Situation s;
+  // Car at 3 m/s; a standing car 1 m beyond its front. Full braking stops in 3^2 / 12 = 0.75 m.
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 3.0, {100, 0});
+  s.add("car", {4.5 + 1.0, 0}, 0.0, 0.0, {100, 0});
+  Decider& d = s.begin(car);
+  REQUIRE(d.T.b_max == doctest::Approx(6.0));
+  Preferred pref;
+  pref.v = 3.0;
+  const SamplingBox box = sampleCandidates(d, pref);
+  prepareFilter(d, box);
+  beginFilterPass(d, true, false);
+  Candidate fast;
+  fast.v = box.speed.hi;  // 3.25 m/s
+  fast.column = box.nc + 1;
+  Candidate braking = fast;
+  braking.v = box.speed.lo;  // 2.4 m/s: full braking
+  CHECK_FALSE(filterCandidate(d, box, fast));
+  CHECK(fast.reason == RejectReason::SpeedLimit);  // v_max2 of 1 m is far below 3 m/s
+  CHECK(filterCandidate(d, box, braking));          // the strongest braking is always allowed
+  CHECK(braking.feasible);
+  CHECK(braking.min_clearance > 0.0);
+  CHECK(braking.pos_tau.x > 0.25);
+  // Without the speed limit, the rollout itself rejects the fast one: it cannot stop in time.
+  d.S.column_limit[static_cast<std::size_t>(fast.column)] = kInf;
+  CHECK_FALSE(filterCandidate(d, box, fast));
+  CHECK(fast.reason == RejectReason::Collision);
+  CHECK(fast.min_clearance <= 0.0);
+}
+
+TEST_CASE("step 7 rule ped_step_back: a walker boxed in ahead samples the whole circle") {
+  // A walker with a car across its whole forward half-plane, touching distance.
+  Situation s;
+  const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, 0.0, {20, 0});
+  s.add("car", {0.15 + 0.9 + 0.03, 0}, kPi / 2, 0.0, {0.9, 50});
+  Decider& d = s.begin(ped);
+  Preferred pref;
+  pref.v = 0.5;
+  pref.theta = 0.0;
+  const SamplingBox box = sampleCandidates(d, pref);
+  prepareFilter(d, box);
+  const FilterOutcome out = filterCandidates(d, pref, box);
+  CHECK(out.stepped_back);
+  CHECK(out.feasible_count > 0);
+  bool moving_back = false;
+  for (const Candidate& c : d.S.cands)
+    moving_back = moving_back || (c.feasible && c.v > 0.0 && std::cos(c.steer) < 0.0);
+  CHECK(moving_back);
+}
+
+TEST_CASE("step 8: cost terms of a candidate, normalisation, argmin with ties to the lowest index") {
+  AutoRvoParams p;
+  std::vector<Candidate> cands(4);
+  // f1..f5 per candidate; candidate 2 is infeasible and would win.
+  const double f[4][5] = {{1, 0, -3, -1, 10}, {0, 1, -3, -1, 9}, {0, 0, -9, -9, 0}, {0, 1, -3, -1, 9}};
+  for (std::size_t k = 0; k < 4; ++k) {
+    cands[k].feasible = k != 2;
+    for (int t = 0; t < 5; ++t) cands[k].f[t] = f[k][t];
+  }
+  // Normalised: f1 spread 1, f2 spread 1, f3-f4 flat (floor), f5 spread 1.
+  // F0 = a * 1 + e * 1 = 2, F1 = F3 = b * 1 = 0.5: candidate 1, the lower index of the tie.
+  CHECK(cheapestCandidate(cands, p) == 1);
+  CHECK(cands[0].cost == doctest::Approx(p.a + p.e));
+  CHECK(cands[1].cost == doctest::Approx(p.b));
+  CHECK(cands[1].f_norm[4] == doctest::Approx(0.0));
+  CHECK(cands[0].f_norm[4] == doctest::Approx(1.0));
+  p.normalize = false;  // raw: F0 = 1 - 0.9 - 0.5 + 10 = 9.6, F1 = 0.5 - 0.9 - 0.5 + 9 = 8.1
+  CHECK(cheapestCandidate(cands, p) == 1);
+  CHECK(cands[0].cost == doctest::Approx(9.6));
+  for (Candidate& c : cands) c.feasible = false;
+  CHECK(cheapestCandidate(cands, p) == -1);
+
+  // The terms of a filtered candidate: car driving on, a walker beside its path.
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 2.0, {30, 0});
+  s.add("pedestrian", {5, 3}, 0.0, 0.0, {5, 3});
+  Decider& d = s.begin(car);
+  Preferred pref;
+  pref.v = 2.5;
+  pref.phi = 0.05;
+  pref.target = {30, 0};
+  pref.path_remaining = 2.0;
+  const SamplingBox box = sampleCandidates(d, pref);
+  prepareFilter(d, box);
+  beginFilterPass(d, true, false);
+  Candidate c = d.S.cands[5];
+  REQUIRE(filterCandidate(d, box, c));
+  costTerms(d, pref, c);
+  CHECK(c.f[0] == doctest::Approx((c.v - 2.5) * (c.v - 2.5) + (c.steer - 0.05) * (c.steer - 0.05)));
+  CHECK(c.f[1] == doctest::Approx(std::abs(c.v - 2.0) + std::abs(c.steer)));
+  const Slot* walker = slotOf(d, 1);
+  REQUIRE(walker != nullptr);
+  CHECK(c.f[2] == doctest::Approx(-walker->weight * norm(c.pos_tau - d.S.centre_tau[0])));
+  CHECK(c.f[3] == doctest::Approx(-std::min(d.p.d_cap_vehicle, 2.0)));  // capped at 2 m
+  CHECK(c.f[4] == doctest::Approx(norm(c.pos_tau - pref.target) + 2.0));
+  pref.orbiting = true;  // the orbit breaker leaves f5 out
+  costTerms(d, pref, c);
+  CHECK(c.f[4] == 0.0);
+  pref.orbiting = false;
+  pref.turning_round = true;
+  costTerms(d, pref, c);
+  CHECK(c.f[4] == 0.0);
+  pref.reversing = true;  // backing out, the target behind is where the motion goes
+  costTerms(d, pref, c);
+  CHECK(c.f[4] > 0.0);
+}
+
+TEST_CASE("the steps in order give decide()'s decision") {
+  Situation s;
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 4.0, {60, 5});
+  s.add("car", {12, 1}, kPi, 3.0, {-60, 1});
+  s.add("pedestrian", {8, -4}, kPi / 2, 1.2, {8, 20});
+  s.add("bicycle", {3, 3}, 0.0, 2.0, {60, 3});
+  Decider& d = s.begin(car);
+  DecisionSteps st;
+  st.fan = fanAndPreferredDirection(d);
+  st.steer = preferredSteering(d, st.fan);
+  st.bounds = speedBounds(d, st.steer);
+  st.kappa = kappaPrediction(d, st.fan);
+  st.pref = preferredVelocity(d, st.fan, st.steer, st.bounds, st.kappa);
+  st.back = backOut(d, st.pref);
+  st.box = sampleCandidates(d, st.pref);
+  prepareFilter(d, st.box);
+  st.filter = filterCandidates(d, st.pref, st.box);
+  REQUIRE(st.filter.feasible_count > 0);
+  st.choice = chooseByCost(d);
+  unwindWheels(d, st.pref, st.box, st.choice);
+  const Decision by_steps = decisionFor(d, st.pref, st.back, st.choice);
+
+  std::unique_ptr<Method> m = makeAutoRvo();
+  m->prepare(*s.snap);
+  const Decision direct = m->decide(*s.snap, car, nullptr);
+  CHECK(by_steps.controls.u_t == direct.controls.u_t);
+  CHECK(by_steps.controls.u_phi == direct.controls.u_phi);
+  CHECK(by_steps.controls.reverse == direct.controls.reverse);
+  CHECK(by_steps.behaviour == direct.behaviour);
+}

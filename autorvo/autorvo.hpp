@@ -134,7 +134,7 @@ struct AutoRvoParams {
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;
-  /// A body already within 2 cm of this one (kContactRange in autorvo.cpp) blocks the free
+  /// A body already within 2 cm of this one (kContactRange in autorvo_steps.hpp) blocks the free
   /// distance l only along motions that bring them closer (off: it zeroes l of every motion).
   bool contact_escape = true;
   /// A vehicle backing out with no room behind at phi° takes the nearest steering whose

@@ -2,8 +2,11 @@
 // situation: the built-in types, footprint centres as positions, tau = 0.1 s, dt = 1/30 s.
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
+#include <new>
 #include <optional>
 #include <string>
 
@@ -14,6 +17,25 @@
 
 using namespace arvo;
 using namespace arvo::autorvo;
+
+// Counts heap allocations while `counting` is set (this test executable only). GCC cannot see
+// that the replaced operator new below is malloc, hence the pragma.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -502,4 +524,33 @@ TEST_CASE("the steps in order give decide()'s decision") {
   CHECK(by_steps.controls.u_phi == direct.controls.u_phi);
   CHECK(by_steps.controls.reverse == direct.controls.reverse);
   CHECK(by_steps.behaviour == direct.behaviour);
+}
+
+TEST_CASE("decide() allocates nothing once its per-thread buffers are warm") {
+  // Dense mixed traffic, walls with a roadmap, a street with parked cars: one pass over every
+  // agent warms the scratch buffers, the second must not touch the heap.
+  registerAll();
+  for (const char* name : {"dense-200", "bottleneck", "narrow-street"}) {
+    const Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/" + name + ".json",
+                                  builtinTypes());
+    World w = makeWorld(scene, 1);
+    w.setMethod(makeMethod("autorvo"));
+    for (int k = 0; k < 90; ++k) w.step();
+    std::unique_ptr<Method> m = makeMethod("autorvo");
+    const Snapshot snap = w.snapshot();
+    m->prepare(snap);
+    for (std::size_t i = 0; i < w.agents().size(); ++i) m->decide(snap, i, nullptr);
+    allocations = 0;
+    counting = true;
+    for (std::size_t i = 0; i < w.agents().size(); ++i) m->decide(snap, i, nullptr);
+    counting = false;
+    INFO(name);
+    CHECK(allocations.load() == 0);
+    // The counter does see allocations: filling an inspection record makes some.
+    Inspection ins;
+    counting = true;
+    m->decide(snap, 0, &ins);
+    counting = false;
+    CHECK(allocations.load() > 0);
+  }
 }

@@ -15,6 +15,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -303,10 +304,21 @@ bool writePlan(const SuiteCommands::Plan& o, const PlannedSuite& s, const std::s
                                     "this folder holds a suite planned differently (was " + was.dump() + ", now " +
                                         now.dump() + "); use another --out, or remove the folder")});
     }
-    if (readFile((dir / "plan.csv").string()) != text)
-      throw InputErrors({inputError((dir / "plan.csv").string(), "",
-                                    "this build plans other rows for the same parameters (the generator or the plan "
-                                    "format changed); use another --out")});
+    for (std::size_t k = 0; k < s.rows.size() || k < old.rows.size(); ++k) {
+      if (k < s.rows.size() && k < old.rows.size() && old.lines[k] == csvLine(s.rows[k].fields())) continue;
+      std::string what = "has " + std::to_string(old.rows.size()) + " rows, this build plans " +
+                         std::to_string(s.rows.size());
+      if (k < s.rows.size() && k < old.rows.size()) {
+        const std::vector<std::string> a = old.rows[k].fields(), b = s.rows[k].fields();
+        std::size_t c = 0;
+        while (c < a.size() && a[c] == b[c]) ++c;
+        const std::string col = suitePlanColumns()[c];
+        what = "row " + std::to_string(k) + " differs in " + col + " (was '" + a[c] + "', now '" + b[c] + "')" +
+               (col == "scene_sha256" ? ": the scene file changed since the suite was planned"
+                                      : ": the generator or the plan format changed");
+      }
+      throw InputErrors({inputError((dir / "plan.csv").string(), "", what + "; use another --out")});
+    }
     if (old.meta.value("version", std::string()) != buildVersion())
       std::cerr << "autorvo: warning: " << o.out << " was planned by autorvo " << old.meta.value("version", std::string("?"))
                 << ", this is " << buildVersion() << "; rows already done are kept (the report flags mixed builds)\n";
@@ -497,11 +509,13 @@ std::vector<std::pair<long, int>> runRows(const SuiteFolder& f, int jobs, bool q
     std::printf("suite: %zu rows, %d already done, %zu to run, %d at once\n", total, skipped, todo.size(), jobs);
   std::fflush(stdout);
   auto last_draw = std::chrono::steady_clock::now();
+  bool redraw = true;
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
       const long k = todo[next++];
       const fs::path d = suiteRowDir(f.dir, k);
-      fs::create_directories(d);
+      std::error_code ec;
+      fs::create_directories(d, ec);
       const std::string log = (d / "log.txt").string();
       const std::string row_text = std::to_string(k);
       std::vector<std::string> args{exe, "suite", "row", f.dir, "--row", row_text, "--quiet"};
@@ -514,10 +528,23 @@ std::vector<std::pair<long, int>> runRows(const SuiteFolder& f, int jobs, bool q
       posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
       pid_t pid = 0;
-      const int err = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+      const int err = ec ? ec.value() : posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
       posix_spawn_file_actions_destroy(&fa);
-      if (err != 0) throw std::runtime_error("cannot start " + exe + " for row " + row_text);
+      if (err != 0) {  // this row cannot even start (its folder or log): the others still run
+        failed.emplace_back(k, 127);
+        ++finished;
+        redraw = true;
+        if (!quiet)
+          std::fprintf(stderr, "%ssuite: row %ld could not start (%s: %s)\n", progress ? "\n" : "", k,
+                       d.string().c_str(), std::strerror(err));
+        continue;
+      }
       running[pid] = k;
+    }
+    if (redraw) {  // after the refill, so "running" counts the rows just started
+      draw();
+      redraw = false;
+      last_draw = std::chrono::steady_clock::now();
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
@@ -534,8 +561,7 @@ std::vector<std::pair<long, int>> runRows(const SuiteFolder& f, int jobs, bool q
                        (fs::path(suiteRowDir(f.dir, k)) / "log.txt").string().c_str());
         }
       }
-      draw();
-      last_draw = std::chrono::steady_clock::now();
+      redraw = true;
       continue;
     }
     if (pid < 0 && running.empty()) break;
@@ -545,6 +571,7 @@ std::vector<std::pair<long, int>> runRows(const SuiteFolder& f, int jobs, bool q
       last_draw = std::chrono::steady_clock::now();
     }
   }
+  if (redraw) draw();
   if (progress) std::fprintf(stderr, "\n");
   if (!quiet)
     std::printf("suite: ran %zu rows in %s wall (%zu failed)\n", finished, minutes(elapsed()).c_str(), failed.size());

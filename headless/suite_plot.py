@@ -78,7 +78,9 @@ def main():
         ax.set_xticks(list(range(1, len(labels) + 1)))
         ax.set_xticklabels(labels, rotation=20, ha="right")
         ax.set_title("Safety and liveness (counts over the family)", fontsize=10)
-        ax.set_ylim(0, max(1, top) * 1.45)
+        ax.set_yscale("symlog", linthresh=1)  # counts from 0 to hundreds on one axis
+        ax.set_ylabel("count (linear to 1, then log)")
+        ax.set_ylim(0, max(1, top) * 6)
         ax.legend(fontsize=7, loc="upper left", ncol=2)
         n = max((g["scenes"] for g in groups.values()), default=0)
         fig.suptitle("%s: %d scenes per method, seeds %s (%s), autorvo %s"

@@ -145,6 +145,37 @@ TEST_CASE("suite row: a scene file edited after the plan is refused, and the row
   CHECK(md.find("**failed**") != std::string::npos);
 }
 
+TEST_CASE("suite run: a row that cannot run is reported, the others run, the report says so; rerun resumes") {
+  const fs::path d = freshDir("fail");
+  const std::string s = (d / "s").string();
+  const std::string args = "run --scenes " + scene("head-on") + " --methods orca,cnd --duration 1 --jobs 2 --out " + s;
+  REQUIRE(suite("plan --scenes " + scene("head-on") + " --methods orca,cnd --duration 1 -q --out " + s).rc == 0);
+  std::ofstream(d / "s" / "rows" / "1") << "in the way of the row's folder";
+  const hardening::CliResult r = suite(args);
+  CHECK(r.rc == 1);
+  CHECK_MESSAGE(r.err.find("row 1 could not start") != std::string::npos, r.err);
+  CHECK(r.err.find("1 of 2 rows failed: 1 (exit 127)") != std::string::npos);
+  CHECK(fs::exists(d / "s" / "rows" / "0" / "row.json"));
+  const std::string md = text(d / "s" / "report" / "report.md");
+  CHECK(md.find("Incomplete: 1 of 2 rows ran to the end (0 failed, 1 not run)") != std::string::npos);
+  fs::remove(d / "s" / "rows" / "1");
+  const hardening::CliResult again = suite(args);
+  CHECK_MESSAGE(again.rc == 0, again.err);
+  CHECK(again.out.find("2 rows, 1 already done, 1 to run") != std::string::npos);
+  CHECK(text(d / "s" / "report" / "report.md").find("Incomplete") == std::string::npos);
+
+  // A scene file edited since the plan: the folder no longer holds this suite, and says why.
+  fs::copy_file(scene("head-on"), d / "mine.json");
+  const std::string mine = "run --scenes " + (d / "mine.json").string() + " --methods orca --duration 1 -q --out " +
+                           (d / "m").string();
+  REQUIRE(suite(mine).rc == 0);
+  std::ofstream(d / "mine.json", std::ios::app) << "\n";
+  const hardening::CliResult edited = suite(mine);
+  CHECK(edited.rc == 3);
+  CHECK_MESSAGE(edited.err.find("row 0 differs in scene_sha256") != std::string::npos, edited.err);
+  CHECK(edited.err.find("the scene file changed since the suite was planned") != std::string::npos);
+}
+
 TEST_CASE("suite: bad input exits 3 (2 for usage) with a message naming the option") {
   const fs::path d = freshDir("bad");
   const std::string out = " --out " + (d / "s").string();

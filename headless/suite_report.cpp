@@ -364,7 +364,11 @@ int suiteReport(const std::string& dir, const std::string& out_arg, bool quiet) 
   }
   writeFileAtomic((fs::path(out) / "rows.csv").string(), rows_csv);
 
-  // ---- plots
+  // ---- plots (old ones go first: what is there belongs to this report)
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("plot-", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
+  }
   const std::string plot_problem = makePlots(report_json, out);
   if (!plot_problem.empty()) std::cerr << "autorvo: suite report: no plots: " << plot_problem << "\n";
 

@@ -2,6 +2,7 @@
 // one row's outputs, bad input. The smoke run over generated families, resumption and the GNU
 // parallel path are tests/headless/suite_smoke.sh (CTest label "suite").
 #include <doctest/doctest.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -121,6 +122,17 @@ TEST_CASE("suite row: scene, metrics and per-agent free-flow and arrival times; 
         doctest::Approx(m["decisions"].get<double>() / rj["cpu_s"].get<double>()));
   for (const char* f : {"report.md", "report.csv", "rows.csv"}) CHECK(fs::exists(d / "s" / "report" / f));
 
+  // Without matplotlib the report is still written, and says why it has no plots.
+  std::ofstream(d / "no-matplotlib") << "#!/bin/sh\necho 'matplotlib is not installed' >&2\nexit 4\n";
+  fs::permissions(d / "no-matplotlib", fs::perms::owner_all);
+  ::setenv("PYTHON", (d / "no-matplotlib").c_str(), 1);
+  const hardening::CliResult bare = suite("report " + s + " -q");
+  ::unsetenv("PYTHON");
+  CHECK(bare.rc == 0);
+  CHECK(bare.err.find("has no matplotlib") != std::string::npos);
+  CHECK(text(d / "s" / "report" / "report.md").find("(No plots: ") != std::string::npos);
+  CHECK_FALSE(fs::exists(d / "s" / "report" / "plot-files.png"));
+
   CHECK(suite("row " + s + " --row 0 -q --keep-trajectories").rc == 0);
   CHECK(fs::exists(row / "trajectories.csv"));
 }
@@ -174,6 +186,19 @@ TEST_CASE("suite run: a row that cannot run is reported, the others run, the rep
   CHECK(edited.rc == 3);
   CHECK_MESSAGE(edited.err.find("row 0 differs in scene_sha256") != std::string::npos, edited.err);
   CHECK(edited.err.find("the scene file changed since the suite was planned") != std::string::npos);
+}
+
+TEST_CASE("suite report: development and reporting seeds in one report are flagged") {
+  const fs::path d = freshDir("mixed");
+  const std::string s = (d / "s").string();
+  const hardening::CliResult r =
+      suite("run --scenes " + scene("head-on") + " --seeds 999-1000 --methods orca --duration 0.5 -q --out " + s);
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const std::string md = text(d / "s" / "report" / "report.md");
+  CHECK(md.find("Warning: this report mixes development seeds (1–999) and reporting seeds (≥ 1000)") !=
+        std::string::npos);
+  CHECK(md.find("999-1000: **mixed**") != std::string::npos);
+  CHECK(nlohmann::json::parse(text(d / "s" / "report" / "report.json"))["seed_policy"] == "mixed");
 }
 
 TEST_CASE("suite: bad input exits 3 (2 for usage) with a message naming the option") {

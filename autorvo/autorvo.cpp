@@ -377,13 +377,15 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   s.kappa = kappaPrediction(d, s.fan);                                // 5. wait / speed up
   s.pref = preferredVelocity(d, s.fan, s.steer, s.bounds, s.kappa);
   s.back = backOut(d, s.pref);                                        //    backing out
-  // s.pref is the preferred velocity; S.cands below the candidate set.
+  // Seam: s.pref, the preferred velocity the sampling is centred on.
   s.box = sampleCandidates(d, s.pref);                                // 6. T x S, candidates
+  // Seam: d.S.cands, the candidate set.
   prepareFilter(d, s.box);
   s.filter = filterCandidates(d, s.pref, s.box);                      // 7. filter (+ 8's terms)
   s.choice = s.filter.feasible_count > 0 ? chooseByCost(d)            // 8. argmin of F
                                          : safestCandidate(d, s.box); //    or the fallback
   unwindWheels(d, s.pref, s.box, s.choice);
+  // Seam: s.choice, what the controls drive to.
   const Decision out = decisionFor(d, s.pref, s.back, s.choice);      // 9. controls, label
   if (ins != nullptr) fillInspection(d, s, out, *ins);
   return out;

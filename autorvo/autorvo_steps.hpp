@@ -8,7 +8,9 @@
 //
 // Seams for mechanisms that change a decision from outside the paper's steps (liveness): the
 // preferred velocity after step 5 (Preferred), the candidate set before step 7 (Scratch::cands)
-// and the choice after step 8 (Choice).
+// and the choice after step 8 (Choice). A candidate added at the second seam must lie inside
+// SamplingBox::speed (prepareFilter bounds the filter's culling by it; widen the box first
+// otherwise) and carry a column of Scratch::column_limit / column_back_limit.
 //
 // Files: autorvo_context.cpp (Prepared, Decider, shared geometry and free-road queries),
 // autorvo_neighbourhood.cpp (step 1), autorvo_preferred.cpp (steps 2-5), autorvo_backing.cpp

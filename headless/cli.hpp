@@ -48,6 +48,7 @@ struct RunOptions {
   FrameOptions frames;
   std::string out_dir;                ///< "" = out/<scene stem>-<method>
   int record_every = 1;               ///< write every K-th step to trajectories.csv
+  bool write_trajectories = true;     ///< false: no trajectories.csv (the suite's rows, to save disk)
   bool quiet = false;
 };
 
@@ -165,5 +166,10 @@ struct FigureCommands {
 
 /// Prints every error of an InputErrors to stderr, one per line.
 void printInputErrors(const InputErrors& e);
+
+/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere), for reports of timings.
+std::string cpuModel();
+/// The 1-, 5- and 15-minute load averages from /proc/loadavg, as one string.
+std::string loadAverage();
 
 }  // namespace arvo::cli

@@ -428,7 +428,7 @@ int suiteRow(const SuiteCommands::Row& o, const std::string& command_line) {
 
     const ojson metrics = ojson::parse(readFile((dir / "metrics.json").string()));
     std::map<AgentId, ojson> arrival;
-    for (const ojson& a : metrics["arrivals"]) arrival[a["id"].get<AgentId>()] = a["t"];
+    for (const ojson& a : metrics.value("arrivals", ojson::array())) arrival[a.value("id", AgentId{-1})] = a.value("t", ojson());
     const Scene scene = loadScene(scene_path, builtinTypes());
     row["scene_name"] = scene.name;
     row["obstacles"] = scene.obstacles.size();

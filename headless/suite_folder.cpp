@@ -29,6 +29,48 @@ std::string joinList(const std::vector<std::string>& v) {
   return out;
 }
 
+/// suite.json's /parameters has every key the commands read, of the right kind.
+void checkParameters(const nlohmann::ordered_json& meta, const std::string& file) {
+  using J = nlohmann::ordered_json;
+  std::vector<InputError> errors;
+  if (!meta.contains("parameters") || !meta["parameters"].is_object())
+    throw InputErrors({inputError(file, "/parameters", "expected an object")});
+  const J& p = meta["parameters"];
+  auto need = [&](const char* key, const char* what, auto ok) {
+    if (!p.contains(key) || !ok(p[key])) errors.push_back(inputError(file, std::string("/parameters/") + key, what));
+  };
+  auto strings = [](const J& v) {
+    if (!v.is_array()) return false;
+    for (const J& x : v)
+      if (!x.is_string()) return false;
+    return true;
+  };
+  need("families", "expected an array of family names", strings);
+  need("scenes", "expected an array of scene paths", strings);
+  need("seeds", "expected a string of seed ranges", [](const J& v) { return v.is_string(); });
+  need("variants", "expected a non-empty array of {label, method, sets}", [&](const J& v) {
+    if (!v.is_array() || v.empty()) return false;
+    for (const J& x : v)
+      if (!x.is_object() || !x.contains("label") || !x["label"].is_string() || !x.contains("method") ||
+          !x["method"].is_string() || !x.contains("sets") || !strings(x["sets"]))
+        return false;
+    return true;
+  });
+  need("sets", "expected an array of key=value", strings);
+  need("agents", "expected null or an integer", [](const J& v) { return v.is_null() || v.is_number_integer(); });
+  need("density", "expected null or a number", [](const J& v) { return v.is_null() || v.is_number(); });
+  need("mix", "expected a string", [](const J& v) { return v.is_string(); });
+  need("knobs", "expected an object of numbers", [](const J& v) {
+    if (!v.is_object()) return false;
+    for (const auto& [k, x] : v.items())
+      if (!x.is_number()) return false;
+    return true;
+  });
+  need("duration", "expected null or a number", [](const J& v) { return v.is_null() || v.is_number(); });
+  need("keep_trajectories", "expected true or false", [](const J& v) { return v.is_boolean(); });
+  if (!errors.empty()) throw InputErrors(std::move(errors));
+}
+
 }  // namespace
 
 const std::vector<std::string>& suitePlanColumns() {
@@ -121,6 +163,7 @@ SuiteFolder loadSuiteFolder(const std::string& dir) {
     throw InputErrors({inputError(meta_path.string(), "/format", "expected \"autorvo-suite\"")});
   if (f.meta.value("format_version", 0) != 1)
     throw InputErrors({inputError(meta_path.string(), "/format_version", "expected 1")});
+  checkParameters(f.meta, meta_path.string());
   const std::string plan_path = (fs::path(dir) / "plan.csv").string();
   if (!fs::is_regular_file(plan_path, ec))
     throw InputErrors({inputError(dir, "", "not a suite folder (suite.json without plan.csv)")});

@@ -119,7 +119,8 @@ RowInfo readRow(const SuiteFolder& f, std::size_t k) {
   for (const ojson& a : row.value("per_agent", ojson::array())) {
     suite::AgentOutcome ao;
     ao.free_flow_s = a.value("free_flow_s", 0.0);
-    ao.arrival_s = a["arrival_s"].is_number() ? a["arrival_s"].get<double>() : -1.0;
+    const ojson t = a.value("arrival_s", ojson());
+    ao.arrival_s = t.is_number() ? t.get<double>() : -1.0;
     o.agent_outcomes.push_back(ao);
   }
   return info;

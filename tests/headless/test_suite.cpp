@@ -239,6 +239,14 @@ TEST_CASE("suite: bad input exits 3 (2 for usage) with a message naming the opti
   CHECK(suite("report " + (d / "nothing").string()).rc == 3);
   fs::create_directories(d / "busy");
   std::ofstream(d / "busy" / "x.txt") << "not a suite";
+  // A suite.json edited by hand: every missing or mistyped parameter is named.
+  fs::create_directories(d / "broken");
+  std::ofstream(d / "broken" / "suite.json")
+      << R"({"format": "autorvo-suite", "format_version": 1, "parameters": {"families": [], "seeds": 7}})";
+  const hardening::CliResult broken = suite("report " + (d / "broken").string());
+  CHECK(broken.rc == 3);
+  for (const char* p : {"/parameters/seeds: expected a string", "/parameters/variants", "/parameters/scenes"})
+    CHECK_MESSAGE(broken.err.find(p) != std::string::npos, p, "\n", broken.err);
   const hardening::CliResult busy = suite("plan --scenes " + scene("head-on") + " --out " + (d / "busy").string());
   CHECK(busy.rc == 3);
   CHECK(busy.err.find("not a suite folder") != std::string::npos);

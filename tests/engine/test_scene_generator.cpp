@@ -130,6 +130,31 @@ std::string problems(const GeneratedScene& g) {
     if (!(a.preferred_speed > 0.0) || a.preferred_speed > typeOf(s, a).v_max)
       return "preferred speed out of range";
   }
+  // Nobody starts inside another's braking distance head-on: two agents facing each other, each
+  // in the other's path, are farther apart nose to nose than both braking distances (0.5 s
+  // reaction, then b_max).
+  auto braking = [](const AgentType& t, double v) { return 0.5 * v + v * v / (2.0 * t.b_max); };
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    const AgentDef& a = s.agents[i];
+    const AgentType& ta = typeOf(s, a);
+    const Vec2 da = unitFromAngle(a.heading);
+    for (std::size_t j = i + 1; j < s.agents.size(); ++j) {
+      const AgentDef& b = s.agents[j];
+      const AgentType& tb = typeOf(s, b);
+      const Vec2 db = unitFromAngle(b.heading);
+      if (dot(da, db) >= -0.5) continue;
+      const Vec2 rel = b.position - a.position;
+      if (dot(rel, da) <= 0.0 || dot(-rel, db) <= 0.0) continue;  // not ahead of each other
+      const double lanes = 0.5 * (ta.width + tb.width);
+      if (std::abs(cross(da, rel)) > lanes || std::abs(cross(db, rel)) > lanes) continue;  // beside
+      const double gap = norm(rel) - 0.5 * (ta.length() + tb.length());
+      if (gap <= braking(ta, a.speed) + braking(tb, b.speed)) {
+        std::snprintf(buf, sizeof buf, "agents %lld and %lld start head-on within braking distance",
+                      static_cast<long long>(a.id), static_cast<long long>(b.id));
+        return buf;
+      }
+    }
+  }
   // Routes round the obstacles for each type's width, inside the bounds; their free-flow time
   // fits in the duration; each route starts in or crosses the conflict zone.
   std::map<std::string, Roadmap> maps;

@@ -22,12 +22,12 @@ using namespace arvo;
 
 namespace {
 
-/// Seeds per family: 1,000, or AUTORVO_GENERATOR_SEEDS. Under AddressSanitizer (about 10x
-/// slower) 100, so the asan preset's run stays well under a minute.
+/// Seeds per family: 1,000, or AUTORVO_GENERATOR_SEEDS. Under AddressSanitizer (the asan preset
+/// is an unoptimised build, about 20x slower here) 25, so its run stays well under a minute.
 int seedCount() {
   if (const char* env = std::getenv("AUTORVO_GENERATOR_SEEDS")) return std::max(1, std::atoi(env));
 #if defined(__SANITIZE_ADDRESS__)
-  return 100;
+  return 25;
 #else
   return 1000;
 #endif

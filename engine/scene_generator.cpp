@@ -561,7 +561,6 @@ bool Build::placeOne(int t, int fi, int tries) {
     ++per_entry_[static_cast<std::size_t>(flow.entry)];
     depth_used_[f] = std::max(depth_used_[f], d + 0.5 * ty.length());
     goal_depth_used_[f] = std::max(goal_depth_used_[f], gd);
-    ++placed_in_[f];
     return true;
   }
   return false;
@@ -582,7 +581,6 @@ int Build::addFlow(Flow flow) {
   flows_.push_back(std::move(flow));
   depth_used_.push_back(flows_.back().start.d_lo);
   goal_depth_used_.push_back(flows_.back().goal.d_lo);
-  placed_in_.push_back(0);
   return static_cast<int>(flows_.size()) - 1;
 }
 

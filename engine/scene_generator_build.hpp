@@ -128,8 +128,6 @@ class Build {
   double depthUsed(int f) const { return depth_used_[static_cast<std::size_t>(f)]; }
   /// Furthest goal depth a flow used (m).
   double goalDepthUsed(int f) const { return goal_depth_used_[static_cast<std::size_t>(f)]; }
-  /// Agents placed in flow f.
-  int placedIn(int f) const { return placed_in_[static_cast<std::size_t>(f)]; }
 
   /// Bounds: the box of every start grown by `pad` (m, per axis), of every goal grown by at
   /// least 8 m along the axes with a pad (room to get past a crowd at the goal), and of the
@@ -143,7 +141,7 @@ class Build {
 
   /// Preferred speed of a new agent of that type (m/s), from the family's speed context.
   double preferredSpeed(int type_index);
-  /// Scales vehicles' preferred speeds (car park 0.6, open ground 1).
+  /// Scales the preferred speeds of vehicles placed from now on (1; a car park's aisles 0.6).
   double vehicle_speed_scale = 1.0;
 
   /// Agents the request asked for (after resolving density), for messages.
@@ -181,7 +179,6 @@ class Build {
   Placed pending_;  // the last pose that fitted, kept by placeOne
   std::vector<Flow> flows_;
   std::vector<double> depth_used_, goal_depth_used_;
-  std::vector<int> placed_in_;
   std::vector<int> roadmap_type_;      // type index -> roadmap slot, -1 none
   std::vector<Roadmap> roadmaps_;
   std::size_t roadmap_obstacles_ = 0;  // obstacles the roadmaps were built with

@@ -622,8 +622,10 @@ void carPark(Build& b) {
   const double hr = 0.5 * road, m = hr - kEdge;
   const Region east_goal{{street_zone + 3.0, hr}, {1, 0}, 0.0, 8.0, -m, 0.15 * hr};
   const Region west_goal{{-street_zone - 3.0, hr}, {-1, 0}, 0.0, 8.0, -m, 0.15 * hr};
-  // Leaving cars stand in their bays, nose to the aisle, at rest.
+  // Leaving cars stand in their bays, nose to the aisle, at rest; they would like about 12 km/h
+  // (aisle speed), through traffic the street's.
   int placed = 0;
+  b.vehicle_speed_scale = 0.6;
   for (const Bay& bay : bays) {
     if (bay.state != 2) continue;
     Flow f;
@@ -638,6 +640,7 @@ void carPark(Build& b) {
     f.grow = false;
     if (b.placeOne(car, b.addFlow(f), 1)) ++placed;
   }
+  b.vehicle_speed_scale = 1.0;
   std::vector<int> rest;
   int skipped = 0;
   for (const int t : types) {

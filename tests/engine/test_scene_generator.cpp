@@ -335,7 +335,7 @@ TEST_CASE("generator: the mix sets the type counts by largest remainder") {
   CHECK(g.scene.agents.size() == 10);
 }
 
-TEST_CASE("generator: knobs and seeds change the scene; the request order of knobs does not") {
+TEST_CASE("generator: knobs and seeds change the scene, the request order of knobs does not") {
   GeneratorRequest a = request("open-square", 7);
   GeneratorRequest b = request("open-square", 8);
   CHECK(generateSceneJson(a) != generateSceneJson(b));

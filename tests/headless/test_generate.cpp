@@ -97,7 +97,7 @@ TEST_CASE("generate: every family writes a scene that validate accepts, the same
   fs::remove_all(dir);
 }
 
-TEST_CASE("generate: bad family, knob, mix, NaN or method exit 3 naming the option; nothing written") {
+TEST_CASE("generate: bad family, knob, mix, NaN or method exit 3 naming the option and write nothing") {
   const fs::path dir = scratch("bad");
   const std::string out = (dir / "x.json").string();
   struct Case {

@@ -49,6 +49,8 @@ const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
 const std::vector<std::string> kFreeDistances = {"arc", "heading"};
 const std::vector<std::string> kPredictDecel = {"off", "soft", "hard"};
 const std::vector<std::string> kPedFanFollows = {"off", "obstacles", "always"};
+const std::vector<std::string> kProfiles = {"default", "paper"};
+const std::vector<std::string> kOpenRoad = {"range", "unbounded"};
 
 }  // namespace
 
@@ -57,6 +59,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
   std::vector<std::string> laws;
   for (const SteeringLaw& law : steeringLaws()) laws.push_back(law.name);
   return {
+      choiceSpec("autorvo.profile", 0, kProfiles,
+                 "default: the rules beyond the paper as set here; paper: every rule beyond the "
+                 "paper off, whatever its own setting (the paper's algorithm as written)"),
       realSpec("autorvo.a", p.a, 0, 100, "1", "weight of f1 (distance to the preferred v°, phi°)"),
       realSpec("autorvo.b", p.b, 0, 100, "1", "weight of f2 (change from the current v', phi')"),
       realSpec("autorvo.c", p.c, 0, 100, "1", "weight of f3 (type-weighted distance to neighbours)"),
@@ -90,6 +95,9 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "Wait brakes: only the lowest reachable speed is sampled (off: v° = 0 only)"),
       choiceSpec("autorvo.free_distance", p.arc_free_distance ? 0 : 1, kFreeDistances,
                  "free distance l of v_max2: along each steering's arc, or the current heading"),
+      choiceSpec("autorvo.open_road", p.open_road_unbounded ? 1 : 0, kOpenRoad,
+                 "free road that reaches the neighbour range D_n: v_max2 stops within D_n "
+                 "(range) or does not bound the speed (unbounded: the open road's v_max3)"),
       realSpec("autorvo.mu", p.mu, 0.05, 2, "1", "friction coefficient in v_max1 and v_max2"),
       realSpec("autorvo.reaction_time", p.reaction_time, 0, 5, "s",
                "t in v_max2: reaction / braking build-up time"),
@@ -187,6 +195,15 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a vehicle stopped (or backing) whose arc at phi° meets an obstacle or an agent "
                "parked at its goal within reverse_trigger (reverse_resume) backs out, even when "
                "another steering has room (beyond the paper)"),
+      boolSpec("autorvo.liveness", p.liveness,
+               "deadlock and livelock resolution: an agent without progress for stuck_time "
+               "publishes the agent in its way; of two stuck agents, the lower-ranked makes way "
+               "(backs off or steps aside) until the other moves on (beyond the paper)"),
+      realSpec("autorvo.stuck_time", p.stuck_time, 0.5, 60, "s",
+               "time without 0.5 m of progress along the route after which an agent is stuck"),
+      realSpec("autorvo.yield_limit", p.yield_limit, 0, 300, "s",
+               "time an agent makes way in all; after it, it outranks agents that have not "
+               "yielded as long (bounded yielding)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
                "collision-check horizon; effective H_c = max(tau, horizon)"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
@@ -261,6 +278,7 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.roadmap_margin = get("autorvo.roadmap_margin", p.roadmap_margin);
   p.arc_free_distance = getInt("autorvo.free_distance", p.arc_free_distance ? 0 : 1) == 0;
   p.mu = get("autorvo.mu", p.mu);
+  p.open_road_unbounded = getInt("autorvo.open_road", p.open_road_unbounded ? 1 : 0) == 1;
   p.reaction_time = get("autorvo.reaction_time", p.reaction_time);
   p.gravity = get("autorvo.gravity", p.gravity);
   p.pref_speed_factor = get("autorvo.pref_speed_factor", p.pref_speed_factor);
@@ -301,6 +319,9 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   const int decel = getInt("autorvo.predict_decel", static_cast<int>(p.predict_decel));
   p.predict_decel = decel == 0 ? PredictDecel::Off
                                : (decel == 2 ? PredictDecel::Hard : PredictDecel::Soft);
+  p.liveness = getBool("autorvo.liveness", p.liveness);
+  p.stuck_time = std::max(0.1, get("autorvo.stuck_time", p.stuck_time));
+  p.yield_limit = std::max(0.0, get("autorvo.yield_limit", p.yield_limit));
   p.horizon = get("autorvo.horizon", p.horizon);
   p.check_step = std::max(1e-3, get("autorvo.check_step", p.check_step));
   p.brake_after_tau = getBool("autorvo.brake_after_tau", p.brake_after_tau);
@@ -323,7 +344,37 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.lookahead_min_wheelbases = get("autorvo.lookahead_min_wheelbases", p.lookahead_min_wheelbases);
   p.lookahead_min_bicycle = get("autorvo.lookahead_min_bicycle", p.lookahead_min_bicycle);
   p.turn_label_threshold = get("autorvo.turn_label_threshold", p.turn_label_threshold);
+  p.paper_profile = getInt("autorvo.profile", 0) == 1;
+  if (p.paper_profile) applyPaperProfile(p);
   return p;
+}
+
+void applyPaperProfile(AutoRvoParams& p) {
+  p.paper_profile = true;
+  p.kappa_follow = 0.0;
+  p.detour_clearance = 0.0;
+  p.right_bias = 0.0;
+  p.roadmap = false;
+  p.hold_level = false;
+  p.ped_fan_follows_goal = PedFanFollows::Off;
+  p.ped_escape_speed = 0.0;
+  p.ped_step_back = false;
+  p.ped_turn_guard = false;
+  p.reverse = false;
+  p.reverse_yield = false;
+  p.yield_pass_range = 0.0;
+  p.stand_unwind = false;
+  p.contact_escape = false;
+  p.reverse_unwind = false;
+  p.reverse_static = false;
+  p.rollback_brake = false;
+  p.speedup_turn_cap = false;
+  p.predict_braking = false;
+  p.predict_decel = PredictDecel::Off;
+  p.orbit_breaker = false;
+  p.turn_round_angle = kPi;
+  p.turn_round_standing_angle = kPi;
+  p.liveness = false;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -371,12 +422,15 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   Decider d(prepared_, snap, i, /*exact_clearance=*/ins != nullptr);
   DecisionSteps s;
   d.nb = findNeighbourhood(d);                                        // 1. neighbours
+  Liveness live = livenessBefore(d);                                  //    makes way?
   s.fan = fanAndPreferredDirection(d);                                // 2. fan spaces, d°
+  livenessProgress(d, s.fan, live);                                   //    progress, blocker
   s.steer = preferredSteering(d, s.fan);                              // 3. phi° / theta°
   s.bounds = speedBounds(d, s.steer);                                 // 4. v_max, v°
   s.kappa = kappaPrediction(d, s.fan);                                // 5. wait / speed up
   s.pref = preferredVelocity(d, s.fan, s.steer, s.bounds, s.kappa);
   s.back = backOut(d, s.pref);                                        //    backing out
+  makeWay(d, live, s.pref);                                           //    liveness
   // Seam: s.pref, the preferred velocity the sampling is centred on.
   s.box = sampleCandidates(d, s.pref);                                // 6. T x S, candidates
   // Seam: d.S.cands, the candidate set.
@@ -386,7 +440,8 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
                                          : safestCandidate(d, s.box); //    or the fallback
   unwindWheels(d, s.pref, s.box, s.choice);
   // Seam: s.choice, what the controls drive to.
-  const Decision out = decisionFor(d, s.pref, s.back, s.choice);      // 9. controls, label
+  Decision out = decisionFor(d, s.pref, s.back, s.choice);            // 9. controls, label
+  livenessMemory(d, live, out.memory);
   if (ins != nullptr) fillInspection(d, s, out, *ins);
   return out;
 }

@@ -68,6 +68,8 @@ enum class PedFanFollows {
 
 /// Parameter values cached once per control step by prepare() (defaults = the table defaults).
 struct AutoRvoParams {
+  /// "autorvo.profile": default, or paper (every rule beyond the paper off; applyPaperProfile).
+  bool paper_profile = false;
   // Cost weights (spec 4.2) and normalisation.
   double a = 1.0, b = 0.5, c = 0.3, d = 0.5, e = 1.0;  ///< weights of f1..f5, >= 0
   bool normalize = true;         ///< per-term min-max normalisation over the candidate set
@@ -163,6 +165,15 @@ struct AutoRvoParams {
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle
   bool roadmap = true;              ///< steer for the next corner of a path round obstacles
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width
+  /// "autorvo.open_road": free road l that reaches the neighbour range D_n limits v_max2 to
+  /// stopping within D_n ("range", the spec's reading) or not at all ("unbounded": the paper's
+  /// open road, v_max = v_max3; the filter still checks every agent that can reach this one).
+  bool open_road_unbounded = false;
+  // Liveness (beyond the paper; autorvo/liveness.hpp, docs/autorvo-method.md "Liveness").
+  /// Stuck agents publish who is in their way; the lower-ranked of a stuck pair makes way.
+  bool liveness = true;
+  double stuck_time = 3.0;   ///< s without progress_step of route progress: stuck
+  double yield_limit = 15.0; ///< s an agent makes way in all before it outranks the unyielded
   // Collision filter.
   double horizon = 1.0;          ///< s, H_c = max(tau, horizon)
   double check_step = 0.1;       ///< s, check spacing after tau
@@ -190,5 +201,10 @@ struct AutoRvoParams {
   /// Reads every "autorvo.*" value from `params` (missing entries keep their defaults).
   static AutoRvoParams from(const ParamSet* params);
 };
+
+/// Turns off every rule that is not in the paper (docs/autorvo-method.md, "Profiles"): the
+/// paper's algorithm as written, with the spec's choices where the paper is silent.
+void applyPaperProfile(AutoRvoParams& p);
+
 
 }  // namespace arvo

@@ -24,7 +24,7 @@ namespace arvo::autorvo {
 BackingOut backOut(Decider& d, Preferred& pref) {
   const AutoRvoParams& p = d.p;
   BackingOut out;
-  const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.A.reached_goal;
+  const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.at_goal;
   HeadOn head_on;
   if (vehicle_reverses && p.reverse_yield) head_on = headOnOpponents(d);
   if (head_on.passing >= 0 && !pref.waited) passBeside(d, head_on.passing, pref);

@@ -80,7 +80,7 @@ Choice chooseByCost(Decider& d) {
 void unwindWheels(Decider& d, const Preferred& pref, const SamplingBox& box, Choice& choice) {
   const AutoRvoParams& p = d.p;
   const AgentType& T = d.T;
-  if (!p.stand_unwind || d.ped || choice.fallback || pref.reversing || d.A.reached_goal ||
+  if (!p.stand_unwind || d.ped || choice.fallback || pref.reversing || d.at_goal ||
       !(pref.v > 0.0) || !(d.s0.v == 0.0) || !(choice.pick.v == 0.0) || !(box.speed.hi > 0.0))
     return;
   const int n_probe = std::max(2, p.grid_phi);
@@ -171,7 +171,7 @@ void fillInspection(const Decider& d, const DecisionSteps& s, const Decision& ou
   r.unwind_steer = s.choice.unwind_steer;
   r.back_steer = s.back.next.back_steer;
   r.goal_free_now = s.kappa.free_now;
-  r.detour = s.fan.pd.detour && !A.reached_goal;
+  r.detour = s.fan.pd.detour && !d.at_goal;
   r.chosen_gap = s.fan.pd.gap;
   r.preferred_direction = s.fan.d_abs;
   r.preferred_steer = d.ped ? s.pref.theta : s.pref.phi;

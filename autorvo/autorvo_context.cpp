@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "autorvo/autorvo_steps.hpp"
+#include "autorvo/speed_bounds.hpp"
 #include "engine/kinematics.hpp"
 
 namespace arvo::autorvo {
@@ -96,7 +97,8 @@ Decider::Decider(const Prepared& pre, const Snapshot& snap_in, std::size_t index
       my_template(nullptr),
       max_speed(pre.max_speed),
       roadmaps(&pre.roadmaps),
-      exact_clearance(exact_clearance_in) {
+      exact_clearance(exact_clearance_in),
+      at_goal(A.reached_goal) {
   // Caches built by prepare(); rebuilt per thread (slow path) if prepare() did not see them.
   const std::size_t n_obst = snap.obstacles != nullptr ? snap.obstacles->size() : 0;
   if (pre.obstacle_fast.size() != n_obst) {
@@ -283,6 +285,11 @@ double freeDistance(Decider& d, const PlacedShape& shape, Vec2 dir) {
 // brushing and zero the limit of every heading; the filter checks the turned shape anyway.
 double pedFreeDistance(Decider& d, double heading) {
   return freeDistance(d, d.my_shape, unitFromAngle(heading));
+}
+
+double forwardBrakingLimit(const Decider& d, double l) {
+  if (d.p.open_road_unbounded && l >= d.nb.range - 1e-9) return kInf;
+  return brakingSpeedLimit(l, d.p.reaction_time, d.p.gravity, d.p.mu);
 }
 
 double freeDistanceAhead(Decider& d) {

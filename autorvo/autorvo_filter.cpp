@@ -356,7 +356,7 @@ FilterOutcome filterCandidates(Decider& d, const Preferred& pref, const Sampling
 bool stepBack(Decider& d, const Preferred& pref, const SamplingBox& box, FilterOutcome& out) {
   const AutoRvoParams& p = d.p;
   Scratch& S = d.S;
-  if (!d.ped || !p.ped_step_back || pref.waited || d.A.reached_goal || !(pref.v > 0.0) ||
+  if (!d.ped || !p.ped_step_back || pref.waited || d.at_goal || !(pref.v > 0.0) ||
       !(box.speed.hi > 0.0))
     return false;
   for (const Candidate& c : S.cands)
@@ -380,7 +380,7 @@ bool stepBack(Decider& d, const Preferred& pref, const SamplingBox& box, FilterO
   for (int col = 0; col < nc; ++col) {
     const double heading = wrapAngle(pref.theta + 2.0 * kPi * (col + 0.5) / nc - kPi);
     S.column_limit[static_cast<std::size_t>(col)] = std::min(
-        brakingSpeedLimit(pedFreeDistance(d, heading), p.reaction_time, p.gravity, p.mu),
+        forwardBrakingLimit(d, pedFreeDistance(d, heading)),
         d.T.v_max);
   }
   d.ff.guard_turns = p.ped_turn_guard;

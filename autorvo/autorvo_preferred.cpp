@@ -40,7 +40,7 @@ FanView fanAndPreferredDirection(Decider& d) {
   Scratch& S = d.S;
   FanView v;
   v.wp = Waypoint{A.goal, 0.0, true};
-  if (p.roadmap && !A.reached_goal && static_cast<std::size_t>(A.type_index) < d.roadmaps->size())
+  if (p.roadmap && !d.at_goal && static_cast<std::size_t>(A.type_index) < d.roadmaps->size())
     v.wp = (*d.roadmaps)[static_cast<std::size_t>(A.type_index)].next(d.apex, A.goal);
   const Vec2 to_goal = v.wp.point - d.apex;
   v.goal_dist = norm(to_goal);
@@ -68,7 +68,7 @@ FanView fanAndPreferredDirection(Decider& d) {
   buildFanGaps(v.fan, S.occ, v.free_width, S.gaps);
   v.pd = choosePreferredDirection(v.fan, S.gaps, v.fan_goal_rel, v.pass_width, p.right_bias);
   // An agent at its goal holds its heading. d_rel is relative to the body's heading.
-  v.d_rel = A.reached_goal ? 0.0
+  v.d_rel = d.at_goal ? 0.0
             : v.fan_turned ? wrapAngle(v.fan.heading + v.pd.rel - d.s0.theta)
                            : v.pd.rel;
   v.d_abs = wrapAngle(d.s0.theta + v.d_rel);
@@ -88,7 +88,7 @@ FanView fanAndPreferredDirection(Decider& d) {
 // 4.759 -> 5.222 nats with "always"; docs/validation.md).
 bool fanFollowsTarget(const Decider& d, const FanView& v) {
   const AutoRvoParams& p = d.p;
-  if (!d.ped || p.ped_fan_follows_goal == PedFanFollows::Off || d.A.reached_goal ||
+  if (!d.ped || p.ped_fan_follows_goal == PedFanFollows::Off || d.at_goal ||
       !(std::abs(d.s0.v) < 0.05) || !(std::abs(v.goal_rel) > v.fan.span))
     return false;
   constexpr double kWalkerClear = 1.0;  // m
@@ -132,7 +132,7 @@ SteeringPreference preferredSteering(Decider& d, const FanView& v) {
 // less than the goal tolerance, then turn in.
 bool orbitBreaker(const Decider& d, const FanView& v) {
   const AgentType& T = d.T;
-  if (!d.p.orbit_breaker || d.A.reached_goal || !(v.wp.remaining <= 0.0) ||
+  if (!d.p.orbit_breaker || d.at_goal || !(v.wp.remaining <= 0.0) ||
       !(std::tan(T.phi_max) > 1e-9))
     return false;
   const double radius = T.wheelbase / std::tan(T.phi_max);
@@ -160,7 +160,7 @@ void turnRound(const Decider& d, const FanView& v, SteeringPreference& sp) {
   const double round_angle = standing || kept
                                  ? std::min(p.turn_round_angle, p.turn_round_standing_angle)
                                  : p.turn_round_angle;
-  if (!d.A.reached_goal && std::abs(v.goal_rel) > round_angle) sp.turning_round = true;
+  if (!d.at_goal && std::abs(v.goal_rel) > round_angle) sp.turning_round = true;
   sp.round_from_standing = standing || kept;
   sp.turning_lock = sp.turning_round && std::abs(v.goal_rel) > p.turn_round_angle;
 }
@@ -186,7 +186,7 @@ SpeedBounds speedBounds(Decider& d, const SteeringPreference& sp) {
   b.l = d.ped ? pedFreeDistance(d, sp.theta) : arcFreeDistance(d, sp.phi);
   b.v_max1 =
       d.ped ? kInf : centripetalSpeedLimit(turningRadius(sp.phi, T.wheelbase), p.gravity, p.mu);
-  b.v_max2 = brakingSpeedLimit(b.l, p.reaction_time, p.gravity, p.mu);
+  b.v_max2 = forwardBrakingLimit(d, b.l);
   b.v_max3 = T.v_max;
   b.v_max = std::min({b.v_max1, b.v_max2, b.v_max3});
   b.v_pref = p.pref_speed_factor * b.v_max;
@@ -223,7 +223,7 @@ KappaOutcome kappaPrediction(Decider& d, const FanView& v) {
   buildFanGaps(v.fan, S.occ_later, v.free_width, S.gaps_later);
   k.free_later = goalDirectionFree(v.fan, S.gaps_later, v.fan_goal_rel, v.pass_width);
   if (!k.free_now && !k.free_later) k.fell_in_behind = fallInBehind(d, v);
-  const bool at_goal = d.A.reached_goal;
+  const bool at_goal = d.at_goal;
   k.waited = !at_goal && !k.free_now && (k.free_later || k.fell_in_behind);
   k.sped_up = !at_goal && k.free_now && !k.free_later && p.speedup != SpeedupRule::Off;
   return k;
@@ -238,7 +238,7 @@ KappaOutcome kappaPrediction(Decider& d, const FanView& v) {
 bool fallInBehind(Decider& d, const FanView& v) {
   const AutoRvoParams& p = d.p;
   Scratch& S = d.S;
-  if (d.ped || d.A.reached_goal || !(p.kappa_follow > p.kappa) ||
+  if (d.ped || d.at_goal || !(p.kappa_follow > p.kappa) ||
       !(std::abs(v.goal_rel) > v.fan.span))
     return false;
   const std::size_t n_slots = d.nb.n_slots;
@@ -295,7 +295,7 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
   pref.arrival_cap = std::sqrt(2.0 * p.arrival_decel * T.b_max *
                                std::max(0.0, centre_goal - 0.5 * d.A.goal_tolerance));
   pref.v = std::min(pref.v, pref.arrival_cap);
-  if (d.A.reached_goal) pref.v = 0.0;
+  if (d.at_goal) pref.v = 0.0;
   return pref;
 }
 

@@ -23,11 +23,11 @@ void columnLimits(Decider& d, const SamplingBox& box, const Preferred& pref) {
     double lim;
     if (d.ped) {
       const double l = col == nc ? pref.l : pedFreeDistance(d, steer);
-      lim = std::min(brakingSpeedLimit(l, p.reaction_time, p.gravity, p.mu), T.v_max);
+      lim = std::min(forwardBrakingLimit(d, l), T.v_max);
     } else {
       const double v1 = centripetalSpeedLimit(turningRadius(steer, T.wheelbase), p.gravity, p.mu);
       const double l = col == nc ? pref.l : arcFreeDistance(d, steer);
-      lim = std::min({v1, brakingSpeedLimit(l, p.reaction_time, p.gravity, p.mu), T.v_max});
+      lim = std::min({v1, forwardBrakingLimit(d, l), T.v_max});
     }
     S.column_limit[static_cast<std::size_t>(col)] = lim;
   }
@@ -92,7 +92,7 @@ Window speedWindowFor(const Decider& d, const Preferred& pref) {
   if (!pref.reversing) w.hi = std::max(w.lo, std::min(w.hi, pref.arrival_cap));
   // At the goal: brake hard, so an agent entering the goal zone at the arrival cap stops within
   // a quarter of the tolerance instead of rolling out of it again.
-  if (d.A.reached_goal) {
+  if (d.at_goal) {
     if (w.lo >= 0.0)
       w.hi = w.lo;
     else
@@ -144,7 +144,7 @@ bool walkerEscape(Decider& d, const SamplingBox& box, Preferred& pref) {
   const AutoRvoParams& p = d.p;
   Scratch& S = d.S;
   if (!d.ped || !(p.ped_escape_speed > 0.0) || !(pref.v_max < p.ped_escape_speed) ||
-      pref.waited || d.A.reached_goal)
+      pref.waited || d.at_goal)
     return false;
   const int nc = box.nc;
   const double goal_abs = wrapAngle(d.s0.theta + pref.goal_rel);

@@ -26,6 +26,7 @@
 #include "autorvo/autorvo.hpp"
 #include "autorvo/fan_space.hpp"
 #include "autorvo/inspection.hpp"
+#include "autorvo/liveness.hpp"
 #include "autorvo/neighbours.hpp"
 #include "autorvo/speed_bounds.hpp"
 #include "engine/geometry.hpp"
@@ -202,6 +203,8 @@ struct Decider {
   const std::vector<Roadmap>* roadmaps;
   bool exact_clearance;      ///< an inspection asks for exact clearances
   double body_reach = 0.0;   ///< farthest body point from the rear axle / centre (m)
+  /// The agent holds at its goal (Agent::reached_goal), unless liveness sends it to make way.
+  bool at_goal = false;
 
   Neighbourhood nb;          ///< step 1
   FilterFrame ff;            ///< step 7 (prepareFilter)
@@ -264,6 +267,9 @@ Controls controlsFor(const Decider& d, const Candidate& c);
 double freeDistance(Decider& d, const PlacedShape& shape, Vec2 dir);
 /// A walker's free distance along a heading (its shape translated as it stands).
 double pedFreeDistance(Decider& d, double heading);
+/// v_max2 of forward free road l (m/s); +inf for road free to D_n with autorvo.open_road
+/// "unbounded".
+double forwardBrakingLimit(const Decider& d, double l);
 /// Free distance along the current heading (memoised).
 double freeDistanceAhead(Decider& d);
 /// Free arc length (m) of steering phi, forward (direction +1) or backward (-1), by
@@ -407,6 +413,30 @@ bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, Backi
 bool yieldHeadOn(const Decider& d, int opponent, bool reversing, BackingOut& out);
 /// Rule reverse_unwind: backing with no room behind at phi°, take the nearest steering with room.
 void reverseUnwind(Decider& d, Preferred& pref);
+
+// ---------------------------------------------------------------------------------------------
+// Liveness, beyond the paper (autorvo_liveness.cpp; the rule: autorvo/liveness.hpp).
+
+struct Liveness {
+  bool on = false;             ///< autorvo.liveness
+  liveness::Clock clock;       ///< the progress clock after this step
+  bool stuck = false;          ///< no progress for stuck_time
+  AgentId waits_for = -1;      ///< stuck: the agent in its way
+  bool making_way = false;     ///< it makes way this step
+  int way_for = -1;            ///< slot of the agent it makes way for
+  bool boxed_in = false;       ///< asked to make way, no room in any direction
+  double yielded = 0.0;        ///< s made way in this episode, this step included
+};
+/// Before step 2: whether this agent makes way, and for whom (from the others' memory). An agent
+/// parked at its goal that makes way leaves it (d.at_goal = false).
+Liveness livenessBefore(Decider& d);
+/// After step 2: the progress clock and, when stuck, the agent in its way.
+void livenessProgress(Decider& d, const FanView& v, Liveness& live);
+/// At the seam after step 5: a making-way agent's preferred velocity (off the other's line and
+/// away from it, the way with most room; backwards for vehicles that reverse), or boxed_in.
+void makeWay(Decider& d, Liveness& live, Preferred& pref);
+/// The liveness fields of the memory the decision returns.
+void livenessMemory(const Decider& d, const Liveness& live, AgentMemory& m);
 
 // ---------------------------------------------------------------------------------------------
 // Step 6: sampling (autorvo_sampling.cpp).

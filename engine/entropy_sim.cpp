@@ -127,9 +127,7 @@ void SimulatorTransition::initAux(std::size_t agent, int k, const double* mean,
   aux[kAuxHeadingCmd] = theta;
   aux[kAuxReached] = norm(c - def.goal) <= def.goal_tolerance ? 1.0 : 0.0;
   for (int i = 0; i < 4; ++i) aux[kAuxEmitX + i] = mean[i];
-  aux[kAuxHeld] = 0.0;
-  aux[kAuxBackSteer] = AgentMemory{}.back_steer;
-  aux[kAuxTurningRound] = 0.0;
+  AgentMemory{}.store(aux + kAuxMemory);
 }
 
 void SimulatorTransition::step(int, const std::vector<int>& agents, const double* x,
@@ -180,10 +178,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     u.u_phi = m[kAuxSteer];
     u.heading = m[kAuxHeadingCmd];
     // The method's memory belongs to the member: the world is shared by all members.
-    AgentMemory memory;
-    memory.held = m[kAuxHeld];
-    memory.back_steer = m[kAuxBackSteer];
-    memory.turning_round = m[kAuxTurningRound] != 0.0;
+    const AgentMemory memory = AgentMemory::load(m + kAuxMemory);
     world.setAgentDynamics(sh.defs[a].id, st, u, m[kAuxReached] > 0.5, memory);
   }
   for (int i = 0; i < sh.options.substeps; ++i) world.step();
@@ -206,9 +201,7 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
     m[kAuxSteer] = ag.last_controls.u_phi;
     m[kAuxHeadingCmd] = ag.last_controls.heading;
     m[kAuxReached] = ag.reached_goal ? 1.0 : 0.0;
-    m[kAuxHeld] = ag.memory.held;
-    m[kAuxBackSteer] = ag.memory.back_steer;
-    m[kAuxTurningRound] = ag.memory.turning_round ? 1.0 : 0.0;
+    ag.memory.store(m + kAuxMemory);
     for (int j = 0; j < 4; ++j) m[kAuxEmitX + j] = s[j];
   }
 }

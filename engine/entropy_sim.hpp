@@ -40,10 +40,12 @@ struct SimulatorTransitionOptions {
 enum SimulatorAux : int {
   kAuxTheta = 0, kAuxSpeed, kAuxPhi, kAuxThrottle, kAuxSteer, kAuxHeadingCmd, kAuxReached,
   kAuxEmitX, kAuxEmitY, kAuxEmitVx, kAuxEmitVy,
-  kAuxHeld,  ///< the method's per-agent memory (AgentMemory::held, s): part of each member's state
-  kAuxBackSteer,  ///< AgentMemory::back_steer (rad, NaN: none), the same
-  kAuxTurningRound,  ///< AgentMemory::turning_round (0 or 1), the same
-  kAuxCount
+  /// The method's per-agent memory (AgentMemory::store): part of each member's state.
+  kAuxMemory,
+  kAuxHeld = kAuxMemory,  ///< AgentMemory::held (s)
+  kAuxBackSteer,          ///< AgentMemory::back_steer (rad, NaN: none)
+  kAuxTurningRound,       ///< AgentMemory::turning_round (0 or 1)
+  kAuxCount = kAuxMemory + AgentMemory::kDoubles
 };
 
 class SimulatorTransition : public TransitionModel {

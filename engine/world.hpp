@@ -51,6 +51,37 @@ struct AgentMemory {
   /// The vehicle is turning round with f5 left out (autorvo.turn_round_standing_angle): it goes
   /// on until its target is within that angle, moving or not.
   bool turning_round = false;
+  // Liveness (autorvo.liveness; docs/autorvo-method.md, "Liveness"). Other agents read these
+  // from the snapshot, so a wait-for relation is one control step old, the same for everyone.
+  double best_route = std::numeric_limits<double>::infinity();  ///< least route to goal seen (m)
+  double since_progress = 0.0;  ///< s since best_route last shrank by the progress step
+  AgentId waits_for = -1;       ///< stuck: the agent in its way (-1: none, or not stuck)
+  AgentId makes_way_for = -1;   ///< it is making way for this agent (-1: not)
+  double yielded = 0.0;         ///< s spent making way while stuck (bounded by yield_limit)
+  bool boxed_in = false;        ///< asked to make way, it has no room to move in any direction
+
+  /// Number of doubles store() writes (the Entropy ensemble carries memory per member).
+  static constexpr int kDoubles = 9;
+  void store(double* out) const {
+    const double v[kDoubles] = {held, back_steer, turning_round ? 1.0 : 0.0, best_route,
+                                since_progress, static_cast<double>(waits_for),
+                                static_cast<double>(makes_way_for), yielded,
+                                boxed_in ? 1.0 : 0.0};
+    for (int k = 0; k < kDoubles; ++k) out[k] = v[k];
+  }
+  static AgentMemory load(const double* in) {
+    AgentMemory m;
+    m.held = in[0];
+    m.back_steer = in[1];
+    m.turning_round = in[2] != 0.0;
+    m.best_route = in[3];
+    m.since_progress = in[4];
+    m.waits_for = static_cast<AgentId>(in[5]);
+    m.makes_way_for = static_cast<AgentId>(in[6]);
+    m.yielded = in[7];
+    m.boxed_in = in[8] != 0.0;
+    return m;
+  }
 };
 
 /// One agent as the world stores it. The type is a resolved copy (scene overrides applied).

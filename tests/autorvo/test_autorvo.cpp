@@ -1028,6 +1028,7 @@ struct NoseToNose {
   static ParamSet params(bool yield) {
     ParamSet p = BoxedInCar::params(true);
     REQUIRE_FALSE(p.set("autorvo.reverse_yield", yield ? 1.0 : 0.0));
+    REQUIRE_FALSE(p.set("autorvo.liveness", 0.0));  // the rule alone (liveness resolves it too)
     return p;
   }
 };
@@ -1307,6 +1308,7 @@ TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half 
     Scene scene = loadCase("narrow-street-standoff");
     REQUIRE(scene.agents.size() == 2);
     REQUIRE_FALSE(scene.params.set("autorvo.detour_clearance", clearance));
+    REQUIRE_FALSE(scene.params.set("autorvo.liveness", 0.0));  // the rule alone
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     double closest = std::numeric_limits<double>::infinity();
@@ -1383,6 +1385,10 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
     REQUIRE_FALSE(scene.params.set("autorvo.reverse_unwind", s.unwind ? 1.0 : 0.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", s.step_back ? 1.0 : 0.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_fan_follows_goal", s.fan_follows ? 1.0 : 0.0));
+    // The rules alone: with liveness the walker makes way for the car at t = 3 s and, with
+    // ped_fan_follows_goal off, ends facing away from its target and stands (docs/autorvo-method.md,
+    // "Liveness", limits).
+    REQUIRE_FALSE(scene.params.set("autorvo.liveness", 0.0));
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     double closest = std::numeric_limits<double>::infinity();
@@ -1419,6 +1425,7 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
     Scene scene = loadCase("parked-tricycle");
     REQUIRE(scene.agents.size() == 2);
     REQUIRE_FALSE(scene.params.set("autorvo.reverse_static", on ? 1.0 : 0.0));
+    REQUIRE_FALSE(scene.params.set("autorvo.liveness", 0.0));  // the rule alone
     REQUIRE_FALSE(scene.params.set("autorvo.turn_round_standing_angle", st.standing_angle));
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));

@@ -568,9 +568,7 @@ void readWorld(const World& w, std::vector<double>& x, std::vector<double>& aux)
     m[kAuxHeadingCmd] = a.last_controls.heading;
     m[kAuxReached] = a.reached_goal ? 1.0 : 0.0;
     for (int i = 0; i < 4; ++i) m[kAuxEmitX + i] = s[i];
-    m[kAuxHeld] = a.memory.held;
-    m[kAuxBackSteer] = a.memory.back_steer;
-    m[kAuxTurningRound] = a.memory.turning_round ? 1.0 : 0.0;
+    a.memory.store(m + kAuxMemory);
     aux.insert(aux.end(), m, m + kAuxCount);
   }
 }

@@ -208,9 +208,12 @@ TEST_CASE("schema: the printed schema is the committed docs/scene.schema.json") 
 }
 
 TEST_CASE("scene-from-run: the scene at t = 10 s continues the recorded run from there") {
+  // The trajectories hold no method memory, so the cut scene starts every liveness clock afresh:
+  // compared with liveness off, the continuation is exact.
   const fs::path dir = tempDir("from-run");
   const fs::path first = dir / "first", second = dir / "second", cut = dir / "cut.json";
-  REQUIRE(runCli("run " + scene("narrow-street.json") + " --duration 20 --set autorvo.d=0.6 -q --out " +
+  REQUIRE(runCli("run " + scene("narrow-street.json") +
+                 " --duration 20 --set autorvo.d=0.6 --set autorvo.liveness=false -q --out " +
                  first.string()).rc == 0);
   // 10.05 s is frame 301; the last control step at or before it is frame 300 (t = 10 s).
   const CliResult cut_run = runCli("scene-from-run " + first.string() + " --at 10.05 --out " + cut.string());

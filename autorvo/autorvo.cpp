@@ -50,7 +50,7 @@ const std::vector<std::string> kFreeDistances = {"arc", "heading"};
 const std::vector<std::string> kPredictDecel = {"off", "soft", "hard"};
 const std::vector<std::string> kPedFanFollows = {"off", "obstacles", "always"};
 const std::vector<std::string> kProfiles = {"default", "paper"};
-const std::vector<std::string> kOpenRoad = {"range", "unbounded"};
+const std::vector<std::string> kPreferredSpeed = {"cap", "track"};
 
 }  // namespace
 
@@ -95,15 +95,15 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "Wait brakes: only the lowest reachable speed is sampled (off: v° = 0 only)"),
       choiceSpec("autorvo.free_distance", p.arc_free_distance ? 0 : 1, kFreeDistances,
                  "free distance l of v_max2: along each steering's arc, or the current heading"),
-      choiceSpec("autorvo.open_road", p.open_road_unbounded ? 1 : 0, kOpenRoad,
-                 "free road that reaches the neighbour range D_n: v_max2 stops within D_n "
-                 "(range) or does not bound the speed (unbounded: the open road's v_max3)"),
       realSpec("autorvo.mu", p.mu, 0.05, 2, "1", "friction coefficient in v_max1 and v_max2"),
       realSpec("autorvo.reaction_time", p.reaction_time, 0, 5, "s",
                "t in v_max2: reaction / braking build-up time"),
       realSpec("autorvo.gravity", p.gravity, 1, 20, "m/s^2", "g in v_max1 and v_max2"),
       realSpec("autorvo.pref_speed_factor", p.pref_speed_factor, 0, 1, "1",
                "v° = factor x v_max(phi°) (the paper uses 1/2)"),
+      choiceSpec("autorvo.preferred_speed", p.track_preferred_speed ? 1 : 0, kPreferredSpeed,
+                 "an agent's own preferred speed: caps v° = pref_speed_factor x v_max (cap), or "
+                 "is v° wherever v_max allows it (track)"),
       realSpec("autorvo.arrival_decel", p.arrival_decel, 0.01, 1, "1",
                "deceleration (fraction of b_max) that caps v° so the agent stops at its goal"),
       choiceSpec("autorvo.speedup_rule", static_cast<int>(p.speedup), kSpeedupRules,
@@ -164,9 +164,6 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "is its head-on opponent"),
       realSpec("autorvo.yield_patience", p.yield_patience, 0, 60, "s",
                "the lower id waits at most this long for its opponent to back out first"),
-      realSpec("autorvo.yield_pass_range", p.yield_pass_range, 0, 20, "m",
-               "a vehicle facing one that backs out for it within this separation steers for a "
-               "point beside it (keep right) instead of following it (0: off)"),
       choiceSpec("autorvo.predict_decel", static_cast<int>(p.predict_decel), kPredictDecel,
                  "a vehicle braking now is also checked braking on at its present rate until it "
                  "stops: off (constant controls only), soft (at the first filter level only), "
@@ -185,12 +182,6 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "a stopped vehicle backing out with no room behind at phi° turns its wheels, "
                "standing, towards the nearest steering whose backward arc has room (beyond the "
                "paper)"),
-      boolSpec("autorvo.rollback_brake", p.rollback_brake,
-               "a vehicle still moving backwards after the backing-out rule has ended slows as "
-               "fast as its gear allows (off: the cost may keep it rolling back; beyond the paper)"),
-      boolSpec("autorvo.speedup_turn_cap", p.speedup_turn_cap,
-               "the speed-up never raises v° above v_max1 of phi° (the turn's centripetal "
-               "limit) or the current speed, whichever is higher (beyond the paper)"),
       boolSpec("autorvo.reverse_static", p.reverse_static,
                "a vehicle stopped (or backing) whose arc at phi° meets an obstacle or an agent "
                "parked at its goal within reverse_trigger (reverse_resume) backs out, even when "
@@ -278,10 +269,10 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.roadmap_margin = get("autorvo.roadmap_margin", p.roadmap_margin);
   p.arc_free_distance = getInt("autorvo.free_distance", p.arc_free_distance ? 0 : 1) == 0;
   p.mu = get("autorvo.mu", p.mu);
-  p.open_road_unbounded = getInt("autorvo.open_road", p.open_road_unbounded ? 1 : 0) == 1;
   p.reaction_time = get("autorvo.reaction_time", p.reaction_time);
   p.gravity = get("autorvo.gravity", p.gravity);
   p.pref_speed_factor = get("autorvo.pref_speed_factor", p.pref_speed_factor);
+  p.track_preferred_speed = getInt("autorvo.preferred_speed", p.track_preferred_speed ? 1 : 0) == 1;
   p.arrival_decel = get("autorvo.arrival_decel", p.arrival_decel);
   const int rule = getInt("autorvo.speedup_rule", static_cast<int>(p.speedup));
   p.speedup = rule == 1 ? SpeedupRule::WindowTop : (rule == 2 ? SpeedupRule::Off : SpeedupRule::VMax);
@@ -307,13 +298,10 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_yield = getBool("autorvo.reverse_yield", p.reverse_yield);
   p.yield_range = get("autorvo.yield_range", p.yield_range);
   p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
-  p.yield_pass_range = get("autorvo.yield_pass_range", p.yield_pass_range);
   p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
   p.contact_escape = getBool("autorvo.contact_escape", p.contact_escape);
   p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
   p.reverse_static = getBool("autorvo.reverse_static", p.reverse_static);
-  p.rollback_brake = getBool("autorvo.rollback_brake", p.rollback_brake);
-  p.speedup_turn_cap = getBool("autorvo.speedup_turn_cap", p.speedup_turn_cap);
   p.ped_turn_guard = getBool("autorvo.ped_turn_guard", p.ped_turn_guard);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
   const int decel = getInt("autorvo.predict_decel", static_cast<int>(p.predict_decel));
@@ -362,19 +350,17 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.ped_turn_guard = false;
   p.reverse = false;
   p.reverse_yield = false;
-  p.yield_pass_range = 0.0;
   p.stand_unwind = false;
   p.contact_escape = false;
   p.reverse_unwind = false;
   p.reverse_static = false;
-  p.rollback_brake = false;
-  p.speedup_turn_cap = false;
   p.predict_braking = false;
   p.predict_decel = PredictDecel::Off;
   p.orbit_breaker = false;
   p.turn_round_angle = kPi;
   p.turn_round_standing_angle = kPi;
   p.liveness = false;
+  p.track_preferred_speed = false;  // the paper's v° = v_max / 2
 }
 
 // ---------------------------------------------------------------------------------------------

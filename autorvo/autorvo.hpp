@@ -97,13 +97,16 @@ struct AutoRvoParams {
   double reaction_time = 1.5;    ///< s, t in v_max2
   double gravity = 9.81;         ///< m/s^2
   double pref_speed_factor = 0.5;///< v° = factor * v_max(phi°)
+  /// An agent with a preferred speed (AgentDef::preferred_speed > 0) drives at it where v_max
+  /// allows ("track": v° = min(preferred, v_max)); "cap": v° = min(factor x v_max, preferred).
+  /// "track" since 2026-12-24 (development seeds 1-2: 89.8 -> 92.7 % at goal with
+  /// predict_braking; docs/autorvo-method.md, "Liveness").
+  bool track_preferred_speed = true;
   /// free_distance "arc": l for steering phi is the free length along phi's arc (vehicles);
   /// "heading": l along the current heading for every phi (the paper's literal wording).
   bool arc_free_distance = true;
   double arrival_decel = 0.5;    ///< fraction of b_max used to stop at the goal
   SpeedupRule speedup = SpeedupRule::WindowTop;  // docs/autorvo-method.md, step 5
-  /// The speed-up keeps v° at most max(v_max1(phi°), v'): never faster than phi°'s turn allows.
-  bool speedup_turn_cap = false;  // opt-in: docs/robustness.md, 2026-12-21
   // Sampling.
   int grid_v = 10;               ///< speed samples
   int grid_phi = 10;             ///< steering (vehicles) or heading (pedestrians) samples
@@ -132,7 +135,6 @@ struct AutoRvoParams {
   bool reverse_yield = true;        ///< of two vehicles nose to nose only the higher id backs first
   double yield_range = 1.5;         ///< m: a facing vehicle this close (separation) is an opponent
   double yield_patience = 1.5;      ///< s: the lower id backs out itself after this long
-  double yield_pass_range = 0.0;    ///< m: facing one backing out for it this close: pass beside (0: off)
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;
@@ -146,13 +148,9 @@ struct AutoRvoParams {
   /// within reverse_trigger backs out (until that arc has reverse_resume), even when another
   /// steering has room (off: only a vehicle with no roomy arc at all reverses).
   bool reverse_static = true;
-  /// A vehicle still moving backwards after the backing-out rule has ended slows as fast as its
-  /// gear allows (off: the cost may keep it rolling back towards a goal behind). Opt-in: on 350
-  /// runs it cost 19 goals and 28 more gridlocked agents (docs/robustness.md, 2026-12-21).
-  bool rollback_brake = false;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
-  bool predict_braking = false;
+  bool predict_braking = true;  // on since 2026-12-24: safe at the preferred speeds (above)
   /// The filter also checks each vehicle that is braking now going on braking at its present
   /// rate until it stops (predict_braking, which checks every mover at full rate, supersedes it).
   PredictDecel predict_decel = PredictDecel::Soft;
@@ -165,10 +163,6 @@ struct AutoRvoParams {
   bool orbit_breaker = true;        ///< drive straight while the goal is inside the turning circle
   bool roadmap = true;              ///< steer for the next corner of a path round obstacles
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width
-  /// "autorvo.open_road": free road l that reaches the neighbour range D_n limits v_max2 to
-  /// stopping within D_n ("range", the spec's reading) or not at all ("unbounded": the paper's
-  /// open road, v_max = v_max3; the filter still checks every agent that can reach this one).
-  bool open_road_unbounded = false;
   // Liveness (beyond the paper; autorvo/liveness.hpp, docs/autorvo-method.md "Liveness").
   /// Stuck agents publish who is in their way; the lower-ranked of a stuck pair makes way.
   bool liveness = true;

@@ -27,7 +27,6 @@ BackingOut backOut(Decider& d, Preferred& pref) {
   const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.at_goal;
   HeadOn head_on;
   if (vehicle_reverses && p.reverse_yield) head_on = headOnOpponents(d);
-  if (head_on.passing >= 0 && !pref.waited) passBeside(d, head_on.passing, pref);
   if (vehicle_reverses && !pref.waited) {
     const bool stopped = std::abs(d.s0.v) < 0.05;
     const bool backing = d.s0.v <= -0.05;
@@ -50,15 +49,14 @@ BackingOut backOut(Decider& d, Preferred& pref) {
 
 // The head-on opponent: the nearest reversible vehicle within yield_range that is stopped or
 // backing, whose heading is more than 120 degrees from this one's, each ahead of the other,
-// lateral offset at most the half widths plus 0.5 m. Passing: the nearest such vehicle backing
-// out within yield_pass_range.
+// lateral offset at most the half widths plus 0.5 m.
 HeadOn headOnOpponents(Decider& d) {
   const AutoRvoParams& p = d.p;
   Scratch& S = d.S;
   HeadOn h;
   const Vec2 u = unitFromAngle(d.s0.theta);
-  double best = kInf, best_pass = kInf;
-  const double reach = std::max(p.yield_range, p.yield_pass_range);
+  double best = kInf;
+  const double reach = p.yield_range;
   for (std::size_t k = 0; k < d.nb.n_slots; ++k) {
     const Slot& sl = S.slots[k];
     if (sl.obstacle || sl.gap > reach) continue;
@@ -70,11 +68,6 @@ HeadOn headOnOpponents(Decider& d) {
     if (dot(u, ub) >= -0.5 || dot(u, dv) <= 0.0 || dot(ub, dv) >= 0.0) continue;
     if (std::abs(cross(u, dv)) > 0.5 * (d.T.width + sl.type->width) + 0.5) continue;
     const double sep = fastSeparation(S.me_now, S.future_fast[k * d.nb.stride], reach);
-    if (p.yield_pass_range > 0.0 && sl.state.v <= -0.05 && d.s0.v > -0.05 &&
-        sep <= p.yield_pass_range && sep < best_pass) {
-      best_pass = sep;
-      h.passing = static_cast<int>(k);
-    }
     if (sep > p.yield_range) continue;
     if (sep < best ||
         (sep == best && B.id < (*d.snap.agents)[static_cast<std::size_t>(h.opponent)].id)) {
@@ -83,40 +76,6 @@ HeadOn headOnOpponents(Decider& d) {
     }
   }
   return h;
-}
-
-// Passing: a vehicle whose opponent backs out for it does not follow it straight (their goals lie
-// behind each other, so d° points through it); phi° and the target of f5 become a point beside
-// it, on its right (keep right) or, when the free road sideways does not fit the pass on the
-// right and the left has more to spare, on its left.
-void passBeside(Decider& d, int passing, Preferred& pref) {
-  const AutoRvoParams& p = d.p;
-  Scratch& S = d.S;
-  const AgentType& T = d.T;
-  const std::size_t pass = static_cast<std::size_t>(passing);
-  const Slot& sl = S.slots[pass];
-  // Sides in the opponent's frame (fixed while this one moves): its left is this one's right.
-  const Vec2 b_left = unitFromAngle(sl.state.theta + 0.5 * kPi);
-  // Free road beside the opponent, against everything but the two of them.
-  auto beside = [&](Vec2 dir) {
-    const PlacedShape& shape = (*d.snap.shapes)[static_cast<std::size_t>(sl.index)];
-    double best = d.nb.range;
-    for (std::size_t n = 0; n < d.nb.n_slots; ++n) {
-      if (n == pass) continue;
-      best = std::min(best, rayDistance(shape, d.placedNow(S.slots[n]), dir, best, S.mink));
-    }
-    return best;
-  };
-  const double need = T.width + 2.0 * p.margin_vehicle + 0.2;
-  const double room_right = beside(b_left), room_left = beside(-b_left);  // this one's sides
-  const bool pass_right = room_right + 1e-9 >= std::min(room_left, need);
-  if (std::max(room_right, room_left) < need) return;  // no room to pass on either side
-  const Vec2 cb = footprintCentreOf(*sl.type, sl.state);
-  const double offset = 0.5 * (T.width + sl.type->width) + p.margin_vehicle + 0.5;
-  const Vec2 side = pass_right ? b_left : -b_left;
-  const Vec2 aim = cb + side * offset;  // beside it, on this one's right or left
-  pref.phi = steeringLawPhi(d, wrapAngle(angleOf(aim - d.apex) - d.s0.theta));
-  pref.target = aim;  // f5 measures the way to the passing point
 }
 
 bool boxedIn(Decider& d) {

@@ -288,7 +288,6 @@ double pedFreeDistance(Decider& d, double heading) {
 }
 
 double forwardBrakingLimit(const Decider& d, double l) {
-  if (d.p.open_road_unbounded && l >= d.nb.range - 1e-9) return kInf;
   return brakingSpeedLimit(l, d.p.reaction_time, d.p.gravity, d.p.mu);
 }
 

@@ -190,7 +190,9 @@ SpeedBounds speedBounds(Decider& d, const SteeringPreference& sp) {
   b.v_max3 = T.v_max;
   b.v_max = std::min({b.v_max1, b.v_max2, b.v_max3});
   b.v_pref = p.pref_speed_factor * b.v_max;
-  if (d.A.preferred_speed > 0.0) b.v_pref = std::min(b.v_pref, d.A.preferred_speed);
+  if (d.A.preferred_speed > 0.0)
+    b.v_pref = p.track_preferred_speed ? std::min(d.A.preferred_speed, b.v_max)
+                                       : std::min(b.v_pref, d.A.preferred_speed);
   return b;
 }
 
@@ -288,7 +290,6 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
     pref.v = 0.0;
   } else if (k.sped_up) {
     pref.v = p.speedup == SpeedupRule::VMax ? b.v_max : std::min(b.v_max3, d.s0.v + T.a_max * d.tau);
-    pref.v = speedupTurnCap(d, b, pref.v);
   }
   // Arrive instead of overshooting: v° never exceeds the speed that stops inside the goal zone.
   const double centre_goal = norm(pref.target - d.centre) + v.wp.remaining;
@@ -297,13 +298,6 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
   pref.v = std::min(pref.v, pref.arrival_cap);
   if (d.at_goal) pref.v = 0.0;
   return pref;
-}
-
-// [choice, beyond the paper] Speeding up never beyond the speed at which phi°'s turn can be
-// driven (v_max1): a car at 6.4 m/s, wheels still left, phi° at full right lock, sped up to
-// 7.1 m/s towards a parked car and stopped 5.6 cm into it (traffic-2, 350-run ensemble).
-double speedupTurnCap(const Decider& d, const SpeedBounds& b, double v_pref) {
-  return d.p.speedup_turn_cap ? std::min(v_pref, std::max(b.v_max1, d.s0.v)) : v_pref;
 }
 
 }  // namespace arvo::autorvo

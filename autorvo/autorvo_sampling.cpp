@@ -85,7 +85,6 @@ Window speedWindowFor(const Decider& d, const Preferred& pref) {
     w.lo = std::max(v_back, s0.v - T.b_max * d.tau);
     w.hi = std::max(w.lo, std::min(T.v_max, s0.v + T.a_max * d.tau));
     if (pref.waited && p.wait_brake) w.hi = std::max(w.lo, std::min(0.0, w.hi));
-    rollbackBrake(d, pref, w);
   }
   // The arrival cap bounds the samples too (not only v°): otherwise f5 pulls an agent into the
   // goal zone faster than it can stop inside it.
@@ -99,14 +98,6 @@ Window speedWindowFor(const Decider& d, const Preferred& pref) {
       w.lo = w.hi = std::min(0.0, w.hi);
   }
   return w;
-}
-
-// [choice, beyond the paper] Once the backing-out rule has ended, f5 could still rate rolling on
-// backwards best when the goal lies behind (traffic-6: a car rolled back 16 s at a steady
-// 0.28 m/s beside a parked car). With the rule a backward motion is only slowed, as fast as the
-// gear allows, and a stop is the lowest speed once the window reaches forward.
-void rollbackBrake(const Decider& d, const Preferred& pref, Window& w) {
-  if (!pref.reversing && d.p.rollback_brake) w.lo = std::min(w.hi, 0.0);
 }
 
 // [choice, beyond the paper] The backward v_max2: v_max2 keeps a forward motion able to stop

@@ -267,8 +267,8 @@ Controls controlsFor(const Decider& d, const Candidate& c);
 double freeDistance(Decider& d, const PlacedShape& shape, Vec2 dir);
 /// A walker's free distance along a heading (its shape translated as it stands).
 double pedFreeDistance(Decider& d, double heading);
-/// v_max2 of forward free road l (m/s); +inf for road free to D_n with autorvo.open_road
-/// "unbounded".
+/// v_max2 of forward free road l (m/s). (Unbounded on road free to D_n was tried: contacts,
+/// docs/autorvo-method.md "Liveness".)
 double forwardBrakingLimit(const Decider& d, double l);
 /// Free distance along the current heading (memoised).
 double freeDistanceAhead(Decider& d);
@@ -381,8 +381,6 @@ struct Preferred {
 /// v° after the wait / speed-up rule and the arrival cap.
 Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPreference& sp,
                             const SpeedBounds& b, const KappaOutcome& k);
-/// Rule speedup_turn_cap: the speed-up never exceeds max(v_max1(phi°), v').
-double speedupTurnCap(const Decider& d, const SpeedBounds& b, double v_pref);
 
 // ---------------------------------------------------------------------------------------------
 // End of step 5, beyond the paper: backing out and head-on standoffs (autorvo_backing.cpp).
@@ -392,18 +390,14 @@ struct BackingOut {
   AgentId yields_to = -1;  ///< the head-on opponent this one lets back out first
   AgentMemory next;        ///< held, back_steer for the next step (turning_round: step 9)
 };
-/// The head-on opponent (agent index, -1: none) and the nearest vehicle backing out for this
-/// one within yield_pass_range (slot index, -1: none).
+/// The head-on opponent (agent index, -1: none).
 struct HeadOn {
   int opponent = -1;
-  int passing = -1;
 };
 /// May turn `pref` into a reverse (v° < 0, phi° the opposite lock) or a pass beside.
 BackingOut backOut(Decider& d, Preferred& pref);
 /// Rule reverse_yield: finds the head-on opponent and the one to pass.
 HeadOn headOnOpponents(Decider& d);
-/// Rule yield_pass_range: phi° and f5's target become a point beside the one backing out.
-void passBeside(Decider& d, int passing, Preferred& pref);
 /// Rule reverse: stopped with no reachable arc of reverse_trigger, or backing without one of
 /// reverse_resume.
 bool boxedIn(Decider& d);
@@ -451,10 +445,8 @@ struct SamplingBox {
 /// per column (S.column_limit, S.column_back_limit). May lower pref.v (backward limit) and
 /// replace a walker's theta° (escape).
 SamplingBox sampleCandidates(Decider& d, Preferred& pref);
-/// T with the rules that bound it (wait brake, reverse window, rollback_brake, arrival, goal).
+/// T with the rules that bound it (wait brake, reverse window, arrival, goal).
 Window speedWindowFor(const Decider& d, const Preferred& pref);
-/// Rule rollback_brake: after backing out, a backward motion only slows.
-void rollbackBrake(const Decider& d, const Preferred& pref, Window& w);
 /// Rule reverse_reaction_time (the backward v_max2): backward speed limit per column.
 void backwardSpeedLimits(Decider& d, const SamplingBox& box, Preferred& pref);
 /// Rule ped_escape_speed: a walker whose theta° has no speed takes the best sampled heading.

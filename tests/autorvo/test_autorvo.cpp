@@ -1100,43 +1100,6 @@ TEST_CASE("two cars nose to nose in a corridor: only the higher id backs out, th
   }
 }
 
-TEST_CASE("with yield_pass_range the car with priority passes beside the one backing out") {
-  // Default off (it cost goals on dense-200). Without it, at the paper's detour line (clearance
-  // 0) the car with priority follows the one backing out down the corridor instead of passing
-  // it, and the latter never gets through; at the default detour_clearance both get through,
-  // later than with the passing rule.
-  struct Setting {
-    double pass_range, clearance;
-  };
-  ensureParams();
-  const double default_clearance = ParamSet::defaults().get("autorvo.detour_clearance");
-  REQUIRE(default_clearance > 0.0);
-  for (const Setting st : {Setting{4.0, default_clearance}, Setting{0.0, 0.0},
-                           Setting{0.0, default_clearance}}) {
-    NoseToNose nn(true, 4.5);  // a 9 m corridor
-    ParamSet params = nn.world.params();
-    REQUIRE_FALSE(params.set("autorvo.yield_pass_range", st.pass_range));
-    REQUIRE_FALSE(params.set("autorvo.detour_clearance", st.clearance));
-    nn.world.setParams(params);
-    const NoseToNoseRun r = runNoseToNose(nn);
-    MESSAGE("yield_pass_range " << st.pass_range << ", detour_clearance " << st.clearance
-                                << ": at goal " << r.at_goal[0] << r.at_goal[1] << " after "
-                                << r.seconds << " s");
-    CHECK(r.min_sep > 0.05);
-    CHECK(r.min_obstacle > 0.0);
-    CHECK_FALSE(r.both_backing);
-    CHECK(r.at_goal[0]);
-    if (st.pass_range > 0.0) {
-      CHECK(r.at_goal[1]);
-      CHECK(r.seconds < 30.0);
-    } else if (st.clearance == 0.0) {
-      CHECK_FALSE(r.at_goal[1]);
-    } else {
-      CHECK(r.at_goal[1]);
-    }
-  }
-}
-
 TEST_CASE("a stopped car with its wheels locked towards a tricycle behind it unwinds them and drives off") {
   // The two-agent gridlock of dense-200 (t = 60 s at 6cd4cf9, states copied): the car stands at
   // right lock with the tricycle's nose at its right flank, so every arc it can reach within tau
@@ -1611,4 +1574,34 @@ TEST_CASE("turn_round_standing_angle: a standing car with its goal 130 degrees b
     for (int k = 0; k < 30 * 30 && !w.agents()[0].reached_goal; ++k) w.step();
     CHECK(w.agents()[0].reached_goal == (angle < kPi));
   }
+}
+
+TEST_CASE("profile paper turns every rule beyond the paper off, whatever its own setting") {
+  ensureParams();
+  ParamSet params = ParamSet::defaults();
+  REQUIRE_FALSE(params.set("autorvo.reverse", 1.0));
+  REQUIRE_FALSE(params.set("autorvo.liveness", 1.0));
+  const AutoRvoParams def = AutoRvoParams::from(&params);
+  CHECK_FALSE(def.paper_profile);
+  CHECK(def.reverse);
+  CHECK(def.liveness);
+  CHECK(def.roadmap);
+  REQUIRE_FALSE(params.set("autorvo.profile", 1.0));
+  const AutoRvoParams paper = AutoRvoParams::from(&params);
+  CHECK(paper.paper_profile);
+  CHECK_FALSE(paper.reverse);
+  CHECK_FALSE(paper.liveness);
+  CHECK_FALSE(paper.roadmap);
+  CHECK_FALSE(paper.hold_level);
+  CHECK_FALSE(paper.contact_escape);
+  CHECK_FALSE(paper.ped_step_back);
+  CHECK(paper.detour_clearance == 0.0);
+  CHECK(paper.kappa_follow == 0.0);
+  CHECK(paper.predict_decel == PredictDecel::Off);
+  CHECK(paper.turn_round_angle == doctest::Approx(kPi));
+  // What the paper specifies is left as set.
+  CHECK(paper.a == def.a);
+  CHECK(paper.kappa == def.kappa);
+  CHECK(paper.pref_speed_factor == def.pref_speed_factor);
+  CHECK(paper.horizon == def.horizon);
 }

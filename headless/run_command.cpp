@@ -140,14 +140,27 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   writeFileAtomic((fs::path(out_dir) / "metrics.json").string(), m.dump(2) + "\n");
 
   if (!opt.quiet) {
+    // With world.remove_at_goal the world ends with fewer agents than the scene had: the scene's
+    // count, the agents at goal still in the world and those removed at their goal, apart.
+    const std::size_t scene_agents = m.value("agents", std::size_t{0});
+    const std::size_t present = world.agents().size();
+    const std::size_t removed = scene_agents > present ? scene_agents - present : 0;
+    std::size_t at_goal_present = 0;
+    for (const Agent& a : world.agents())
+      if (norm(footprintCentreOf(world.types()[a.type_index], a.state) - a.goal) <=
+          a.goal_tolerance)
+        ++at_goal_present;
     std::printf("%s: %s, %zu agents, %lld steps (%.1f s simulated) in %.2f s wall\n",
-                scene.path.c_str(), scene.method.c_str(), world.agents().size(),
+                scene.path.c_str(), scene.method.c_str(), scene_agents,
                 static_cast<long long>(world.stepCount()), world.time(), wall_s);
-    std::printf("  collision_pairs %s  obstacle_collisions %s  reached_goal %s/%zu  "
+    std::printf("  agents %zu: at goal %zu + removed at goal %zu + elsewhere %zu  "
+                "reached_goal_ever %s/%zu\n",
+                scene_agents, at_goal_present, removed, present - at_goal_present,
+                m.value("reached_goal_ever", nlohmann::json()).dump().c_str(), scene_agents);
+    std::printf("  collision_pairs %s  obstacle_collisions %s  "
                 "kinematic_violations %s  min_separation_m %s\n",
                 m.value("collision_pairs", nlohmann::json()).dump().c_str(),
                 m.value("obstacle_collisions", nlohmann::json()).dump().c_str(),
-                m.value("reached_goal", nlohmann::json()).dump().c_str(), world.agents().size(),
                 m.value("kinematic_violations", nlohmann::json()).dump().c_str(),
                 m.value("min_separation_m", nlohmann::json()).dump().c_str());
     std::printf("  outputs: %s/{trajectories.csv,run.json,metrics.json}\n", out_dir.c_str());

@@ -274,3 +274,32 @@ TEST_CASE("scene-from-run: a folder that is not a run, or a broken run.json, exi
   CHECK_FALSE(fs::exists(out));
   fs::remove_all(dir);
 }
+
+TEST_CASE("run: the summary counts the scene's agents, those at goal and those removed at it") {
+  // Three cars on parallel lanes with sinks: two reach their goals (and leave the world), one
+  // drives away from a goal far behind it and is still in the world at the end.
+  const fs::path dir = tempDir("sinks");
+  nlohmann::json s = {{"schema_version", 1}, {"name", "sinks"}, {"seed", 1}, {"duration", 6},
+                      {"bounds", {{"min", {-60, -60}}, {"max", {60, 60}}}}, {"method", "direct"},
+                      {"obstacles", nlohmann::json::array()},
+                      {"params", {{"world.remove_at_goal", true}}}};
+  s["agents"] = {
+      {{"id", 0}, {"type", "car"}, {"position", {0, 0}}, {"heading_deg", 0}, {"speed", 5.0},
+       {"goal", {12, 0}}, {"goal_tolerance", 1.5}},
+      {{"id", 1}, {"type", "car"}, {"position", {0, 10}}, {"heading_deg", 0}, {"speed", 5.0},
+       {"goal", {12, 10}}, {"goal_tolerance", 1.5}},
+      {{"id", 2}, {"type", "car"}, {"position", {0, -25}}, {"heading_deg", 0}, {"speed", 5.0},
+       {"goal", {-55, -25}}, {"goal_tolerance", 1.5}}};
+  std::ofstream(dir / "sinks.json") << s.dump(1);
+  const CliResult r = runCli("run " + (dir / "sinks.json").string() + " --out " +
+                             (dir / "out").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  INFO(r.out);
+  CHECK(r.out.find(", 3 agents, ") != std::string::npos);
+  CHECK(r.out.find("agents 3: at goal 0 + removed at goal 2 + elsewhere 1") != std::string::npos);
+  CHECK(r.out.find("reached_goal_ever 2/3") != std::string::npos);
+  const auto metrics = nlohmann::json::parse(slurp(dir / "out" / "metrics.json"));
+  CHECK(metrics["agents"].get<int>() == 3);
+  CHECK(metrics["reached_goal_ever"].get<int>() == 2);
+  fs::remove_all(dir);
+}

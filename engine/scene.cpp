@@ -1290,6 +1290,42 @@ void parseAgents(Reader& rd, const Json& agents, const std::string& ptr, Scene& 
   for (ParsedAgent& a : parsed) scene.agents.push_back(std::move(a.def));
 }
 
+/// Why a polygon cannot be an obstacle, or "" when it can: repeated vertices, all vertices on one
+/// line, or edges that cross or touch (a bow-tie has zero signed area but is not degenerate:
+/// each defect gets its own message so the user knows what to fix).
+std::string polygonDefect(const std::vector<Vec2>& v) {
+  const std::size_t n = v.size();
+  auto pt = [&](std::size_t k) {
+    return "[" + formatNumber(v[k].x) + ", " + formatNumber(v[k].y) + "]";
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      if (v[i] == v[j])
+        return "vertex " + std::to_string(j) + " repeats vertex " + std::to_string(i) + " " +
+               pt(i) + " (a polygon lists each corner once)";
+  bool collinear = true;
+  for (std::size_t k = 2; k < n && collinear; ++k)
+    collinear = cross(v[1] - v[0], v[k] - v[0]) == 0.0;
+  if (collinear) return "the polygon has zero area (all vertices on one line)";
+  auto edge = [&](std::size_t k) {
+    return "edge " + std::to_string(k) + " " + pt(k) + "-" + pt((k + 1) % n);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = v[i], b = v[(i + 1) % n], c = v[(i + 2) % n];
+    // Adjacent edges meet at their shared vertex; they intersect only when one folds back on
+    // the other.
+    if (cross(b - a, c - b) == 0.0 && dot(b - a, c - b) < 0.0)
+      return "the polygon is self-intersecting: " + edge(i) + " folds back onto " +
+             edge((i + 1) % n);
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // adjacent through vertex 0
+      if (segmentsIntersect(a, b, v[j], v[(j + 1) % n]))
+        return "the polygon is self-intersecting: " + edge(i) + " meets " + edge(j);
+    }
+  }
+  return "";
+}
+
 void parseObstacles(Reader& rd, const Json& obstacles, const std::string& ptr, Scene& scene) {
   if (!rd.expectArray(obstacles, ptr, "an array of obstacles")) return;
   const Field& of = fieldOf(topFields(), "obstacles");
@@ -1324,11 +1360,8 @@ void parseObstacles(Reader& rd, const Json& obstacles, const std::string& ptr, S
       else ok = false;
     }
     if (!ok) continue;
-    double twice_area = 0;
-    for (std::size_t k = 0; k < out.vertices.size(); ++k)
-      twice_area += cross(out.vertices[k], out.vertices[(k + 1) % out.vertices.size()]);
-    if (!(std::fabs(twice_area) > 0)) {
-      rd.error(pp, "the polygon has zero area (all vertices on one line)");
+    if (const std::string why = polygonDefect(out.vertices); !why.empty()) {
+      rd.error(pp, why);
       continue;
     }
     scene.obstacles.push_back(std::move(out));

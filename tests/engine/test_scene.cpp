@@ -502,6 +502,27 @@ TEST_CASE("agents may not overlap each other or obstacles at the start") {
       {"position": [2, 0], "heading_deg": 90, "goal": [2, 10]}]})");
 }
 
+TEST_CASE("obstacle polygons: self-intersecting, zero-area and repeated vertices each named") {
+  const auto errors = parseErrors(R"({"schema_version": 1, "bounds": {"min": [-50, -50], "max": [50, 50]},
+    "agents": [{"position": [-40, -40], "goal": [-40, 40]}],
+    "obstacles": [{"polygon": [[0, 0], [1, 1], [0, 1], [1, 0]]},
+                  {"polygon": [[10, 0], [12, 2], [14, 4]]},
+                  {"polygon": [[20, 0], [22, 0], [22, 2], [20, 0]]},
+                  {"polygon": [[30, 0], [34, 0], [32, 0], [32, 3]]},
+                  {"polygon": [[0, 20], [4, 20], [4, 24], [2, 20.5], [0, 24]]},
+                  {"polygon": [[0, 30], [4, 30], [2, 30], [4, 34]]}]})");
+  INFO(listErrors(errors));
+  CHECK(errors.size() == 5);
+  // The bow-tie's signed area is zero, but its vertices are not on one line.
+  CHECK(hasPointer(errors, "/obstacles/0/polygon", "self-intersecting: edge 0 [0, 0]-[1, 1] meets edge 2"));
+  CHECK(hasPointer(errors, "/obstacles/1/polygon", "zero area (all vertices on one line)"));
+  CHECK(hasPointer(errors, "/obstacles/2/polygon", "vertex 3 repeats vertex 0 [20, 0]"));
+  CHECK(hasPointer(errors, "/obstacles/3/polygon", "edge 0 [30, 0]-[34, 0] folds back onto edge 1"));
+  CHECK(hasPointer(errors, "/obstacles/5/polygon", "self-intersecting"));
+  // A concave (non-convex) simple polygon is fine.
+  for (const InputError& e : errors) CHECK(e.pointer != "/obstacles/4/polygon");
+}
+
 TEST_CASE("control_interval must be a whole multiple of dt") {
   parseOk(R"({"schema_version": 1, "dt": 0.1, "control_interval": 0.3})");
   parseOk(R"({"schema_version": 1, "dt": 0.025, "control_interval": 0.1})");

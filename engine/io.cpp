@@ -1,14 +1,19 @@
 #include "engine/io.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <openssl/evp.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <stdexcept>
 
 namespace arvo {
@@ -24,6 +29,42 @@ struct FileCloser {
 };
 
 }  // namespace
+
+bool isStaleTemporary(const std::string& name, long self_pid, double age_s) {
+  // .NAME.tmp.PID: hidden, a non-empty NAME, and only digits after the last ".tmp.".
+  const std::string::size_type at = name.rfind(".tmp.");
+  if (name.size() < 2 || name[0] != '.' || at == std::string::npos || at < 2) return false;
+  const std::string digits = name.substr(at + 5);
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos)
+    return false;
+  const long pid = std::stol(digits);
+  if (pid <= 0 || pid == self_pid) return false;
+  // A folder shared with other hosts (NFS under Slurm) can hold a live writer's file whose PID
+  // means nothing here: a writer touches its file as it writes, so only an untouched one counts.
+  if (age_s < kStaleTemporaryAgeS) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+std::size_t removeStaleTemporaries(const std::string& dir) {
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return 0;
+  const long self = static_cast<long>(::getpid());
+  const std::time_t now = std::time(nullptr);
+  std::size_t removed = 0;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.size() < 7 || name[0] != '.' || name.find(".tmp.") == std::string::npos) continue;
+    struct stat st {};
+    if (::fstatat(::dirfd(d), name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
+      continue;
+    const double age = std::difftime(now, st.st_mtime);
+    if (isStaleTemporary(name, self, age) && ::unlinkat(::dirfd(d), name.c_str(), 0) == 0)
+      ++removed;
+  }
+  ::closedir(d);
+  return removed;
+}
 
 void writeFileAtomic(const std::string& path, const std::string& data) {
   const std::string::size_type slash = path.find_last_of('/');
@@ -64,6 +105,14 @@ void writeFileAtomic(const std::string& path, const std::string& data) {
     const int err = errno;
     ::unlink(tmp.c_str());
     throw ioError("cannot write: rename of '" + tmp + "' failed onto", path, err);
+  }
+  // Leftovers of killed writers: looked for on this process's first write to each folder only
+  // (a frames folder gets thousands of writes).
+  {
+    static std::mutex mutex;
+    static std::set<std::string> cleaned;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (cleaned.insert(dir).second) removeStaleTemporaries(dir);
   }
   // Persist the directory entry too; failure here leaves a complete file, so it is not an error.
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

@@ -1,6 +1,11 @@
 #include <doctest/doctest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
@@ -107,4 +112,51 @@ TEST_CASE("readFile failures name the file") {
   CHECK(msg.find("No such file or directory") != std::string::npos);
   const std::string msg2 = messageOf([&] { (void)readFile(dir.path.string()); });
   CHECK(msg2.find(dir.path.string()) != std::string::npos);
+}
+
+namespace {
+
+/// A PID that belonged to a process that has exited (and been reaped).
+long deadPid() {
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return static_cast<long>(pid);
+}
+
+void touchFile(const fs::path& p, double age_s) {
+  std::ofstream(p) << "partial";
+  const auto when = fs::file_time_type::clock::now() -
+                    std::chrono::duration_cast<fs::file_time_type::duration>(
+                        std::chrono::duration<double>(age_s));
+  fs::last_write_time(p, when);
+}
+
+}  // namespace
+
+TEST_CASE("writeFileAtomic removes the temporaries of killed writers from its folder") {
+  TempDir dir;
+  const long dead = deadPid();
+  const std::string parent = std::to_string(::getppid());
+  const std::string stale = ".trajectories.csv.tmp." + std::to_string(dead);
+  touchFile(dir.path / stale, 120);                                  // dead writer, untouched
+  touchFile(dir.path / (".run.json.tmp." + std::to_string(dead)), 1);  // dead, but just written
+  touchFile(dir.path / (".metrics.json.tmp." + parent), 120);          // writer still running
+  touchFile(dir.path / ("notes.tmp." + std::to_string(dead)), 120);    // not hidden: not ours
+  touchFile(dir.path / ".x.tmp.12ab", 120);                            // not a PID
+  CHECK(isStaleTemporary(stale, ::getpid(), 120));
+  CHECK_FALSE(isStaleTemporary(stale, dead, 120));  // our own PID: a write in progress
+  CHECK_FALSE(isStaleTemporary(stale, ::getpid(), 1));
+  CHECK_FALSE(isStaleTemporary(".tmp." + std::to_string(dead), ::getpid(), 120));
+
+  writeFileAtomic((dir.path / "out.txt").string(), "x");
+  auto names = dir.entries();
+  std::sort(names.begin(), names.end());
+  CHECK(names == std::vector<std::string>{".metrics.json.tmp." + parent,
+                                          ".run.json.tmp." + std::to_string(dead), ".x.tmp.12ab",
+                                          "notes.tmp." + std::to_string(dead), "out.txt"});
+  CHECK(removeStaleTemporaries(dir.path.string()) == 0);
+  CHECK(removeStaleTemporaries((dir.path / "missing").string()) == 0);
 }

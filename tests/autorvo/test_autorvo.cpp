@@ -883,6 +883,7 @@ TEST_CASE("a car backing after a car that drives away stops short when that car 
     BoxedInCar box(true, 2.0);
     ParamSet params = box.world.params();
     REQUIRE_FALSE(params.set("autorvo.reverse_reaction_time", reaction));
+    REQUIRE_FALSE(params.set("autorvo.predict_braking", 0.0));  // the rule alone
     box.world.setParams(params);
     AgentDef leaver;
     leaver.type = "car";
@@ -1182,6 +1183,7 @@ TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of t
     for (int s = 0; s < 60; ++s) w.step();
     ParamSet off = w.params();  // constant controls only (predict_decel adds its own copies)
     REQUIRE_FALSE(off.set("autorvo.predict_decel", 0.0));
+    REQUIRE_FALSE(off.set("autorvo.predict_braking", 0.0));
     ParamSet on = off;
     REQUIRE_FALSE(on.set("autorvo.predict_braking", 1.0));
     Snapshot snap = w.snapshot();
@@ -1228,6 +1230,7 @@ TEST_CASE("predict_decel: braking vehicles add checks at the first level (soft) 
     std::unique_ptr<Method> methods[3];
     for (int m = 0; m < 3; ++m) {
       REQUIRE_FALSE(modes[m].set("autorvo.predict_decel", m));
+      REQUIRE_FALSE(modes[m].set("autorvo.predict_braking", 0.0));  // it supersedes predict_decel
       snaps[m] = w.snapshot();
       snaps[m].params = &modes[m];
       methods[m] = makeMethod("autorvo");
@@ -1352,6 +1355,7 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
     // ped_fan_follows_goal off, ends facing away from its target and stands (docs/autorvo-method.md,
     // "Liveness", limits).
     REQUIRE_FALSE(scene.params.set("autorvo.liveness", 0.0));
+    REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", 0.0));  // it gets them through too
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     double closest = std::numeric_limits<double>::infinity();
@@ -1432,6 +1436,9 @@ TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same in
     Scene scene = loadCase("soak-walkers-turn");
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
+    // The rule alone. With predict_braking (the default since 2026-12-24) the two come 4.2 mm
+    // into each other here even with the guard (below metrics.collision_depth; issue 21).
+    REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", 0.0));
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     double closest = std::numeric_limits<double>::infinity();

@@ -51,6 +51,13 @@ enum class SpeedupRule {
   Off,        ///< "off": no speed-up
 };
 
+/// The "autorvo.predict_decel" choice: how a neighbour vehicle braking now is predicted.
+enum class PredictDecel {
+  Off,   ///< "off": at constant controls (speed and steering held) only
+  Soft,  ///< "soft": also braking on at its present rate, required at the first filter level
+  Hard,  ///< "hard": the same, required at every level
+};
+
 /// The "autorvo.ped_fan_follows_goal" choice: when a standing walker's fan is cast about its
 /// target instead of its heading.
 enum class PedFanFollows {
@@ -109,7 +116,7 @@ struct AutoRvoParams {
   double ped_escape_speed = 0.1;
   /// A walker whose every moving sample fails the filter samples the whole circle, moving
   /// samples only (it steps back or aside; off: it stands within its +-ped_heading_span).
-  /// On since 2026-12-21 (with ped_turn_guard; docs/robustness.md).
+  /// On since 2026-12-21 (with ped_turn_guard and predict_decel; docs/robustness.md).
   bool ped_step_back = true;
   /// Stepping back, other walkers count as the discs their turns sweep (+0.10 m for the
   /// built-in walker): two walkers face to face may turn round in the same instant.
@@ -140,6 +147,9 @@ struct AutoRvoParams {
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
   bool predict_braking = true;  // on since 2026-12-24: safe at the preferred speeds (above)
+  /// The filter also checks each vehicle that is braking now going on braking at its present
+  /// rate until it stops (predict_braking, which checks every mover at full rate, supersedes it).
+  PredictDecel predict_decel = PredictDecel::Soft;
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
   /// rad: the same for a standing vehicle (|v| < 0.05 m/s), and for one driving forward on a

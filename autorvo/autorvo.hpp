@@ -99,9 +99,9 @@ struct AutoRvoParams {
   double pref_speed_factor = 0.5;///< v° = factor * v_max(phi°)
   /// An agent with a preferred speed (AgentDef::preferred_speed > 0) drives at it where v_max
   /// allows ("track": v° = min(preferred, v_max)); "cap": v° = min(factor x v_max, preferred).
-  /// "track" since 2026-12-24 (development seeds 1-2: 89.8 -> 92.7 % at goal with
-  /// predict_braking; docs/autorvo-method.md, "Liveness").
-  bool track_preferred_speed = true;
+  /// Opt-in (with predict_braking and liveness): development seeds 1-2, 89.8 -> 92.7 % at goal,
+  /// but the 10^6-step soak has a 1.4 cm contact with them (docs/autorvo-method.md, "Liveness").
+  bool track_preferred_speed = false;
   /// free_distance "arc": l for steering phi is the free length along phi's arc (vehicles);
   /// "heading": l along the current heading for every phi (the paper's literal wording).
   bool arc_free_distance = true;
@@ -150,7 +150,7 @@ struct AutoRvoParams {
   bool reverse_static = true;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
-  bool predict_braking = true;  // on since 2026-12-24: safe at the preferred speeds (above)
+  bool predict_braking = false;  // opt-in: see track_preferred_speed
   /// The filter also checks each vehicle that is braking now going on braking at its present
   /// rate until it stops (predict_braking, which checks every mover at full rate, supersedes it).
   PredictDecel predict_decel = PredictDecel::Soft;
@@ -165,7 +165,7 @@ struct AutoRvoParams {
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width
   // Liveness (beyond the paper; autorvo/liveness.hpp, docs/autorvo-method.md "Liveness").
   /// Stuck agents publish who is in their way; the lower-ranked of a stuck pair makes way.
-  bool liveness = true;
+  bool liveness = false;  // opt-in: see track_preferred_speed
   double stuck_time = 3.0;   ///< s without progress_step of route progress: stuck
   double yield_limit = 15.0; ///< s an agent makes way in all before it outranks the unyielded
   // Collision filter.

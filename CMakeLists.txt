@@ -16,6 +16,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# ccache when installed (a rebuild of the same sources, e.g. CI on a fresh clone, reuses objects).
+option(AUTORVO_CCACHE "Compile through ccache when it is installed" ON)
+find_program(AUTORVO_CCACHE_PROGRAM ccache)
+if(AUTORVO_CCACHE AND AUTORVO_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${AUTORVO_CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${AUTORVO_CCACHE_PROGRAM})
+endif()
+
 # Reproducible floating point: no fused multiply-add contraction, no fast-math.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-fast-math)
 

@@ -6,7 +6,8 @@ foreach(file ${GUI_TESTS})
   add_executable(test_gui_${unit} ${file})
   target_link_libraries(test_gui_${unit} PRIVATE arvo_test_main arvo_gui_model doctest::doctest)
   target_compile_definitions(test_gui_${unit} PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  doctest_discover_tests(test_gui_${unit} TEST_PREFIX "gui/${unit}/")
+  doctest_discover_tests(test_gui_${unit} TEST_PREFIX "gui/${unit}/" PROPERTIES LABELS unit)
+  set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS test_gui_${unit})
 endforeach()
 
 if(TARGET autorvo-gui)
@@ -20,8 +21,8 @@ if(TARGET autorvo-gui)
     # allocations, so no suppression can name them; ASan's other checks stay on. The editor
     # logic runs under LeakSanitizer in test_gui_editor_model.
     doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/"
-      PROPERTIES ENVIRONMENT "LSAN_OPTIONS=detect_leaks=0")
+      PROPERTIES LABELS gui-e2e ENVIRONMENT "LSAN_OPTIONS=detect_leaks=0")
   else()
-    doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/")
+    doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/" PROPERTIES LABELS gui-e2e)
   endif()
 endif()

@@ -10,7 +10,7 @@ if(TARGET arvo_render)
   target_link_libraries(test_cli PRIVATE PkgConfig::STB)
   target_compile_definitions(test_cli PRIVATE AUTORVO_HAVE_RENDERER=1)
 endif()
-doctest_discover_tests(test_cli TEST_PREFIX "cli/")
+doctest_discover_tests(test_cli TEST_PREFIX "cli/" PROPERTIES LABELS cli)
 
 # Every scene in scenes/ is a smoke test.
 file(GLOB SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.json)
@@ -20,6 +20,7 @@ foreach(scene ${SCENES})
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:autorvo> -DSCENE=${scene} -DMETHOD=direct
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/smoke/${stem}-direct
             -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
+  set_tests_properties(smoke/${stem}/direct PROPERTIES LABELS smoke)
   # Issue 3's done-when per scene (AutoRVO), and the baselines run on every scene. Label
   # "acceptance": the asan test preset leaves them out (minutes under the sanitizers).
   add_test(NAME acceptance/${stem}/autorvo
@@ -34,13 +35,16 @@ foreach(scene ${SCENES})
               -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke.cmake)
     set_tests_properties(acceptance/${stem}/${method} PROPERTIES LABELS acceptance)
   endforeach()
+  if(stem STREQUAL "dense-200")  # the longest scene: started early under ctest -j
+    set_tests_properties(acceptance/${stem}/autorvo acceptance/${stem}/cnd PROPERTIES COST 50)
+  endif()
 endforeach()
 
 # A small sweep through GNU parallel (skipped, exit 77, when `parallel` is not installed).
 add_test(NAME cli/sweep-through-gnu-parallel
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_parallel.sh $<TARGET_FILE:autorvo>
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
-set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES LABELS cli SKIP_RETURN_CODE 77)
 
 # The benchmark suite end to end on two generated families (label "suite"), then the same plan
 # through GNU parallel (skipped, exit 77, without `parallel`), which needs the first one's results.
@@ -58,3 +62,4 @@ set_tests_properties(suite/gnu-parallel PROPERTIES LABELS suite FIXTURES_REQUIRE
 add_test(NAME figures/script
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/figures --bin $<TARGET_FILE:autorvo> --only fig3,fig4,fig7
           --quick --check --threads 1 --out ${CMAKE_CURRENT_BINARY_DIR}/figures-script)
+set_tests_properties(figures/script PROPERTIES LABELS figures)

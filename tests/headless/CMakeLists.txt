@@ -46,6 +46,13 @@ add_test(NAME cli/sweep-through-gnu-parallel
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
 set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES LABELS cli SKIP_RETURN_CODE 77)
 
+# `run --video`: the MP4 decodes to the frames rendered (skipped, exit 77, without ffprobe or GL).
+add_test(NAME cli/video-decodes-to-the-frames-rendered
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/video_check.sh $<TARGET_FILE:autorvo>
+          ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/video-check)
+set_tests_properties(cli/video-decodes-to-the-frames-rendered PROPERTIES LABELS cli
+  SKIP_RETURN_CODE 77)
+
 # The benchmark suite end to end on two generated families (label "suite"), then the same plan
 # through GNU parallel (skipped, exit 77, without `parallel`), which needs the first one's results.
 add_test(NAME suite/smoke

@@ -11,6 +11,7 @@ add_custom_command(OUTPUT ${EMBED_OUT}
   COMMENT "Embedding agent-type assets" VERBATIM)
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)  # trajectories.csv.gz (engine/gzip.cpp)
 # Version and build type in one generated file, refreshed at every build (build_info.cmake
 # rewrites it only when the commit or the build type changes).
 set(BUILD_INFO_OUT ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
@@ -36,7 +37,7 @@ add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT} ${BUILD_INFO_OUT})
 target_include_directories(arvo_engine PUBLIC ${CMAKE_SOURCE_DIR})
 add_dependencies(arvo_engine arvo_build_info)
 target_link_libraries(arvo_engine PUBLIC box2d::box2d nlohmann_json::nlohmann_json
-  PRIVATE OpenSSL::Crypto Threads::Threads Eigen3::Eigen)
+  PRIVATE OpenSSL::Crypto Threads::Threads Eigen3::Eigen ZLIB::ZLIB)
 
 if(AUTORVO_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)

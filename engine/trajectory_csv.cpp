@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/gzip.hpp"
 #include "engine/io.hpp"
 #include "engine/scene.hpp"
 
@@ -235,6 +236,8 @@ std::vector<TrajectoryRow> loadTrajectoryCsv(const std::string& path) {
   std::string text;
   try {
     text = readFile(path);
+    // trajectories.csv.gz (run --compress): recognised by its magic bytes, whatever the name.
+    if (isGzip(text)) text = gunzip(text, path);
   } catch (const std::exception& e) {
     InputError err;
     err.file = path;

@@ -49,6 +49,7 @@ struct RunOptions {
   std::string out_dir;                ///< "" = out/<scene stem>-<method>
   int record_every = 1;               ///< write every K-th step to trajectories.csv
   bool write_trajectories = true;     ///< false: no trajectories.csv (the suite's rows, to save disk)
+  bool compress = false;              ///< trajectories.csv.gz (zlib) instead of trajectories.csv
   bool quiet = false;
 };
 

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run.out_dir, "output folder; default: out/<scene>-<method>");
   run_cmd->add_option("--record-every", run.record_every, "write every K-th step to trajectories.csv")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  run_cmd->add_flag("--compress", run.compress,
+                    "write trajectories.csv.gz (gzip) instead of trajectories.csv");
   run_cmd->add_flag("--quiet,-q", run.quiet, "print nothing but errors");
   cli::addFrameOptions(run_cmd, run.frames);
 

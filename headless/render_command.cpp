@@ -14,6 +14,7 @@
 #include "headless/cli.hpp"
 
 #ifdef AUTORVO_HAVE_RENDERER
+#include "engine/gzip.hpp"
 #include "engine/io.hpp"
 #include "engine/render/renderer.hpp"
 #include "engine/trajectory_csv.hpp"
@@ -48,7 +49,8 @@ namespace {
 int renderRun(const RenderCommands::Render& opt) {
   const fs::path run_dir = opt.run_dir;
   const fs::path run_json = run_dir / "run.json";
-  const fs::path csv_path = run_dir / "trajectories.csv";
+  // trajectories.csv, or trajectories.csv.gz of `run --compress`.
+  const fs::path csv_path = existingPlainOrGz((run_dir / "trajectories.csv").string());
   if (!opt.frames.enabled())
     throw UsageError("render needs --frames DIR and/or --video FILE");
   const FrameSettings settings = parseFrameOptions(opt.frames);

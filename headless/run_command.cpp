@@ -11,6 +11,7 @@
 #include "engine/build_info.hpp"
 #include "autorvo/registry.hpp"
 #include "engine/contact_check.hpp"
+#include "engine/gzip.hpp"
 #include "engine/io.hpp"
 #include "engine/metrics.hpp"
 #include "engine/trajectory_csv.hpp"
@@ -135,7 +136,14 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   };
 
   fs::create_directories(out_dir);
-  if (opt.write_trajectories) writeFileAtomic((fs::path(out_dir) / "trajectories.csv").string(), csv);
+  if (opt.write_trajectories) {
+    const fs::path plain = fs::path(out_dir) / "trajectories.csv";
+    const fs::path gz = fs::path(out_dir) / "trajectories.csv.gz";
+    writeFileAtomic((opt.compress ? gz : plain).string(), opt.compress ? gzipCompress(csv) : csv);
+    // Readers take the plain file when both exist: a previous run's other form must not remain.
+    std::error_code ec;
+    fs::remove(opt.compress ? plain : gz, ec);
+  }
   writeFileAtomic((fs::path(out_dir) / "run.json").string(), run.dump(2) + "\n");
   writeFileAtomic((fs::path(out_dir) / "metrics.json").string(), m.dump(2) + "\n");
 
@@ -163,7 +171,8 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
                 m.value("obstacle_collisions", nlohmann::json()).dump().c_str(),
                 m.value("kinematic_violations", nlohmann::json()).dump().c_str(),
                 m.value("min_separation_m", nlohmann::json()).dump().c_str());
-    std::printf("  outputs: %s/{trajectories.csv,run.json,metrics.json}\n", out_dir.c_str());
+    std::printf("  outputs: %s/{%s,run.json,metrics.json}\n", out_dir.c_str(),
+                opt.compress ? "trajectories.csv.gz" : "trajectories.csv");
   }
   if (frames) frames->finish(opt.quiet);
   if (!finite) {

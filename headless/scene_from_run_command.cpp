@@ -11,6 +11,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "engine/gzip.hpp"
 #include "engine/io.hpp"
 #include "engine/param_file.hpp"
 #include "engine/trajectory_csv.hpp"
@@ -42,7 +43,8 @@ double requireNumber(const nlohmann::json& run, const char* key, const std::stri
 int sceneFromRun(const SceneFromRunCommand& opt) {
   const fs::path run_dir = opt.run_dir;
   const std::string run_json = (run_dir / "run.json").string();
-  const std::string csv_path = (run_dir / "trajectories.csv").string();
+  // trajectories.csv, or trajectories.csv.gz of `run --compress`.
+  const std::string csv_path = existingPlainOrGz((run_dir / "trajectories.csv").string());
   if (!std::isfinite(opt.at) || opt.at < 0.0) throw UsageError("--at must be a time >= 0 (s)");
   if (opt.duration && !(*opt.duration > 0.0)) throw UsageError("--duration must be > 0 (s)");
 

@@ -20,6 +20,8 @@
 #include <stb_image.h>
 #endif
 
+#include "engine/gzip.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -332,5 +334,48 @@ TEST_CASE("render: --overlay fans,samples draws the AutoRVO inspection (fan spac
   CHECK(greenish > 200);
   // The simulation itself is untouched by the inspection.
   CHECK(readAll(out / "r0" / "trajectories.csv") == readAll(out / "r1" / "trajectories.csv"));
+  fs::remove_all(out);
+}
+
+TEST_CASE("run --compress: trajectories.csv.gz round-trips through render and scene-from-run") {
+  const fs::path out = freshDir("compress");
+  const std::string run = "run " + sceneFile("car-crossing-pedestrians.json") + " --steps 60 -q";
+  REQUIRE(autorvo(run + " --out " + (out / "plain").string()).rc == 0);
+  // Into a folder that holds a previous plain run: the stale trajectories.csv goes.
+  fs::copy(out / "plain", out / "gz");
+  const RenderCliResult r = autorvo(run + " --compress --out " + (out / "gz").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  CHECK_FALSE(fs::exists(out / "gz" / "trajectories.csv"));
+  const std::string plain = readAll(out / "plain" / "trajectories.csv");
+  const std::string gz = readAll(out / "gz" / "trajectories.csv.gz");
+  CHECK(arvo::isGzip(gz));
+  CHECK(gz.size() * 3 < plain.size());
+  CHECK(arvo::gunzip(gz, "trajectories.csv.gz") == plain);  // the same bytes, compressed
+
+  for (const char* d : {"plain", "gz"}) {
+    const RenderCliResult s = autorvo("scene-from-run " + (out / d).string() + " --at 1 --out " +
+                                      (out / (std::string(d) + "-scene.json")).string());
+    REQUIRE_MESSAGE(s.rc == 0, s.err);
+  }
+  // The same scene but for the run folder named in its description.
+  std::string from_plain = readAll(out / "plain-scene.json");
+  const std::string plain_dir = (out / "plain").string();
+  from_plain.replace(from_plain.find(plain_dir), plain_dir.size(), (out / "gz").string());
+  CHECK(from_plain == readAll(out / "gz-scene.json"));
+
+  if (noGlReason().empty()) {
+    const RenderCliResult rr = autorvo("render " + (out / "gz").string() + " -q --frames " +
+                                       (out / "frames").string() + " --frame-every 10 --size 160x120");
+    REQUIRE_MESSAGE(rr.rc == 0, rr.err);
+    CHECK(fs::exists(out / "frames" / "frame_000006.png"));
+    CHECK_FALSE(fs::exists(out / "frames" / "frame_000007.png"));
+  }
+  // A gzip file cut short is named in the error (exit 3), not read as a shorter run.
+  fs::resize_file(out / "gz" / "trajectories.csv.gz", gz.size() / 2);
+  const RenderCliResult cut = autorvo("scene-from-run " + (out / "gz").string() + " --at 1 --out " +
+                                      (out / "cut.json").string());
+  CHECK(cut.rc == 3);
+  CHECK(cut.err.find("trajectories.csv.gz") != std::string::npos);
+  CHECK(cut.err.find("truncated") != std::string::npos);
   fs::remove_all(out);
 }

@@ -17,6 +17,7 @@
 #include "engine/param_file.hpp"
 #include "headless/cli.hpp"
 #include "headless/evaluate_command.hpp"
+#include "headless/progress.hpp"
 
 namespace fs = std::filesystem;
 
@@ -70,6 +71,7 @@ struct Objective {
   EvalSettings settings;
   bool open_loop = false;
   bool quiet = false;
+  ProgressLine* progress = nullptr;  ///< windows of the evaluation under way (on a terminal)
   int evals = 0;
   double best = INFINITY;
   std::vector<double> best_x;
@@ -85,7 +87,11 @@ struct Objective {
   }
   double value(const ParamSet& p, std::vector<double>* per_window = nullptr) const {
     double sum = 0.0;
+    long done = 0;
     for (const auto& [idx, w] : train->windows) {
+      if (progress)
+        progress->draw("calibrate: evaluation " + std::to_string(evals + 1) + ", train window",
+                       done++, static_cast<long>(train->windows.size()));
       const WindowResult r = evaluateWindow(train->tracks[idx], w, {method}, p, settings);
       const MethodScore& m = r.methods.front();
       const double h = open_loop ? (m.has_open_loop ? m.open_loop_entropy : NAN)
@@ -93,6 +99,7 @@ struct Objective {
       if (per_window) per_window->push_back(h);
       sum += std::isfinite(h) ? h : 1e6;
     }
+    if (progress) progress->clear();
     return sum / static_cast<double>(train->windows.size());
   }
 };
@@ -128,9 +135,15 @@ nlopt_algorithm algorithmOf(const std::string& name) {
 }
 
 std::vector<WindowResult> evaluateSet(const WindowSet& set, const std::string& method,
-                                      const ParamSet& p, const EvalSettings& s) {
+                                      const ParamSet& p, const EvalSettings& s,
+                                      ProgressLine& progress, const std::string& what) {
   std::vector<WindowResult> out;
-  for (const auto& [idx, w] : set.windows) out.push_back(evaluateWindow(set.tracks[idx], w, {method}, p, s));
+  for (const auto& [idx, w] : set.windows) {
+    progress.draw("calibrate: report, " + what + " window", static_cast<long>(out.size()),
+                  static_cast<long>(set.windows.size()));
+    out.push_back(evaluateWindow(set.tracks[idx], w, {method}, p, s));
+  }
+  progress.clear();
   return out;
 }
 
@@ -230,6 +243,8 @@ int CalibrateCommands::dispatch() const {
   obj.base = base;
   obj.open_loop = open_loop;
   obj.quiet = opt.quiet;
+  ProgressLine progress(opt.quiet);
+  obj.progress = &progress;
   obj.settings.ensemble = opt.ensemble;
   obj.settings.iterations = opt.iterations;
   obj.settings.seed = opt.seed;
@@ -277,10 +292,10 @@ int CalibrateCommands::dispatch() const {
   rep.open_loop = true;
   rep.collisions = true;
   if (!opt.quiet) std::fprintf(stderr, "report: default and calibrated on train and test windows\n");
-  const auto train_def = evaluateSet(train, method, base, rep);
-  const auto train_cal = evaluateSet(train, method, calibrated, rep);
-  const auto test_def = evaluateSet(test, method, base, rep);
-  const auto test_cal = evaluateSet(test, method, calibrated, rep);
+  const auto train_def = evaluateSet(train, method, base, rep, progress, "default, train");
+  const auto train_cal = evaluateSet(train, method, calibrated, rep, progress, "calibrated, train");
+  const auto test_def = evaluateSet(test, method, base, rep, progress, "default, test");
+  const auto test_cal = evaluateSet(test, method, calibrated, rep, progress, "calibrated, test");
 
   std::ostringstream md;
   md << "## Calibration of " << method << "\n\n"

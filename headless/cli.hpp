@@ -51,6 +51,7 @@ struct RunOptions {
   bool write_trajectories = true;     ///< false: no trajectories.csv (the suite's rows, to save disk)
   bool compress = false;              ///< trajectories.csv.gz (zlib) instead of trajectories.csv
   bool quiet = false;
+  bool progress = false;              ///< the step line on a terminal even when quiet (sweep/suite rows)
 };
 
 /// Loads the scene and applies --method/--seed/--set/--duration. Throws InputErrors (exit 3) or

@@ -20,6 +20,7 @@
 #include "engine/metrics.hpp"
 #include "engine/param_file.hpp"
 #include "headless/cli.hpp"
+#include "headless/progress.hpp"
 
 namespace fs = std::filesystem;
 
@@ -512,9 +513,15 @@ int evaluateRun(const EvaluateCommands::Options& opt, const std::string& command
     windows.push_back(parseWindowSpec(opt.windows, loaded.back(), opt.frames, "--windows"));
   }
   std::vector<WindowResult> results;
+  long total = 0;
+  for (const auto& ws : windows) total += static_cast<long>(ws.size());
+  ProgressLine progress(opt.quiet && !opt.progress);
   for (std::size_t i = 0; i < loaded.size(); ++i)
     for (const WindowRef& w : windows[i]) {
+      progress.draw("evaluate: " + loaded[i].scenario() + " " + windowLabel(w) + ", window",
+                    static_cast<long>(results.size()), total);
       results.push_back(evaluateWindow(loaded[i], w, methods, params, s));
+      progress.clear();
       if (!opt.quiet) {
         const WindowResult& r = results.back();
         std::fprintf(stderr, "%s %s: %d agents", r.scenario.c_str(), windowLabel(w).c_str(), r.agents);
@@ -525,6 +532,8 @@ int evaluateRun(const EvaluateCommands::Options& opt, const std::string& command
         std::fprintf(stderr, "\n");
       }
     }
+  progress.draw("evaluate: windows", total, total);
+  progress.finish();
   const std::string md = evaluationMarkdown(results, methods, s, "Evaluation");
   if (!opt.out.empty()) {
     fs::create_directories(opt.out);

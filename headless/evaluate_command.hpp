@@ -143,6 +143,7 @@ struct EvaluateCommands {
     int goal_after = 100;
     bool no_entropy = false;
     bool quiet = false;
+    bool progress = false;  ///< the progress line on a terminal even when quiet (sweep rows)
   } opt;
   std::string command_line;
   CLI::App* cmd = nullptr;

@@ -83,7 +83,7 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
     frames->onStep(world, 0, true);
   }
 
-  const bool progress = !opt.quiet && isatty(STDERR_FILENO);
+  const bool progress = (!opt.quiet || opt.progress) && isatty(STDERR_FILENO);
   const auto wall0 = std::chrono::steady_clock::now();
   bool finite = true;
   for (std::int64_t k = 1; k <= steps; ++k) {

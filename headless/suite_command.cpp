@@ -421,6 +421,7 @@ int suiteRow(const SuiteCommands::Row& o, const std::string& command_line) {
     ro.out_dir = dir.string();
     ro.write_trajectories = keep;
     ro.quiet = true;
+    ro.progress = !o.quiet;  // `suite run` starts its rows with --quiet: its own line only
     const double cpu0 = processCpuSeconds();
     rc = runCommand(ro, command_line);
     row["cpu_s"] = processCpuSeconds() - cpu0;

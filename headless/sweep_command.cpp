@@ -201,6 +201,7 @@ int runRow(const SweepCommands::Run& o, const std::string& command_line) {
     ro.scene.threads = std::max(1, o.threads);
     ro.out_dir = o.out;
     ro.quiet = true;
+    ro.progress = !o.quiet;
     rc = runCommand(ro, command_line);
   } else if (r[1] == "evaluate") {
     EvaluateCommands::Options eo;
@@ -215,6 +216,7 @@ int runRow(const SweepCommands::Run& o, const std::string& command_line) {
     eo.threads = std::max(1, o.threads);
     eo.out = o.out;
     eo.quiet = true;
+    eo.progress = !o.quiet;
     rc = evaluateRun(eo, command_line);
   } else {
     throw InputErrors({err(o.jobs, "", "row " + r[0] + ": unknown command '" + r[1] + "'")});

@@ -216,3 +216,72 @@ TEST_CASE("calibrate: improves the train objective and writes a parameter file r
                          "--steps 2 --quiet --params " + (d / "cal.json").string() + " --out " + (d / "run").string());
   CHECK_MESSAGE(run.rc == 0, run.err);
 }
+
+namespace {
+
+/// Runs the CLI with stdout and stderr on a pseudo-terminal (util-linux `script`); returns what
+/// the terminal showed, or nullopt-like "" with ok = false when `script` is missing.
+struct TtyResult {
+  bool ok = false;
+  int rc = -1;
+  std::string screen;
+};
+TtyResult cliOnTty(const std::string& args) {
+  TtyResult t;
+  if (std::system("command -v script >/dev/null 2>&1") != 0) return t;
+  static int n = 0;
+  const fs::path d = scratch("tty" + std::to_string(n++));
+  const std::string inner = std::string(AUTORVO_CLI) + " " + args;
+  const std::string cmd = "script -q -e -c '" + inner + "' " + (d / "screen").string() +
+                          " </dev/null >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  t.ok = true;
+  t.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  t.screen = readText(d / "screen");
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("progress: evaluate, calibrate and sweep run draw a line on a terminal only, not with --quiet") {
+  if (!haveData()) return;
+  const std::string t = citrTracks();
+  const std::string eval = "evaluate " + t + " --windows auto:3:8 --method orca --no-entropy --threads 1";
+  const TtyResult tty = cliOnTty(eval);
+  if (!tty.ok) {
+    MESSAGE("skipped: util-linux `script` is not installed");
+    return;
+  }
+  REQUIRE_MESSAGE(tty.rc == 0, tty.screen);
+  CHECK(tty.screen.find("evaluate: ") != std::string::npos);
+  CHECK(tty.screen.find(", window 1/3") != std::string::npos);
+  CHECK(tty.screen.find("\r\033[K") != std::string::npos);  // redrawn in place
+  const Result piped = cli(eval);  // stderr to a file: the per-window lines, no progress line
+  REQUIRE_MESSAGE(piped.rc == 0, piped.err);
+  CHECK(piped.err.find(", window 1/3") == std::string::npos);
+  CHECK(piped.err.find('\r') == std::string::npos);
+  const TtyResult quiet = cliOnTty(eval + " --quiet");
+  REQUIRE(quiet.rc == 0);
+  CHECK(quiet.screen.find(", window 1/3") == std::string::npos);
+
+  const fs::path d = scratch("progress");
+  const TtyResult cal = cliOnTty("calibrate --train " + t + "@150:10 --test " + t + "@250:10 " +
+                                 "--objective open-loop --keys autorvo.a --max-evals 2 --ensemble 3 "
+                                 "--iterations 1 --threads 1 --out " + (d / "cal").string());
+  REQUIRE_MESSAGE(cal.rc == 0, cal.screen);
+  CHECK(cal.screen.find("calibrate: evaluation 1, train window 0/1") != std::string::npos);
+  CHECK(cal.screen.find("calibrate: report, calibrated, test window 0/1") != std::string::npos);
+
+  std::ofstream(d / "grid.json") << R"({"command": "run", "scene": ")" AUTORVO_SOURCE_DIR
+                                    R"(/scenes/head-on.json", "method": "direct", "duration": 2,
+                                    "seeds": [1], "grid": {"direct.speed_factor": [0.5]}})";
+  REQUIRE(cli("sweep plan " + (d / "grid.json").string() + " --out " + (d / "jobs.csv").string() +
+              " -q").rc == 0);
+  const std::string row = "sweep run " + (d / "jobs.csv").string() + " --row 0 --out " +
+                          (d / "row").string();
+  const TtyResult sw = cliOnTty(row);
+  REQUIRE_MESSAGE(sw.rc == 0, sw.screen);
+  CHECK(sw.screen.find("step 60/60") != std::string::npos);  // the run's own progress line
+  const TtyResult swq = cliOnTty(row + " -q");
+  CHECK(swq.screen.find("step ") == std::string::npos);
+}

@@ -16,6 +16,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# ld.gold (binutils) links the large debug-info binaries about twice as fast as ld.bfd here
+# (autorvo: 2.1 s instead of 4.6 s); CI links every binary of two presets.
+option(AUTORVO_GOLD "Link with ld.gold when the compiler accepts -fuse-ld=gold" ON)
+if(AUTORVO_GOLD AND NOT AUTORVO_BUILD_FUZZERS)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=gold" AUTORVO_HAVE_GOLD)
+  if(AUTORVO_HAVE_GOLD)
+    add_link_options(-fuse-ld=gold)
+  endif()
+endif()
+
 # ccache when installed (a rebuild of the same sources, e.g. CI on a fresh clone, reuses objects).
 option(AUTORVO_CCACHE "Compile through ccache when it is installed" ON)
 find_program(AUTORVO_CCACHE_PROGRAM ccache)

@@ -4,27 +4,44 @@ include(doctest)
 add_library(arvo_test_main OBJECT main.cpp)
 target_link_libraries(arvo_test_main PUBLIC doctest::doctest)
 
-# tests/engine mirrors engine/, tests/autorvo mirrors autorvo/: one executable per test file
-# (tests/engine/test_geometry.cpp -> test_engine_geometry), one CTest entry per TEST_CASE.
-# Every CTest entry has one label: unit, hardening, soak, cli, smoke, acceptance, suite, figures
-# or gui-e2e. The asan test preset runs unit and hardening; the default preset runs them all.
-foreach(dir engine autorvo)
-  file(GLOB TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
-  foreach(file ${TEST_FILES})
+# One test executable per folder (fewer links: CI builds two presets), one CTest entry per
+# TEST_CASE named <folder>/<unit>/<case> for tests/<folder>/test_<unit>.cpp (discover_per_file.cmake).
+# UNITS_COST: "unit=cost" pairs; long tests start first under ctest -j when there are no timings
+# yet (a clean build). Every CTest entry has one label: unit, hardening, soak, cli, smoke,
+# acceptance, suite, figures or gui-e2e. The asan test preset runs unit and hardening; the default
+# preset runs them all.
+function(arvo_unit_test_executable target prefix)
+  cmake_parse_arguments(ARG "" "" "FILES;LIBS;COSTS" ${ARGN})
+  add_executable(${target} ${ARG_FILES})
+  target_link_libraries(${target} PRIVATE arvo_test_main ${ARG_LIBS} doctest::doctest)
+  target_compile_definitions(${target} PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  set(units "")
+  foreach(file ${ARG_FILES})
     get_filename_component(stem ${file} NAME_WE)
     string(REGEX REPLACE "^test_" "" unit ${stem})
-    set(target test_${dir}_${unit})
-    add_executable(${target} ${file})
-    target_link_libraries(${target} PRIVATE arvo_test_main arvo_methods arvo_engine doctest::doctest)
-    target_compile_definitions(${target} PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-    # Long tests first under ctest -j when there are no timings yet (a clean build).
-    set(cost 0)
-    if(unit STREQUAL "scene_generator")
-      set(cost 100)
-    endif()
-    doctest_discover_tests(${target} TEST_PREFIX "${dir}/${unit}/" PROPERTIES LABELS unit COST ${cost})
-    set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS ${target})
+    list(APPEND units ${unit})
   endforeach()
+  string(REPLACE ";" "|" units "${units}")
+  string(REPLACE ";" "|" costs "${ARG_COSTS}")
+  set(ctest_file "${CMAKE_CURRENT_BINARY_DIR}/${target}_tests.cmake")
+  add_custom_command(TARGET ${target} POST_BUILD
+    BYPRODUCTS "${ctest_file}"
+    COMMAND "${CMAKE_COMMAND}" -D "EXE=$<TARGET_FILE:${target}>" -D "PREFIX=${prefix}"
+            -D "UNITS=${units}" -D "LABEL=unit" -D "COSTS=${costs}"
+            -D "WORKING_DIR=${CMAKE_CURRENT_BINARY_DIR}" -D "CTEST_FILE=${ctest_file}"
+            -P "${CMAKE_SOURCE_DIR}/tests/discover_per_file.cmake"
+    VERBATIM)
+  set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${target}_include.cmake")
+  file(WRITE "${include_file}"
+    "if(EXISTS \"${ctest_file}\")\n  include(\"${ctest_file}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${include_file}")
+  set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS ${target})
+endfunction()
+
+foreach(dir engine autorvo)
+  file(GLOB TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  arvo_unit_test_executable(test_${dir} ${dir} FILES ${TEST_FILES}
+    LIBS arvo_methods arvo_engine COSTS scene_generator=100)
 endforeach()
 
 if(AUTORVO_BUILD_HEADLESS)

@@ -710,7 +710,7 @@ TEST_CASE("entropy adapter: goals by the paper's rule and unknown types") {
 
 // The speed figure of docs/entropy.md. By default this only checks that the 60-agent benchmark
 // window builds and runs through a reduced configuration; the timed runs need
-//   AUTORVO_ENTROPY_BENCH=1 build/bin/test_engine_entropy -tc='*benchmark*'
+//   AUTORVO_ENTROPY_BENCH=1 build/bin/test_engine -sf='*test_entropy.cpp' -tc='*benchmark*'
 // AUTORVO_ENTROPY_BENCH_ITERATIONS sets the EM iterations for the simulator runs (default 15),
 // AUTORVO_ENTROPY_BENCH_THREADS their worker threads (default 2). Timing is printed, never asserted.
 TEST_CASE("entropy benchmark: 60 agents, 50 frames, m = 100, 15 EM iterations") {

@@ -646,7 +646,7 @@ TEST_CASE("docs/scene.schema.json is the generated schema") {
   const bool up_to_date = committed == schema;
   CHECK_MESSAGE(up_to_date,
                 path << " is out of date with the field lists / parameter table. Refresh it with:\n"
-                     << "  AUTORVO_UPDATE_SCHEMA=1 <build>/bin/test_engine_scene "
+                     << "  AUTORVO_UPDATE_SCHEMA=1 <build>/bin/test_engine "
                         "-tc=\"docs/scene.schema.json is the generated schema\"");
   // Spot checks that the schema carries the table's ranges.
   CHECK(schema.find("\"metrics.collision_depth\"") != std::string::npos);

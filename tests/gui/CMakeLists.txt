@@ -1,14 +1,6 @@
 file(GLOB GUI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(FILTER GUI_TESTS EXCLUDE REGEX "/test_gui_e2e\\.cpp$")
-foreach(file ${GUI_TESTS})
-  get_filename_component(stem ${file} NAME_WE)
-  string(REGEX REPLACE "^test_" "" unit ${stem})
-  add_executable(test_gui_${unit} ${file})
-  target_link_libraries(test_gui_${unit} PRIVATE arvo_test_main arvo_gui_model doctest::doctest)
-  target_compile_definitions(test_gui_${unit} PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  doctest_discover_tests(test_gui_${unit} TEST_PREFIX "gui/${unit}/" PROPERTIES LABELS unit)
-  set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS test_gui_${unit})
-endforeach()
+arvo_unit_test_executable(test_gui gui FILES ${GUI_TESTS} LIBS arvo_gui_model)
 
 if(TARGET autorvo-gui)
   add_executable(test_gui_e2e ${CMAKE_CURRENT_SOURCE_DIR}/test_gui_e2e.cpp)
@@ -19,7 +11,7 @@ if(TARGET autorvo-gui)
   if(AUTORVO_SANITIZE)
     # The GL driver (swrast_dri.so) is dlclose'd before LeakSanitizer symbolises its exit-time
     # allocations, so no suppression can name them; ASan's other checks stay on. The editor
-    # logic runs under LeakSanitizer in test_gui_editor_model.
+    # logic runs under LeakSanitizer in test_gui (tests/gui/test_editor_model.cpp).
     doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/"
       PROPERTIES LABELS gui-e2e ENVIRONMENT "LSAN_OPTIONS=detect_leaks=0")
   else()

@@ -323,7 +323,14 @@ TEST_CASE("entropy: known noise is recovered within 1 nat (10 agents, K = 100, l
 // 5. -------------------------------------------------------------------------------------------
 TEST_CASE("entropy: the true model scores below the damped model on 5 seeds") {
   const double sp = 0.01, sv = 0.1, sz = 0.02;
-  for (std::uint64_t seed : {21u, 22u, 23u, 24u, 25u}) {
+  // Under AddressSanitizer (the asan preset, CI) the first 2 seeds: the 5 took 194 s there, the
+  // longest unit test; the default preset still checks all 5.
+#if defined(__SANITIZE_ADDRESS__)
+  const std::vector<std::uint64_t> seeds = {21u, 22u};
+#else
+  const std::vector<std::uint64_t> seeds = {21u, 22u, 23u, 24u, 25u};
+#endif
+  for (std::uint64_t seed : seeds) {
     const auto rows = linearTracks(5, 51, sp, sv, sz, seed, 4.0);
     const TrackWindow w = makeTrackWindow(rows, 100, 51);
     EntropyOptions o = toyOptions(sz);

@@ -1436,7 +1436,7 @@ TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same in
     Scene scene = loadCase("soak-walkers-turn");
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
-    // The rule alone. With predict_braking (the default since 2026-12-24) the two come 4.2 mm
+    // The rule alone. With predict_braking on (opt-in since 2026-12-24) the two come 4.2 mm
     // into each other here even with the guard (below metrics.collision_depth; issue 21).
     REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", 0.0));
     World w = makeWorld(scene, 1);

@@ -9,6 +9,7 @@
 
 #include "autorvo/autorvo_steps.hpp"
 #include "autorvo/inspection.hpp"
+#include "autorvo/safety_shield.hpp"
 
 namespace arvo {
 
@@ -395,6 +396,10 @@ class AutoRvoMethod final : public Method {
   std::string name() const override { return "autorvo"; }
   void prepare(const Snapshot& snap) override { prepared_.update(snap); }
   Decision decide(const Snapshot& snap, std::size_t i, Inspection* ins) const override;
+  // The safety shield: not a parameter, so no setting can switch it off.
+  void resolve(const Snapshot& snap, std::vector<Decision>& decisions) override {
+    autorvo::shieldDecisions(snap, prepared_.templates, prepared_.obstacle_fast, decisions);
+  }
 
  private:
   autorvo::Prepared prepared_;

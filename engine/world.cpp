@@ -177,8 +177,11 @@ void World::decideAll() {
     work(0);
     for (auto& th : pool) th.join();
   }
-  double total = 0.0;
+  const auto r0 = std::chrono::steady_clock::now();
+  method_->resolve(snap, decisions_);
+  double total = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count();
   for (double m : micros) total += m;
+  for (const Decision& d : decisions_) safety_brakes_ += d.safety_brake ? 1 : 0;
   last_decide_us_ = total / static_cast<double>(agents_.size());
 }
 

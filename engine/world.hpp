@@ -105,6 +105,9 @@ struct Decision {
   HolonomicCommand command;
   Behaviour behaviour = Behaviour::None;
   AgentMemory memory;          ///< stored on the agent for the next control step
+  /// The method's own choice was replaced by braking in Method::resolve (AutoRVO's safety
+  /// shield, docs/autorvo-method.md "The safety guarantee").
+  bool safety_brake = false;
 };
 
 /// Read-only view of the world at the start of a control step. Methods see only this.
@@ -137,6 +140,13 @@ class Method {
   virtual void prepare(const Snapshot& snap) { (void)snap; }
   virtual Decision decide(const Snapshot& snap, std::size_t agent_index,
                           Inspection* inspect) const = 0;
+  /// Called once per control step after every decide(), single-threaded, with all decisions
+  /// (indexed like snap.agents): a method may revise them jointly here (AutoRVO's safety
+  /// shield). Must depend only on its arguments.
+  virtual void resolve(const Snapshot& snap, std::vector<Decision>& decisions) {
+    (void)snap;
+    (void)decisions;
+  }
 };
 
 /// Factory registry of methods by name.
@@ -202,7 +212,10 @@ class World {
   /// FNV-1a hash of all agents' ids and state bits (determinism tests).
   std::uint64_t stateHash() const;
   /// Wall time of the last decide phase divided by the agents that decided (us); 0 if none.
+  /// The joint resolve phase (Method::resolve) is included, shared out over the agents.
   double lastMeanDecisionMicros() const { return last_decide_us_; }
+  /// Decisions the method's resolve phase replaced by braking since the world was made.
+  std::uint64_t safetyBrakes() const { return safety_brakes_; }
 
  private:
   void refreshShapes();
@@ -221,6 +234,7 @@ class World {
   AgentId next_id_ = 0;
   int steps_per_control_ = 3;
   double last_decide_us_ = 0.0;
+  std::uint64_t safety_brakes_ = 0;
 };
 
 }  // namespace arvo

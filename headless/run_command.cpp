@@ -115,6 +115,8 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
 
   nlohmann::json m = metrics.result();
   m["wall_s"] = wall_s;
+  // Decisions the method's safety shield replaced by braking (AutoRVO; 0 for the baselines).
+  m["safety_brakes"] = world.safetyBrakes();
 
   nlohmann::json run{
       {"seed", scene.seed},
@@ -166,11 +168,12 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
                 scene_agents, at_goal_present, removed, present - at_goal_present,
                 m.value("reached_goal_ever", nlohmann::json()).dump().c_str(), scene_agents);
     std::printf("  collision_pairs %s  obstacle_collisions %s  "
-                "kinematic_violations %s  min_separation_m %s\n",
+                "kinematic_violations %s  min_separation_m %s  safety_brakes %llu\n",
                 m.value("collision_pairs", nlohmann::json()).dump().c_str(),
                 m.value("obstacle_collisions", nlohmann::json()).dump().c_str(),
                 m.value("kinematic_violations", nlohmann::json()).dump().c_str(),
-                m.value("min_separation_m", nlohmann::json()).dump().c_str());
+                m.value("min_separation_m", nlohmann::json()).dump().c_str(),
+                static_cast<unsigned long long>(world.safetyBrakes()));
     std::printf("  outputs: %s/{%s,run.json,metrics.json}\n", out_dir.c_str(),
                 opt.compress ? "trajectories.csv.gz" : "trajectories.csv");
   }

@@ -1426,31 +1426,31 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
   }
 }
 
-TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same instant stay apart") {
+TEST_CASE("safety shield: two walkers stepping back face to face in the same instant stay apart") {
   // docs/cases/soak-walkers-turn.json (76 agents cut from the soak scene): walkers 7 and 57 both
   // step back at t = 1.73 s. Each checks its own turned shape against the other's shape as it
-  // stands; without the guard the two turned shapes overlap by 3.3 cm.
+  // stands; before the safety shield the two turned shapes overlapped by 3.3 cm without
+  // ped_turn_guard. The shield checks every pair's joint outcome, so neither the guard nor
+  // predict_braking is needed for it.
   registerAll();
-  for (const bool guard : {false, true}) {
-    CAPTURE(guard);
-    Scene scene = loadCase("soak-walkers-turn");
-    REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
-    REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
-    // The rule alone. With predict_braking on (opt-in since 2026-12-24) the two come 4.2 mm
-    // into each other here even with the guard (below metrics.collision_depth; issue 21).
-    REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", 0.0));
-    World w = makeWorld(scene, 1);
-    w.setMethod(makeMethod("autorvo"));
-    double closest = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 30 * 3; ++k) {
-      w.step();
-      closest = std::min(closest, minPairSeparation(w));
-    }
-    if (guard)
+  for (const bool guard : {false, true})
+    for (const bool braking : {false, true}) {
+      CAPTURE(guard);
+      CAPTURE(braking);
+      Scene scene = loadCase("soak-walkers-turn");
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
+      REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", braking ? 1.0 : 0.0));
+      World w = makeWorld(scene, 1);
+      w.setMethod(makeMethod("autorvo"));
+      double closest = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 30 * 3; ++k) {
+        w.step();
+        closest = std::min(closest, minPairSeparation(w));
+      }
       CHECK(closest > 0.0);
-    else
-      CHECK(closest < -0.02);  // the contact the guard removes
-  }
+      if (!guard) CHECK(w.safetyBrakes() > 0);  // the shield, not luck, kept them apart
+    }
 }
 
 TEST_CASE("ped_fan_follows_goal: a walker facing away from its gap along a wall turns to it") {

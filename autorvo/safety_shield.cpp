@@ -73,11 +73,20 @@ struct Scratch {
   PreparedShape a, b;
 };
 
+// Overlaps as minus the penetration depth (the prepared kernels only say "<= 0"): a pair that
+// already overlaps is compared by how deep it goes.
+struct Depth {
+  const CtmatShape* a = nullptr;  // set: overlaps are measured by depth
+  const CtmatShape* b = nullptr;
+};
+
 // Smallest separation of two tracks over the world steps 1.. (now is given), as far as it is
 // at or below `need`; returns some value > need otherwise. Stops early below `stop`.
 double trackSeparation(Scratch& S, const Track& ta, const PreparedShape& body_a, const Track& tb,
-                       const PreparedShape& body_b, double need, double stop) {
-  const std::size_t n = std::max(ta.steps(), tb.steps());
+                       const PreparedShape& body_b, double need, double stop,
+                       Depth depth = {}) {
+  // Two agents at rest still have the step after this one (their poses now).
+  const std::size_t n = std::max<std::size_t>({1, ta.steps(), tb.steps()});
   const double radii = body_a.bound.r + body_b.bound.r;
   double best = kInfinity;
   for (std::size_t k = 1; k <= n; ++k) {
@@ -90,7 +99,11 @@ double trackSeparation(Scratch& S, const Track& ta, const PreparedShape& body_a,
     }
     placePrepared(body_a, ta.poses[ka], S.a);
     placePrepared(body_b, tb.poses[kb], S.b);
-    best = std::min(best, preparedShapeSeparation(S.a, S.b, need));
+    double sep = preparedShapeSeparation(S.a, S.b, need);
+    if (sep <= 0.0 && depth.a != nullptr)
+      sep = -shapePenetrationDepth(placeShape(*depth.a, ta.poses[ka]),
+                                   placeShape(*depth.b, tb.poses[kb]));
+    best = std::min(best, sep);
     if (best < stop) return best;
   }
   return best;
@@ -98,17 +111,21 @@ double trackSeparation(Scratch& S, const Track& ta, const PreparedShape& body_a,
 
 double obstacleSeparation(Scratch& S, const Track& t, const PreparedShape& body,
                           const PreparedShape& edges, const Polygon& poly, double need,
-                          double stop) {
+                          double stop, const CtmatShape* depth = nullptr) {
   double best = kInfinity;
-  for (std::size_t k = 1; k <= t.steps(); ++k) {
-    const Vec2 dc = t.centres[k] - edges.bound.c;
+  for (std::size_t k = 1; k <= std::max<std::size_t>(1, t.steps()); ++k) {
+    const std::size_t kt = t.at(k);
+    const Vec2 dc = t.centres[kt] - edges.bound.c;
     const double lim = need + body.bound.r + edges.bound.r;
     if (lim < 0.0 || dot(dc, dc) > lim * lim) {
       best = std::min(best, need + 1.0);
       continue;
     }
-    placePrepared(body, t.poses[k], S.a);
-    best = std::min(best, preparedPolygonSeparation(S.a, edges, poly, need));
+    placePrepared(body, t.poses[kt], S.a);
+    double sep = preparedPolygonSeparation(S.a, edges, poly, need);
+    if (sep <= 0.0 && depth != nullptr)
+      sep = std::min(0.0, shapePolygonSignedDistance(placeShape(*depth, t.poses[kt]), poly));
+    best = std::min(best, sep);
     if (best < stop) return best;
   }
   return best;
@@ -200,10 +217,12 @@ ShieldStats shieldDecisions(const Snapshot& snap, const std::vector<PreparedShap
           mine.lo.y - slack > edges.bound.c.y + edges.bound.r)
         continue;
       if (obstacleSeparation(S, mine, body, edges, obstacles[o], slack, slack) >= slack) continue;
-      const double base = obstacleSeparation(S, S.now[i], body, edges, obstacles[o], slack, -kInfinity);
+      const CtmatShape* shape = &snap.typeOf(a).shape;
+      const double base =
+          obstacleSeparation(S, S.now[i], body, edges, obstacles[o], slack, -kInfinity, shape);
       if (base < slack) outside = true;
       const double need = std::min(slack, base);
-      ok = obstacleSeparation(S, mine, body, edges, obstacles[o], need, need) >= need;
+      ok = obstacleSeparation(S, mine, body, edges, obstacles[o], need, need, shape) >= need;
     }
     // Agents: a lower index has settled (its final backup is known), a higher one may still
     // brake, so this choice must clear its backup from now; it checks against this one later.
@@ -215,11 +234,12 @@ ShieldStats shieldDecisions(const Snapshot& snap, const std::vector<PreparedShap
       if (trackSeparation(S, mine, body, theirs, other, slack, slack) >= slack) continue;
       // Closer than the guarantee's clearance: allowed only where braking, both of them, would
       // come as close (a pair already outside the guarantee may not get worse than braking).
+      const Depth depth{&snap.typeOf(a).shape, &snap.typeOf(agents[j]).shape};
       const double base =
-          trackSeparation(S, S.now[i], body, S.now[j], other, slack, -kInfinity);
+          trackSeparation(S, S.now[i], body, S.now[j], other, slack, -kInfinity, depth);
       if (base < slack) outside = true;
       const double need = std::min(slack, base);
-      ok = trackSeparation(S, mine, body, theirs, other, need, need) >= need;
+      ok = trackSeparation(S, mine, body, theirs, other, need, need, depth) >= need;
     }
     if (outside) ++stats.outside;
     if (ok) continue;

@@ -157,14 +157,6 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "reverse gear's rate (the backward v_max2; 0 disables)"),
       realSpec("autorvo.reverse_stop_margin", p.reverse_stop_margin, 0, 2, "m",
                "the backward speed limit stops this short of the nearest body behind"),
-      boolSpec("autorvo.reverse_yield", p.reverse_yield,
-               "of two reversible vehicles stopped nose to nose only the higher id starts backing "
-               "out; of two backing, the lower id stops (beyond the paper)"),
-      realSpec("autorvo.yield_range", p.yield_range, 0, 10, "m",
-               "a stopped or backing vehicle facing this one in its path within this separation "
-               "is its head-on opponent"),
-      realSpec("autorvo.yield_patience", p.yield_patience, 0, 60, "s",
-               "the lower id waits at most this long for its opponent to back out first"),
       choiceSpec("autorvo.predict_decel", static_cast<int>(p.predict_decel), kPredictDecel,
                  "a vehicle braking now is also checked braking on at its present rate until it "
                  "stops: off (constant controls only), soft (at the first filter level only), "
@@ -296,9 +288,6 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.orbit_breaker = getBool("autorvo.orbit_breaker", p.orbit_breaker);
   p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
   p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
-  p.reverse_yield = getBool("autorvo.reverse_yield", p.reverse_yield);
-  p.yield_range = get("autorvo.yield_range", p.yield_range);
-  p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
   p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
   p.contact_escape = getBool("autorvo.contact_escape", p.contact_escape);
   p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
@@ -350,7 +339,6 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.ped_step_back = false;
   p.ped_turn_guard = false;
   p.reverse = false;
-  p.reverse_yield = false;
   p.stand_unwind = false;
   p.contact_escape = false;
   p.reverse_unwind = false;

@@ -131,10 +131,6 @@ struct AutoRvoParams {
   /// behind after this long; the backward counterpart of v_max2 (0 disables)
   double reverse_reaction_time = 0.25;
   double reverse_stop_margin = 0.1;   ///< m: the reverse limit stops this short of a body
-  // Head-on standoffs (beyond the paper; AgentMemory::held carries the time waited).
-  bool reverse_yield = true;        ///< of two vehicles nose to nose only the higher id backs first
-  double yield_range = 1.5;         ///< m: a facing vehicle this close (separation) is an opponent
-  double yield_patience = 1.5;      ///< s: the lower id backs out itself after this long
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;

@@ -7,12 +7,9 @@
 // there for good. It reverses instead, steering against the goal side so the nose swings towards
 // the goal, until some reachable arc has reverse_resume of free road.
 //
-// [choice, beyond the paper] Head-on standoffs: two vehicles stopped nose to nose used to back
-// out both at once, meet again and repeat (narrow street: a car backed 23 m with the oncoming car
-// following it). Of two reversible vehicles stopped or backing nose to nose, only the higher id
-// starts backing out; the lower id waits up to yield_patience for it (then backs too: the other
-// may be boxed in behind). Of two backing nose to nose the lower id stops. The time waited is
-// carried in AgentMemory::held.
+// Head-on standoffs (two vehicles nose to nose) were a rule of their own here (reverse_yield,
+// yield_range, yield_patience) until 2026-12-24; the liveness mechanism resolves them now
+// (autorvo/liveness.hpp).
 #include <algorithm>
 #include <cmath>
 
@@ -25,15 +22,12 @@ BackingOut backOut(Decider& d, Preferred& pref) {
   const AutoRvoParams& p = d.p;
   BackingOut out;
   const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.at_goal;
-  HeadOn head_on;
-  if (vehicle_reverses && p.reverse_yield) head_on = headOnOpponents(d);
   if (vehicle_reverses && !pref.waited) {
     const bool stopped = std::abs(d.s0.v) < 0.05;
     const bool backing = d.s0.v <= -0.05;
     if (stopped || backing) {
       bool reversing = boxedIn(d);
       if (nosedAgainstStatic(d, pref, reversing, out)) reversing = true;
-      reversing = yieldHeadOn(d, head_on.opponent, reversing, out);
       if (!reversing) out.next.back_steer = kNaN;
       out.reversing = reversing;
     }
@@ -45,37 +39,6 @@ BackingOut backOut(Decider& d, Preferred& pref) {
     reverseUnwind(d, pref);
   }
   return out;
-}
-
-// The head-on opponent: the nearest reversible vehicle within yield_range that is stopped or
-// backing, whose heading is more than 120 degrees from this one's, each ahead of the other,
-// lateral offset at most the half widths plus 0.5 m.
-HeadOn headOnOpponents(Decider& d) {
-  const AutoRvoParams& p = d.p;
-  Scratch& S = d.S;
-  HeadOn h;
-  const Vec2 u = unitFromAngle(d.s0.theta);
-  double best = kInf;
-  const double reach = p.yield_range;
-  for (std::size_t k = 0; k < d.nb.n_slots; ++k) {
-    const Slot& sl = S.slots[k];
-    if (sl.obstacle || sl.gap > reach) continue;
-    if (sl.type->motion != MotionModel::Car || !(sl.type->v_reverse > 0.0)) continue;
-    const Agent& B = d.agent(sl);
-    if (B.reached_goal || sl.state.v >= 0.05) continue;
-    const Vec2 ub = unitFromAngle(sl.state.theta);
-    const Vec2 dv = footprintCentreOf(*sl.type, sl.state) - d.centre;
-    if (dot(u, ub) >= -0.5 || dot(u, dv) <= 0.0 || dot(ub, dv) >= 0.0) continue;
-    if (std::abs(cross(u, dv)) > 0.5 * (d.T.width + sl.type->width) + 0.5) continue;
-    const double sep = fastSeparation(S.me_now, S.future_fast[k * d.nb.stride], reach);
-    if (sep > p.yield_range) continue;
-    if (sep < best ||
-        (sep == best && B.id < (*d.snap.agents)[static_cast<std::size_t>(h.opponent)].id)) {
-      best = sep;
-      h.opponent = sl.index;
-    }
-  }
-  return h;
 }
 
 bool boxedIn(Decider& d) {
@@ -105,23 +68,6 @@ bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, Backi
     return false;
   out.next.back_steer = steer;
   return true;
-}
-
-bool yieldHeadOn(const Decider& d, int opponent, bool reversing, BackingOut& out) {
-  const Agent* B = opponent >= 0 ? &(*d.snap.agents)[static_cast<std::size_t>(opponent)] : nullptr;
-  if (B == nullptr || !(d.A.id < B->id)) return reversing;
-  const bool stopped = std::abs(d.s0.v) < 0.05;
-  const bool backing = d.s0.v <= -0.05;
-  out.next.held = d.A.memory.held + d.tau;  // time spent in this standoff
-  if (reversing && stopped && d.A.memory.held < d.p.yield_patience) {
-    out.yields_to = B->id;  // the opponent backs out first
-    return false;
-  }
-  if (reversing && backing && B->state.v <= -0.05) {
-    out.yields_to = B->id;  // both backing: this one stops
-    return false;
-  }
-  return reversing;
 }
 
 // [choice, beyond the paper] Backing out at full lock into a walker or a wall behind, with the

@@ -166,8 +166,11 @@ void fillInspection(const Decider& d, const DecisionSteps& s, const Decision& ou
   r.orbit_breaker = s.pref.orbiting;
   r.reversing = s.pref.reversing;
   r.stepped_back = s.filter.stepped_back;
-  r.yields_to = s.back.yields_to;
-  r.standoff_held = s.back.next.held;
+  r.stuck = out.memory.since_progress > 0.0 && out.memory.waits_for >= 0;
+  r.since_progress = out.memory.since_progress;
+  r.waits_for = out.memory.waits_for;
+  r.makes_way_for = out.memory.makes_way_for;
+  r.boxed_in = out.memory.boxed_in;
   r.unwind_steer = s.choice.unwind_steer;
   r.back_steer = s.back.next.back_steer;
   r.goal_free_now = s.kappa.free_now;

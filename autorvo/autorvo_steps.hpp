@@ -387,24 +387,15 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
 
 struct BackingOut {
   bool reversing = false;
-  AgentId yields_to = -1;  ///< the head-on opponent this one lets back out first
-  AgentMemory next;        ///< held, back_steer for the next step (turning_round: step 9)
+  AgentMemory next;        ///< back_steer for the next step (turning_round: step 9)
 };
-/// The head-on opponent (agent index, -1: none).
-struct HeadOn {
-  int opponent = -1;
-};
-/// May turn `pref` into a reverse (v° < 0, phi° the opposite lock) or a pass beside.
+/// May turn `pref` into a reverse (v° < 0, phi° the opposite lock).
 BackingOut backOut(Decider& d, Preferred& pref);
-/// Rule reverse_yield: finds the head-on opponent and the one to pass.
-HeadOn headOnOpponents(Decider& d);
 /// Rule reverse: stopped with no reachable arc of reverse_trigger, or backing without one of
 /// reverse_resume.
 bool boxedIn(Decider& d);
 /// Rule reverse_static: the arc of phi° (or the remembered steering) meets a static body.
 bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, BackingOut& out);
-/// Rule reverse_yield: of two nose to nose the lower id waits, or stops backing.
-bool yieldHeadOn(const Decider& d, int opponent, bool reversing, BackingOut& out);
 /// Rule reverse_unwind: backing with no room behind at phi°, take the nearest steering with room.
 void reverseUnwind(Decider& d, Preferred& pref);
 

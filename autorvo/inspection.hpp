@@ -69,8 +69,12 @@ struct Inspection {
   double path_remaining = 0.0;       ///< roadmap path length beyond `target` (m); 0: target = goal
   bool orbit_breaker = false;        ///< goal inside the turning circle: phi° = 0 and f5 dropped
   bool reversing = false;            ///< backing out of a jam (v° < 0)
-  AgentId yields_to = -1;            ///< head-on opponent this one lets back out first (-1: none)
-  double standoff_held = 0.0;        ///< s spent in the standoff (AgentMemory::held after this step)
+  // Liveness (docs/autorvo-method.md, "Liveness").
+  bool stuck = false;                ///< no route progress for autorvo.stuck_time
+  double since_progress = 0.0;       ///< s since the route last shrank by 0.5 m
+  AgentId waits_for = -1;            ///< stuck: the agent in its way (-1: none)
+  AgentId makes_way_for = -1;        ///< it makes way for this agent (-1: not)
+  bool boxed_in = false;             ///< asked to make way, it has no room to
   /// Steering (rad) a stopped vehicle turns its wheels towards, standing (stand_unwind); NaN:
   /// none. The controls steer towards it; candidates[chosen] stays the cost's choice.
   double unwind_steer = std::numeric_limits<double>::quiet_NaN();

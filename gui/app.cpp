@@ -1215,10 +1215,12 @@ struct App {
       ImGui::Text("routed: h aims at (%.1f, %.1f), +%.1f m", in.target.x, in.target.y, in.path_remaining);
     if (in.fell_in_behind) ImGui::Text("falls in behind: h clears behind the vehicles ahead (kappa_follow)");
     if (in.orbit_breaker) ImGui::Text("orbit breaker: goal inside turning circle");
-    if (in.yields_to >= 0)
-      ImGui::Text("standoff: agent %lld backs out first (%.1f s)",
-                  static_cast<long long>(in.yields_to), in.standoff_held);
-    else if (in.reversing && std::isfinite(in.back_steer))
+    if (in.makes_way_for >= 0)
+      ImGui::Text("liveness: makes way for agent %lld", static_cast<long long>(in.makes_way_for));
+    else if (in.waits_for >= 0)
+      ImGui::Text("liveness: stuck %.1f s, waits for agent %lld%s", in.since_progress,
+                  static_cast<long long>(in.waits_for), in.boxed_in ? " (boxed in)" : "");
+    if (in.reversing && in.makes_way_for < 0 && std::isfinite(in.back_steer))
       ImGui::Text("parked body: backs until phi %.1f deg clear", in.back_steer * kDeg);
     else if (in.reversing)
       ImGui::Text("backing out of a jam");

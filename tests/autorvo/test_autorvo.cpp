@@ -1005,8 +1005,8 @@ namespace {
 struct NoseToNose {
   World world;
   std::vector<Polygon> walls;
-  NoseToNose(bool yield, double half_width)
-      : world(WorldConfig{}, {BoxedInCar::withReverse(carType(), 2.0)}, params(yield)) {
+  NoseToNose(bool live, double half_width)
+      : world(WorldConfig{}, {BoxedInCar::withReverse(carType(), 2.0)}, params(live)) {
     for (const double side : {-1.0, 1.0}) {
       Polygon wall;
       const double y0 = side * half_width, y1 = side * (half_width + 1.0);
@@ -1026,10 +1026,9 @@ struct NoseToNose {
     }
     world.setMethod(makeAutoRvo());
   }
-  static ParamSet params(bool yield) {
+  static ParamSet params(bool live) {
     ParamSet p = BoxedInCar::params(true);
-    REQUIRE_FALSE(p.set("autorvo.reverse_yield", yield ? 1.0 : 0.0));
-    REQUIRE_FALSE(p.set("autorvo.liveness", 0.0));  // the rule alone (liveness resolves it too)
+    REQUIRE_FALSE(p.set("autorvo.liveness", live ? 1.0 : 0.0));
     return p;
   }
 };
@@ -1068,35 +1067,23 @@ NoseToNoseRun runNoseToNose(NoseToNose& nn) {
 }
 }  // namespace
 
-TEST_CASE("two cars nose to nose in a corridor: only the higher id backs out, the other gets through") {
-  // The livelock of issue 3 in its simplest form: without autorvo.reverse_yield both back out
-  // at once, meet again and repeat, and neither reaches its goal in 60 s.
-  for (const bool yield : {true, false}) {
-    NoseToNose nn(yield, 4.0);  // an 8 m corridor
-    {
-      // The inspector says who waits for whom, and for how long so far.
-      const Inspection low = inspectAgent(nn.world, 0), high = inspectAgent(nn.world, 1);
-      CHECK(low.yields_to == (yield ? nn.world.agents()[1].id : -1));
-      CHECK(low.standoff_held == doctest::Approx(yield ? 0.1 : 0.0));
-      CHECK_FALSE(low.reversing == yield);
-      CHECK(high.yields_to == -1);
-      CHECK(high.reversing);
-    }
+TEST_CASE("two cars nose to nose in a corridor: with liveness they get through, without they back out together for good") {
+  // The livelock of issue 3 in its simplest form: both back out at once, meet again and repeat.
+  // The head-on yield rule that fixed it (reverse_yield) went on 2026-12-24: the liveness
+  // mechanism's rank makes one of the stuck pair give way (docs/autorvo-method.md, "Liveness").
+  for (const bool live : {true, false}) {
+    NoseToNose nn(live, 4.0);  // an 8 m corridor
     const NoseToNoseRun r = runNoseToNose(nn);
-    MESSAGE("reverse_yield " << yield << ": both backing " << r.both_backing << ", backed "
-                             << r.backed[0] << r.backed[1] << ", at goal " << r.at_goal[0]
-                             << r.at_goal[1] << " after " << r.seconds << " s");
+    MESSAGE("liveness " << live << ": both backing " << r.both_backing << ", backed "
+                        << r.backed[0] << r.backed[1] << ", at goal " << r.at_goal[0]
+                        << r.at_goal[1] << " after " << r.seconds << " s");
     CHECK(r.min_sep > 0.05);
     CHECK(r.min_obstacle > 0.0);
-    if (yield) {
-      CHECK_FALSE(r.both_backing);
-      CHECK_FALSE(r.backed[0]);  // the lower id holds ...
-      CHECK(r.backed[1]);        // ... while the higher id backs out
+    if (live) {
       CHECK(r.at_goal[0]);
+      CHECK(r.at_goal[1]);
     } else {
-      CHECK(r.both_backing);
-      CHECK_FALSE(r.at_goal[0]);
-      CHECK_FALSE(r.at_goal[1]);
+      CHECK_FALSE((r.at_goal[0] && r.at_goal[1]));
     }
   }
 }

@@ -48,7 +48,6 @@ ParamSpec choiceSpec(const char* name, int def, std::vector<std::string> choices
 const std::vector<std::string> kSamplingRanges = {"current", "literal"};
 const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
 const std::vector<std::string> kFreeDistances = {"arc", "heading"};
-const std::vector<std::string> kPredictDecel = {"off", "soft", "hard"};
 const std::vector<std::string> kPedFanFollows = {"off", "obstacles", "always"};
 const std::vector<std::string> kProfiles = {"default", "paper"};
 const std::vector<std::string> kPreferredSpeed = {"cap", "track"};
@@ -157,10 +156,6 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "reverse gear's rate (the backward v_max2; 0 disables)"),
       realSpec("autorvo.reverse_stop_margin", p.reverse_stop_margin, 0, 2, "m",
                "the backward speed limit stops this short of the nearest body behind"),
-      choiceSpec("autorvo.predict_decel", static_cast<int>(p.predict_decel), kPredictDecel,
-                 "a vehicle braking now is also checked braking on at its present rate until it "
-                 "stops: off (constant controls only), soft (at the first filter level only), "
-                 "hard (at every level; beyond the paper)"),
       boolSpec("autorvo.predict_braking", p.predict_braking,
                "the filter also checks every moving neighbour braking at its type's rate "
                "(safe whether it holds its controls or brakes; beyond the paper)"),
@@ -294,9 +289,6 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.reverse_static = getBool("autorvo.reverse_static", p.reverse_static);
   p.ped_turn_guard = getBool("autorvo.ped_turn_guard", p.ped_turn_guard);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
-  const int decel = getInt("autorvo.predict_decel", static_cast<int>(p.predict_decel));
-  p.predict_decel = decel == 0 ? PredictDecel::Off
-                               : (decel == 2 ? PredictDecel::Hard : PredictDecel::Soft);
   p.liveness = getBool("autorvo.liveness", p.liveness);
   p.stuck_time = std::max(0.1, get("autorvo.stuck_time", p.stuck_time));
   p.yield_limit = std::max(0.0, get("autorvo.yield_limit", p.yield_limit));
@@ -344,7 +336,6 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.reverse_unwind = false;
   p.reverse_static = false;
   p.predict_braking = false;
-  p.predict_decel = PredictDecel::Off;
   p.orbit_breaker = false;
   p.turn_round_angle = kPi;
   p.turn_round_standing_angle = kPi;

@@ -51,13 +51,6 @@ enum class SpeedupRule {
   Off,        ///< "off": no speed-up
 };
 
-/// The "autorvo.predict_decel" choice: how a neighbour vehicle braking now is predicted.
-enum class PredictDecel {
-  Off,   ///< "off": at constant controls (speed and steering held) only
-  Soft,  ///< "soft": also braking on at its present rate, required at the first filter level
-  Hard,  ///< "hard": the same, required at every level
-};
-
 /// The "autorvo.ped_fan_follows_goal" choice: when a standing walker's fan is cast about its
 /// target instead of its heading.
 enum class PedFanFollows {
@@ -99,9 +92,9 @@ struct AutoRvoParams {
   double pref_speed_factor = 0.5;///< v° = factor * v_max(phi°)
   /// An agent with a preferred speed (AgentDef::preferred_speed > 0) drives at it where v_max
   /// allows ("track": v° = min(preferred, v_max)); "cap": v° = min(factor x v_max, preferred).
-  /// Opt-in (with predict_braking and liveness): development seeds 1-2, 89.8 -> 92.7 % at goal,
-  /// but the 10^6-step soak has a 1.4 cm contact with them (docs/autorvo-method.md, "Liveness").
-  bool track_preferred_speed = false;
+  /// "track" since 2026-12-24 (with predict_braking and liveness): development seeds 1-2, 89.8 ->
+  /// 92.7 % at goal; the safety shield keeps the soak contact-free with them (it was 1.4 cm).
+  bool track_preferred_speed = true;
   /// free_distance "arc": l for steering phi is the free length along phi's arc (vehicles);
   /// "heading": l along the current heading for every phi (the paper's literal wording).
   bool arc_free_distance = true;
@@ -116,7 +109,7 @@ struct AutoRvoParams {
   double ped_escape_speed = 0.1;
   /// A walker whose every moving sample fails the filter samples the whole circle, moving
   /// samples only (it steps back or aside; off: it stands within its +-ped_heading_span).
-  /// On since 2026-12-21 (with ped_turn_guard and predict_decel; docs/robustness.md).
+  /// On since 2026-12-21 (with ped_turn_guard; docs/robustness.md).
   bool ped_step_back = true;
   /// Stepping back, other walkers count as the discs their turns sweep (+0.10 m for the
   /// built-in walker): two walkers face to face may turn round in the same instant.
@@ -146,10 +139,7 @@ struct AutoRvoParams {
   bool reverse_static = true;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
-  bool predict_braking = false;  // opt-in: see track_preferred_speed
-  /// The filter also checks each vehicle that is braking now going on braking at its present
-  /// rate until it stops (predict_braking, which checks every mover at full rate, supersedes it).
-  PredictDecel predict_decel = PredictDecel::Soft;
+  bool predict_braking = true;  // on since 2026-12-24: safe at the preferred speeds (above)
   /// rad: a vehicle whose target is farther behind than this leaves f5 out (pi: never)
   double turn_round_angle = 2.6179938779914944;  // 150 degrees
   /// rad: the same for a standing vehicle (|v| < 0.05 m/s), and for one driving forward on a
@@ -161,7 +151,7 @@ struct AutoRvoParams {
   double roadmap_margin = 0.3;      ///< m: path clearance beyond half the agent's width
   // Liveness (beyond the paper; autorvo/liveness.hpp, docs/autorvo-method.md "Liveness").
   /// Stuck agents publish who is in their way; the lower-ranked of a stuck pair makes way.
-  bool liveness = false;  // opt-in: see track_preferred_speed
+  bool liveness = true;  // since 2026-12-24: see track_preferred_speed
   double stuck_time = 3.0;   ///< s without progress_step of route progress: stuck
   double yield_limit = 15.0; ///< s an agent makes way in all before it outranks the unyielded
   // Collision filter.

@@ -146,12 +146,10 @@ double rayDistance(const PlacedShape& me, const PlacedShape& other, Vec2 dir, do
   return rayEntryTime(mink, dir);
 }
 
-// Braking at its type's rate (backing: the reverse gear's throttle rate, engine/kinematics), or
-// at the slot's own brake_rate.
+// Braking at its type's rate (backing: the reverse gear's throttle rate, engine/kinematics).
 AgentState brakingPose(const Slot& sl, double tan_phi, double t) {
   const double v = std::abs(sl.state.v);
-  const double b = sl.brake_rate > 0.0 ? sl.brake_rate
-                                       : (sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max);
+  const double b = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;
   if (b > 0.0) t = std::min(t, v / b);
   return integrateArcTan(sl.state, sl.type->wheelbase, 1.0, sl.state.phi, tan_phi,
                          std::copysign(v * t - 0.5 * b * t * t, sl.state.v));

@@ -20,8 +20,6 @@ double requiredFor(const Decider& d, const Slot& sl, std::size_t k, bool backwar
   // Backing up keeps reverse_margin more (never more than the room it has now): two agents may
   // start backing towards each other in the same instant.
   const double back = backward ? p.reverse_margin : 0.0;
-  // A soft deceleration copy asks for separation only at the first level (with the buffer).
-  if (sl.brake_rate > 0.0 && !use_buffer && p.predict_decel == PredictDecel::Soft) return -kInf;
   // Set while a walker steps back: a walker beside it may turn in the same instant, and its
   // turned shape is not the one checked (two walkers face to face turned into each other,
   // 3.3 cm, in the soak scene). Such a neighbour is then kept apart as the disc its turns sweep.

@@ -135,10 +135,7 @@ Neighbourhood findNeighbourhood(Decider& d) {
   nb.range = neighbourRange(d);
   nb.horizon = std::max(d.tau, d.p.horizon);
   gatherSlots(d, nb);
-  if (d.p.predict_braking)
-    addBrakingCopies(d);
-  else if (d.p.predict_decel != PredictDecel::Off)
-    addDecelerationCopies(d);
+  if (d.p.predict_braking) addBrakingCopies(d);
   nb.n_slots = d.S.slots.size();
   checkTimes(d, nb);
   separationsNow(d, nb);
@@ -158,25 +155,6 @@ void addBrakingCopies(Decider& d) {
     Slot b = sl;
     b.neighbour = false;
     b.braking = true;
-    slots.push_back(b);
-  }
-}
-
-// [choice, beyond the paper] predict_decel: a vehicle braking now is also checked going on
-// braking at its present rate until it stops. Held at constant speed it looks as if it
-// clears the way it is about to stop in (docs/autorvo-method.md, 2026-12-21).
-void addDecelerationCopies(Decider& d) {
-  std::vector<Slot>& slots = d.S.slots;
-  const std::size_t original = slots.size();
-  for (std::size_t k = 0; k < original; ++k) {
-    const Slot& sl = slots[k];
-    if (sl.obstacle || sl.type->motion != MotionModel::Car || !(sl.state.v > 0.05)) continue;
-    const Controls& u = d.agent(sl).last_controls;
-    if (u.reverse || !(u.u_t < -1e-3)) continue;
-    Slot b = sl;
-    b.neighbour = false;
-    b.braking = true;
-    b.brake_rate = -u.u_t * sl.type->b_max;
     slots.push_back(b);
   }
 }

@@ -98,7 +98,6 @@ struct Slot {
   double sep_now = 1e300;          ///< current separation, exact below margin + buffers (m)
   double weight = 1.0;             ///< f3 type weight
   bool braking = false;            ///< filter-only copy of an agent slot predicted braking
-  double brake_rate = 0.0;         ///< m/s^2 of that braking (0: the type's full rate)
 };
 
 /// One sampled (v, phi) for vehicles or (v, theta) for pedestrians.
@@ -289,8 +288,6 @@ double neighbourRange(const Decider& d);
 Neighbourhood findNeighbourhood(Decider& d);
 /// Rule predict_braking: a filter-only copy of every moving agent slot, braking at full rate.
 void addBrakingCopies(Decider& d);
-/// Rule predict_decel: a filter-only copy of every vehicle braking now, braking on at its rate.
-void addDecelerationCopies(Decider& d);
 
 // ---------------------------------------------------------------------------------------------
 // Step 2: fan spaces and the preferred direction d° (autorvo_preferred.cpp).

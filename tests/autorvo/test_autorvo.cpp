@@ -1168,8 +1168,7 @@ TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of t
   int compared = 0, lost = 0;
   for (int k = 0; k < 3; ++k) {
     for (int s = 0; s < 60; ++s) w.step();
-    ParamSet off = w.params();  // constant controls only (predict_decel adds its own copies)
-    REQUIRE_FALSE(off.set("autorvo.predict_decel", 0.0));
+    ParamSet off = w.params();  // constant controls only
     REQUIRE_FALSE(off.set("autorvo.predict_braking", 0.0));
     ParamSet on = off;
     REQUIRE_FALSE(on.set("autorvo.predict_braking", 1.0));
@@ -1198,56 +1197,6 @@ TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of t
   MESSAGE(compared << " decisions compared, " << lost << " samples lost to the braking check");
   CHECK(compared > 300);
   CHECK(lost > 0);
-}
-
-TEST_CASE("predict_decel: braking vehicles add checks at the first level (soft) or every level (hard)") {
-  // A vehicle braking now is also rolled on braking at its present rate (a filter-only copy).
-  // soft asks for it with the buffer only, so at the first level it can only drop samples and
-  // at the relaxed levels it changes nothing; hard asks for it at every level.
-  registerAll();
-  const Scene scene =
-      loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-200.json", builtinTypes());
-  World w = makeWorld(scene, 1);
-  w.setMethod(makeMethod("autorvo"));
-  int first_level = 0, relaxed_level = 0, lost = 0, lost_hard_relaxed = 0;
-  for (int k = 0; k < 3; ++k) {
-    for (int s = 0; s < 60; ++s) w.step();
-    ParamSet modes[3] = {w.params(), w.params(), w.params()};
-    Snapshot snaps[3];
-    std::unique_ptr<Method> methods[3];
-    for (int m = 0; m < 3; ++m) {
-      REQUIRE_FALSE(modes[m].set("autorvo.predict_decel", m));
-      REQUIRE_FALSE(modes[m].set("autorvo.predict_braking", 0.0));  // it supersedes predict_decel
-      snaps[m] = w.snapshot();
-      snaps[m].params = &modes[m];
-      methods[m] = makeMethod("autorvo");
-      methods[m]->prepare(snaps[m]);
-    }
-    for (std::size_t i = 0; i < w.agents().size(); ++i) {
-      Inspection in[3];
-      for (int m = 0; m < 3; ++m) methods[m]->decide(snaps[m], i, &in[m]);
-      REQUIRE(in[0].candidates.size() == in[1].candidates.size());
-      if (in[0].fallback || in[1].fallback) continue;
-      if (!in[0].relaxed && !in[1].relaxed) {
-        ++first_level;
-        for (std::size_t c = 0; c < in[0].candidates.size(); ++c) {
-          if (in[1].candidates[c].feasible) CHECK(in[0].candidates[c].feasible);
-          lost += in[0].candidates[c].feasible && !in[1].candidates[c].feasible;
-        }
-      } else if (in[0].relaxed && in[1].relaxed) {
-        ++relaxed_level;
-        CHECK(in[1].chosen == in[0].chosen);  // soft: the relaxed levels as without it
-        if (!in[2].fallback && in[2].relaxed && in[2].candidates.size() == in[0].candidates.size())
-          for (std::size_t c = 0; c < in[0].candidates.size(); ++c)
-            lost_hard_relaxed += in[0].candidates[c].feasible && !in[2].candidates[c].feasible;
-      }
-    }
-  }
-  MESSAGE(first_level << " first-level decisions, " << lost << " samples lost to soft; "
-          << relaxed_level << " relaxed, " << lost_hard_relaxed << " lost to hard there");
-  CHECK(first_level > 300);
-  CHECK(lost > 0);
-  CHECK(relaxed_level > 5);
 }
 
 TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half width it does not") {
@@ -1591,7 +1540,7 @@ TEST_CASE("profile paper turns every rule beyond the paper off, whatever its own
   CHECK_FALSE(paper.ped_step_back);
   CHECK(paper.detour_clearance == 0.0);
   CHECK(paper.kappa_follow == 0.0);
-  CHECK(paper.predict_decel == PredictDecel::Off);
+  CHECK_FALSE(paper.predict_braking);
   CHECK(paper.turn_round_angle == doctest::Approx(kPi));
   // What the paper specifies is left as set.
   CHECK(paper.a == def.a);

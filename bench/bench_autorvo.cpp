@@ -9,6 +9,7 @@
 #include <random>
 
 #include "autorvo/registry.hpp"
+#include "autorvo/safety_shield.hpp"
 #include "engine/geometry.hpp"
 #include "headless/bench_scenarios.hpp"
 
@@ -62,6 +63,34 @@ BENCHMARK(BM_DenseMixControlStep)
     ->Args({100, 1})->Args({100, 2})->Args({1000, 1})->Args({1000, 2})
     ->Args({10000, 1})->Args({10000, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+// (b') The safety shield alone (autorvo/safety_shield.hpp) on one control step's decisions of the
+// same traffic after 3 s: its share of a control step is BM_SafetyShield / BM_DenseMixControlStep.
+void BM_SafetyShield(benchmark::State& state) {
+  const int agents = static_cast<int>(state.range(0));
+  World world = makeWorld(bench::denseMixScene(agents, 1, "autorvo"), 1);
+  world.setMethod(makeMethod("autorvo"));
+  for (int k = 0; k < 90; ++k) world.step();
+  const Snapshot snap = world.snapshot();
+  std::unique_ptr<Method> method = makeMethod("autorvo");
+  method->prepare(snap);
+  std::vector<Decision> decisions(snap.agents->size());
+  for (std::size_t i = 0; i < decisions.size(); ++i) decisions[i] = method->decide(snap, i, nullptr);
+  std::vector<PreparedShape> bodies, edges;
+  for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
+  for (const Polygon& p : *snap.obstacles) edges.push_back(preparePolygonEdges(p));
+  autorvo::ShieldStats stats;
+  for (auto _ : state) {
+    std::vector<Decision> copy = decisions;
+    stats = autorvo::shieldDecisions(snap, bodies, edges, copy);
+    benchmark::DoNotOptimize(copy.data());
+  }
+  state.counters["agents"] = agents;
+  state.counters["pairs"] = static_cast<double>(stats.pairs);
+  state.counters["overridden"] = stats.overridden;
+}
+BENCHMARK(BM_SafetyShield)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // (c) ORCA: one world step (dt = 0.25 s) of the cross scenario; agent_step = time per agent-step.
 void BM_OrcaCross(benchmark::State& state) {

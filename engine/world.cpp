@@ -201,6 +201,7 @@ void World::step() {
     for (std::size_t i = 0; i < agents_.size(); ++i) {
       agents_[i].behaviour = decisions_[i].behaviour;
       agents_[i].memory = decisions_[i].memory;
+      agents_[i].safety_brake = decisions_[i].safety_brake;
       if (!decisions_[i].holonomic) agents_[i].last_controls = decisions_[i].controls;
     }
   }

@@ -96,6 +96,8 @@ struct Agent {
   Controls last_controls;
   Behaviour behaviour = Behaviour::None;
   AgentMemory memory;          ///< the method's memory from the last control step
+  /// The last control step's choice was replaced by braking (Decision::safety_brake).
+  bool safety_brake = false;
 };
 
 /// What a method returns for one agent: car-like controls, or a holonomic velocity.

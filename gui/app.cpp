@@ -1198,6 +1198,9 @@ struct App {
     ImGui::Text("v %.2f m/s  controls u_t %.2f  u_phi %.2f", a->state.v, a->last_controls.u_t,
                 a->last_controls.u_phi);
     ImGui::Text("goal (%.1f, %.1f)  distance %.2f m", a->goal.x, a->goal.y, norm(a->goal - c));
+    if (a->safety_brake)
+      ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f),
+                         "safety shield: braking (the choice below was not safe jointly)");
     if (!sim.atLiveEnd()) return ImGui::TextDisabled("(inspection at the live end of the timeline)");
     const Inspection& in = inspection;
     if (in.agent < 0) {

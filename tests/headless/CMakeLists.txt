@@ -70,3 +70,11 @@ add_test(NAME figures/script
   COMMAND ${CMAKE_SOURCE_DIR}/scripts/figures --bin $<TARGET_FILE:autorvo> --only fig3,fig4,fig7
           --quick --check --threads 1 --out ${CMAKE_CURRENT_BINARY_DIR}/figures-script)
 set_tests_properties(figures/script PROPERTIES LABELS figures)
+
+# Issue 21's parameter fuzz, a fixed-seed slice (the long run: scripts/param_fuzz, results in
+# docs/hardening.md): random parameter values at their range ends and inside, over the suite's
+# families; fails on a crash, a non-finite state, any penetration or a kinematic violation.
+add_test(NAME cli/param-fuzz-slice
+  COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/param_fuzz ${CMAKE_CURRENT_BINARY_DIR}/param-fuzz
+          --count 12 --seed 7 --duration 5 --density 2 --cycle --jobs 1 --bin $<TARGET_FILE:autorvo>)
+set_tests_properties(cli/param-fuzz-slice PROPERTIES LABELS cli)

@@ -400,6 +400,31 @@ bool Build::fits(const PreparedShape& body, const PreparedShape& road, Vec2 dir,
   return true;
 }
 
+bool Build::brakingApart(int t, const Pose& pose, double speed, const Placed& o) const {
+  if (!(speed > 0.0) && !(o.speed > 0.0)) return true;  // both at rest: the body check decides
+  const AgentType& ta = type(t);
+  const AgentType& tb = type(o.type_index);
+  const double stop_a = speed / ta.b_max, stop_b = o.speed / tb.b_max;
+  const double dt = 1.0 / 30.0;
+  const int steps = static_cast<int>(std::ceil(std::max(stop_a, stop_b) / dt)) + 1;
+  auto along = [](double v, double b, double stop, double time) {
+    const double tt = std::min(time, stop);
+    return v * tt - 0.5 * b * tt * tt;
+  };
+  PreparedShape a, b;
+  for (int k = 1; k <= steps; ++k) {
+    const double time = k * dt;
+    const Pose pa{pose.p + unitFromAngle(pose.theta) * along(speed, ta.b_max, stop_a, time),
+                  pose.theta};
+    const Pose pb{o.pose.p + unitFromAngle(o.pose.theta) * along(o.speed, tb.b_max, stop_b, time),
+                  o.pose.theta};
+    placePrepared(type_shapes_[static_cast<std::size_t>(t)], pa, a);
+    placePrepared(type_shapes_[static_cast<std::size_t>(o.type_index)], pb, b);
+    if (preparedShapeSeparation(a, b, kGeneratorBodyMargin) < kGeneratorBodyMargin) return false;
+  }
+  return true;
+}
+
 bool Build::canTurnOnto(int t, Vec2 centre, double heading, const std::vector<Vec2>& path) const {
   const AgentType& ty = type(t);
   const double radius = turningRadius(ty.phi_max, ty.wheelbase);
@@ -523,7 +548,12 @@ bool Build::placeOne(int t, int fi, int tries) {
       const Vec2 nose = centre + dir * (0.5 * ty.length());
       PreparedShape road = capsule(nose, nose + dir * ahead, half_width);
       if (!fits(body, road, dir, v0 > 0.0)) return false;
-      pending_ = {std::move(body), std::move(road), dir, flow.entry, {}, 0};
+      // Crossing roads: braking together from the start must not meet (a start inside an
+      // inevitable collision no method can avoid; docs/autorvo-method.md "The safety guarantee").
+      const Pose pose{centre - rotate(ty.footprintCentre(), heading), heading};
+      for (const Placed& o : placed_)
+        if (near(road, o.road, 0.0) && !brakingApart(t, pose, v0, o)) return false;
+      pending_ = {std::move(body), std::move(road), dir, flow.entry, {}, 0, t, pose, v0};
       return true;
     };
     double heading = 0.0;

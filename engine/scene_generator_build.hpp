@@ -155,8 +155,15 @@ class Build {
     int entry = 0;
     std::vector<Vec2> path;          // its route when placing searched one
     std::size_t path_obstacles = 0;  // obstacles there were then
+    // Its braking from the start (the safety shield's backup): type, start pose, speed.
+    int type_index = 0;
+    Pose pose;
+    double speed = 0.0;
   };
   bool fits(const PreparedShape& body, const PreparedShape& road, Vec2 dir, bool moving) const;
+  /// Braking from the start, both at once (straight, at b_max), the two bodies stay apart at
+  /// every 1/30 s: the start is inside the shield's guarantee for this pair.
+  bool brakingApart(int type_index, const Pose& pose, double speed, const Placed& o) const;
   const Roadmap& roadmapFor(int type_index);
   /// A moving vehicle can follow its route: the route's point 2 R + 2 m on lies on a forward
   /// arc no tighter than its turning radius R.

@@ -179,7 +179,9 @@ void World::decideAll() {
   }
   const auto r0 = std::chrono::steady_clock::now();
   method_->resolve(snap, decisions_);
-  double total = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count();
+  last_resolve_us_ =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count();
+  double total = last_resolve_us_;
   for (double m : micros) total += m;
   for (const Decision& d : decisions_) safety_brakes_ += d.safety_brake ? 1 : 0;
   last_decide_us_ = total / static_cast<double>(agents_.size());

@@ -216,6 +216,8 @@ class World {
   /// Wall time of the last decide phase divided by the agents that decided (us); 0 if none.
   /// The joint resolve phase (Method::resolve) is included, shared out over the agents.
   double lastMeanDecisionMicros() const { return last_decide_us_; }
+  /// Wall time of the last joint resolve phase alone (Method::resolve; us).
+  double lastResolveMicros() const { return last_resolve_us_; }
   /// Decisions the method's resolve phase replaced by braking since the world was made.
   std::uint64_t safetyBrakes() const { return safety_brakes_; }
 
@@ -237,6 +239,7 @@ class World {
   int steps_per_control_ = 3;
   double last_decide_us_ = 0.0;
   std::uint64_t safety_brakes_ = 0;
+  double last_resolve_us_ = 0.0;
 };
 
 }  // namespace arvo

@@ -172,8 +172,9 @@ Json runSteps(const BenchCommands::Options& o) {
       const double per_s = t.median > 0.0 ? 1000.0 / t.median : 0.0;
       const long rss = bench::residentKb();
       if (!o.quiet)
-        std::printf("  %6d agents %d thread%s  wall %10.1f ms/step  %7.2f steps/s  cpu %10.1f ms/step  decision %8.1f us  RSS %.1f MB\n",
-                    n, th, th == 1 ? " " : "s", t.median, per_s, t.cpu_median, decide_us, rss / 1024.0);
+        std::printf("  %6d agents %d thread%s  wall %10.1f ms/step  %7.2f steps/s  cpu %10.1f ms/step  decision %8.1f us  shield %7.2f ms  RSS %.1f MB\n",
+                    n, th, th == 1 ? " " : "s", t.median, per_s, t.cpu_median, decide_us,
+                    world.lastResolveMicros() / 1000.0, rss / 1024.0);
       out.push_back(Json{{"agents", n},
                          {"threads", th},
                          {"timed_control_steps", steps},
@@ -184,6 +185,8 @@ Json runSteps(const BenchCommands::Options& o) {
                          {"control_steps_per_s", per_s},
                          {"realtime_factor", per_s * scene.control_interval},
                          {"mean_decision_us_last_step", decide_us},
+                         // The safety shield's share of the last step (in the decision figure).
+                         {"shield_ms_last_step", world.lastResolveMicros() / 1000.0},
                          {"rss_kb", rss}});
     }
   }

@@ -15,6 +15,7 @@
 #include "autorvo/safety_shield.hpp"
 #include "engine/geometry.hpp"
 #include "engine/scene.hpp"
+#include "engine/scene_generator.hpp"
 
 using namespace arvo;
 using namespace arvo::autorvo;
@@ -310,4 +311,36 @@ TEST_CASE("outside the guarantee: a state written from outside (no method) can b
   REQUIRE(w.setAgentDynamics(w.agents()[1].id, s, {}, false));
   w.step();
   CHECK(signedSeparation(w.shapes()[0], w.shapes()[1]) < 0.0);
+}
+
+TEST_CASE("generated scenes start inside the guarantee: braking together from the start, no pair meets") {
+  // The generator checks each moving agent's braking from its start against every other's
+  // (before, two shared-space scenes of the parameter fuzz started inside an inevitable
+  // collision: 3 mm at t = 0.37 s at the defaults, 21.6 cm under other parameters).
+  ensureParams();
+  int scenes = 0, agents = 0;
+  for (const GeneratorFamily& family : generatorFamilies())
+    for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+      CAPTURE(family.name);
+      CAPTURE(seed);
+      GeneratorRequest req;
+      req.family = family.name;
+      req.seed = seed;
+      req.density = 3.0;
+      const GeneratedScene g = generateScene(req);
+      World w = makeWorld(g.scene, 1);
+      const Snapshot snap = w.snapshot();
+      std::vector<Decision> brake(snap.agents->size());
+      for (std::size_t i = 0; i < brake.size(); ++i)
+        brake[i].controls = brakingControls(snap.typeOf((*snap.agents)[i]), (*snap.agents)[i].state);
+      std::vector<PreparedShape> bodies, edges;
+      for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
+      for (const Polygon& p : *snap.obstacles) edges.push_back(preparePolygonEdges(p));
+      const ShieldStats stats = shieldDecisions(snap, bodies, edges, brake);
+      CHECK(stats.outside == 0);
+      ++scenes;
+      agents += static_cast<int>(brake.size());
+    }
+  CHECK(scenes == 12 * static_cast<int>(generatorFamilies().size()));
+  CHECK(agents > 1000);
 }

@@ -10,6 +10,7 @@
 
 #include "engine/build_info.hpp"
 #include "autorvo/registry.hpp"
+#include "autorvo/safety_shield.hpp"
 #include "engine/contact_check.hpp"
 #include "engine/gzip.hpp"
 #include "engine/io.hpp"
@@ -60,6 +61,15 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
 
   World world = makeWorld(scene, opt.scene.threads);
   world.setMethod(makeMethod(scene.method));
+  // A start inside an inevitable collision is outside every method's reach (and AutoRVO's
+  // guarantee): say so before the run, not only in its contacts.
+  const int unsafe_start = autorvo::agentsOutsideGuarantee(world.snapshot());
+  if (unsafe_start > 0 && !opt.quiet)
+    std::fprintf(stderr,
+                 "autorvo: warning: %d agents of %s start inside an inevitable collision (braking "
+                 "at once they still meet another agent or an obstacle); no method can keep them "
+                 "apart\n",
+                 unsafe_start, scene.path.c_str());
 
   const std::int64_t steps =
       opt.scene.steps ? std::max<std::int64_t>(0, *opt.scene.steps)
@@ -117,6 +127,7 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   m["wall_s"] = wall_s;
   // Decisions the method's safety shield replaced by braking (AutoRVO; 0 for the baselines).
   m["safety_brakes"] = world.safetyBrakes();
+  m["start_outside_guarantee"] = unsafe_start;
 
   nlohmann::json run{
       {"seed", scene.seed},

@@ -87,6 +87,28 @@ TEST_CASE("run: direct on the head-on scene collides and keeps the dynamic limit
   fs::remove_all(out);
 }
 
+TEST_CASE("run: a start inside an inevitable collision is reported before the run") {
+  // head-on.json with the cars 7 m apart at 5 m/s (2.5 m of road between them, 2 x 2.1 m to
+  // brake): braking at once they still meet.
+  const fs::path out = tempDir("unsafe-start");
+  auto doc = nlohmann::json::parse(slurp(scene("head-on.json")));
+  doc["agents"][0]["position"] = {-3.5, 0.0};
+  doc["agents"][1]["position"] = {3.5, 0.0};
+  const fs::path file = out / "close.json";
+  std::ofstream(file) << doc.dump();
+  CliResult r = runCli("run " + file.string() + " --steps 3 --out " + (out / "run").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  CHECK(r.err.find("2 agents") != std::string::npos);
+  CHECK(r.err.find("inevitable collision") != std::string::npos);
+  CHECK(nlohmann::json::parse(slurp(out / "run" / "metrics.json"))["start_outside_guarantee"] == 2);
+  // The committed scene itself starts safe: no warning, 0.
+  r = runCli("run " + scene("head-on.json") + " --steps 3 --out " + (out / "run2").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  CHECK(r.err.find("inevitable") == std::string::npos);
+  CHECK(nlohmann::json::parse(slurp(out / "run2" / "metrics.json"))["start_outside_guarantee"] == 0);
+  fs::remove_all(out);
+}
+
 TEST_CASE("run: --set changes the resolved parameters and --steps the length") {
   const fs::path out = tempDir("set");
   const CliResult r = runCli("run " + scene("head-on.json") +

@@ -184,7 +184,8 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "time an agent makes way in all; after it, it outranks agents that have not "
                "yielded as long (bounded yielding)"),
       realSpec("autorvo.horizon", p.horizon, 0, 10, "s",
-               "collision-check horizon; effective H_c = max(tau, horizon)"),
+               "collision-check horizon of the filter; effective H_c = max(tau, horizon). Safety does "
+               "not depend on it: the safety shield checks every choice to a full stop"),
       realSpec("autorvo.check_step", p.check_step, 0.01, 1, "s",
                "spacing of the collision checks after tau"),
       boolSpec("autorvo.brake_after_tau", p.brake_after_tau,

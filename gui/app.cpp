@@ -347,8 +347,7 @@ struct App {
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_N, false)) guarded(Pending::New);
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) guarded(Pending::Quit);
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_D, false)) editor.duplicateSelected();
-    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_A, false))
-      for (const AgentDef& a : editor.scene().agents) editor.selectAgent(a.id, true);
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_A, false)) editor.selectAll();
     if (io.WantCaptureKeyboard) return;
     if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_DELETE, false)) editor.deleteSelected();
     if (!ctrl && ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) playing = !playing;
@@ -719,20 +718,7 @@ struct App {
       const AgentId id = a->id;
       ImGui::Text("agent %lld", static_cast<long long>(id));
       std::string type = a->type.substr(0, a->type.find('#'));
-      if (typeCombo("type", type, false)) {
-        // One undo step: the new type, and the per-agent type (overrides) dropped.
-        editor.editScene("type", [&](Scene& sc) {
-          for (AgentDef& d : sc.agents) {
-            if (d.id != id) continue;
-            const std::string own = d.type;
-            d.type = type;
-            if (own.find('#') != std::string::npos)
-              sc.types.erase(std::remove_if(sc.types.begin(), sc.types.end(),
-                                            [&](const AgentType& t) { return t.name == own; }),
-                             sc.types.end());
-          }
-        });
-      }
+      if (typeCombo("type", type, false)) editor.setAgentType(id, type);
       double pos[2] = {a->position.x, a->position.y};
       if (ImGui::DragScalarN("position (m)", ImGuiDataType_Double, pos, 2, 0.05f))
         editor.editAgent(id, "position", [&](AgentDef& d) { d.position = {pos[0], pos[1]}; }, "pos");

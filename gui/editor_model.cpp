@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <stdexcept>
 
 #include "autorvo/registry.hpp"
@@ -29,6 +30,67 @@ int typeIndexOf(const Scene& scene, const std::string& type) {
   for (std::size_t i = 0; i < scene.types.size(); ++i)
     if (scene.types[i].name == type) return static_cast<int>(i);
   return -1;
+}
+
+double fileAngle(double rad) {
+  // A file angle is degToRad of some double d; the writer (engine/scene.cpp degreesFor) looks for
+  // d within 16 ulps of radToDeg(rad), and so does this test.
+  const double d = radToDeg(rad);
+  double up = d, down = d;
+  if (degToRad(d) == rad) return rad;
+  for (int i = 0; i < 16; ++i) {
+    up = std::nextafter(up, HUGE_VAL);
+    down = std::nextafter(down, -HUGE_VAL);
+    if (degToRad(up) == rad || degToRad(down) == rad) return rad;
+  }
+  return degToRad(d);  // a file angle by construction, within an ulp or two of rad
+}
+
+void fileAngles(AgentDef& a, const AgentDef& before) {
+  if (!(a.heading == before.heading)) a.heading = fileAngle(a.heading);
+  if (!(a.steer == before.steer)) a.steer = fileAngle(a.steer);
+}
+
+void fileAngles(AgentType& t, const AgentType& before) {
+  if (!(t.phi_max == before.phi_max)) t.phi_max = fileAngle(t.phi_max);
+  if (!(t.phi_rate_max == before.phi_rate_max)) t.phi_rate_max = fileAngle(t.phi_rate_max);
+}
+
+bool withinLimits(double v) { return std::isfinite(v) && std::abs(v) <= kMaxMagnitude; }
+bool withinLimits(Vec2 v) { return withinLimits(v.x) && withinLimits(v.y); }
+
+namespace {
+bool withinLimits(const Polygon& p) {
+  return std::all_of(p.vertices.begin(), p.vertices.end(), [](Vec2 v) { return arvo::gui::withinLimits(v); });
+}
+}  // namespace
+
+bool withinLimits(const AgentDef& a) {
+  for (double v : {a.heading, a.speed, a.steer, a.goal_tolerance, a.preferred_speed})
+    if (!withinLimits(v)) return false;
+  return withinLimits(a.position) && withinLimits(a.goal);
+}
+
+bool withinLimits(const AgentType& t) {
+  for (double v : {t.wheelbase, t.width, t.body_x_min, t.body_x_max, t.bounding_radius, t.v_max,
+                   t.a_max, t.b_max, t.v_reverse, t.phi_max, t.phi_rate_max})
+    if (!withinLimits(v)) return false;
+  for (float c : t.color)
+    if (!withinLimits(c)) return false;
+  for (const Circle& c : t.shape.circles)
+    if (!withinLimits(c.c) || !withinLimits(c.r)) return false;
+  return true;
+}
+
+bool withinLimits(const Scene& s) {
+  for (double v : {s.dt, s.control_interval, s.duration})
+    if (!withinLimits(v)) return false;
+  if (!withinLimits(s.bounds_min) || !withinLimits(s.bounds_max)) return false;
+  for (const auto& [name, v] : s.params.values())
+    if (!std::isfinite(v)) return false;  // parameters: the table's ranges (ParamSet::set)
+  return std::all_of(s.obstacles.begin(), s.obstacles.end(), [](const Polygon& p) { return withinLimits(p); }) &&
+         std::all_of(s.types.begin(), s.types.end(), [](const AgentType& t) { return withinLimits(t); }) &&
+         std::all_of(s.agents.begin(), s.agents.end(), [](const AgentDef& a) { return withinLimits(a); });
 }
 
 PlacedShape agentShape(const Scene& scene, const AgentDef& a) {
@@ -70,7 +132,11 @@ void Editor::newFromGenerator(const GeneratorRequest& request) {
 void Editor::save(const std::string& path) {
   const std::string target = path.empty() ? path_ : path;
   if (target.empty()) throw std::runtime_error("no file name: use Save As");
-  writeFileAtomic(target, sceneToJson(scene_));
+  const std::string text = sceneToJson(scene_);
+  // Never write a file that would not open again (here or in autorvo run): the loader's
+  // errors, every one, go back to the caller and the file stays as it was.
+  (void)parseScene(text, target, builtinTypes());
+  writeFileAtomic(target, text);
   path_ = target;
   scene_.path = target;
   saved_revision_ = revision_;
@@ -83,11 +149,26 @@ void Editor::checkpoint(const std::string& label, const std::string& merge) {
   undo_.push_back({label, scene_, sel_agents_, sel_obstacle_, revision_});
   merge_key_ = merge;
   // History is bounded; the oldest steps go first.
-  if (undo_.size() > 500) undo_.erase(undo_.begin());
+  if (undo_.size() > kUndoLimit) undo_.erase(undo_.begin());
 }
 
 void Editor::touched() {
   revision_ = next_revision_++;
+  // Per-agent types: dropped when no agent uses them (an agent that left the world in
+  // startFromState, for example: a later agent given the same id would inherit its overrides),
+  // and ordered like the loader orders them.
+  std::map<std::string, std::size_t> owner;
+  for (std::size_t i = 0; i < scene_.agents.size(); ++i)
+    if (scene_.agents[i].type.find('#') != std::string::npos) owner.emplace(scene_.agents[i].type, i);
+  auto own = [](const AgentType& t) { return t.name.find('#') != std::string::npos; };
+  scene_.types.erase(std::remove_if(scene_.types.begin(), scene_.types.end(),
+                                    [&](const AgentType& t) { return own(t) && !owner.count(t.name); }),
+                     scene_.types.end());
+  const auto first_own = std::stable_partition(scene_.types.begin(), scene_.types.end(),
+                                               [&](const AgentType& t) { return !own(t); });
+  std::stable_sort(first_own, scene_.types.end(), [&](const AgentType& a, const AgentType& b) {
+    return owner.at(a.name) < owner.at(b.name);
+  });
   pruneSelection();
 }
 
@@ -132,6 +213,11 @@ void Editor::selectAgent(AgentId id, bool additive) {
   if (additive && sel_agents_.count(id)) sel_agents_.erase(id);
   else sel_agents_.insert(id);
   sel_obstacle_ = -1;
+}
+
+void Editor::selectAll() {
+  clearSelection();
+  for (const AgentDef& a : scene_.agents) sel_agents_.insert(a.id);
 }
 
 void Editor::selectObstacle(int index) {
@@ -206,12 +292,13 @@ void Editor::pruneSelection() {
 
 AgentId Editor::addAgent(const std::string& type, Vec2 position, double heading) {
   if (typeIndexOf(scene_, type) < 0) throw std::invalid_argument("unknown agent type '" + type + "'");
+  if (!withinLimits(position) || !withinLimits(heading)) return -1;
   checkpoint("add " + type, "");
   AgentDef a;
   a.id = nextId();
   a.type = type;
   a.position = position;
-  a.heading = heading;
+  a.heading = fileAngle(heading);
   a.goal = position + 10.0 * Vec2{std::cos(heading), std::sin(heading)};
   a.goal_tolerance = 1.0;
   scene_.agents.push_back(a);
@@ -246,6 +333,8 @@ int Editor::deleteSelected() {
 
 int Editor::duplicateSelected(Vec2 offset) {
   if (sel_agents_.empty()) return 0;
+  for (const AgentDef& a : scene_.agents)
+    if (sel_agents_.count(a.id) && (!withinLimits(a.position + offset) || !withinLimits(a.goal + offset))) return 0;
   checkpoint("duplicate", "");
   std::set<AgentId> copies;
   AgentId id = nextId();
@@ -274,6 +363,9 @@ int Editor::duplicateSelected(Vec2 offset) {
 
 void Editor::moveSelected(Vec2 delta, bool move_goals) {
   if (sel_agents_.empty()) return;
+  for (const AgentDef& a : scene_.agents)  // far out, a finite step can overflow to inf
+    if (sel_agents_.count(a.id) && (!withinLimits(a.position + delta) || (move_goals && !withinLimits(a.goal + delta))))
+      return;
   checkpoint("move", "move");
   for (AgentDef& a : scene_.agents)
     if (sel_agents_.count(a.id)) {
@@ -289,6 +381,19 @@ void Editor::setHeading(AgentId id, double heading) {
 
 void Editor::setGoal(AgentId id, Vec2 goal) {
   editAgent(id, "goal", [&](AgentDef& a) { a.goal = goal; }, "goal");
+}
+
+bool Editor::setAgentType(AgentId id, const std::string& type) {
+  if (!findAgent(id) || type.find('#') != std::string::npos || !typeMut(type)) return false;
+  checkpoint("type", "");
+  const std::string own = agentMut(id)->type;
+  agentMut(id)->type = type;
+  if (own.find('#') != std::string::npos)
+    scene_.types.erase(std::remove_if(scene_.types.begin(), scene_.types.end(),
+                                      [&](const AgentType& t) { return t.name == own; }),
+                       scene_.types.end());
+  touched();
+  return true;
 }
 
 bool Editor::clearAgentOverride(AgentId id) {
@@ -321,7 +426,7 @@ bool Editor::addType(const std::string& name, const std::string& base) {
 }
 
 bool Editor::addTypeCircle(const std::string& type, Circle c) {
-  if (!(c.r > 0.0)) return false;
+  if (!(c.r > 0.0) || !withinLimits(c.r) || !withinLimits(c.c)) return false;
   return editType(type, "add circle", [&](AgentType& t) { t.shape.circles.push_back(c); });
 }
 
@@ -345,7 +450,8 @@ bool Editor::removeTypeCircle(const std::string& type, int circle) {
 
 bool Editor::setTypeCircle(const std::string& type, int circle, Circle c, const std::string& merge) {
   AgentType* t = typeMut(type);
-  if (!t || circle < 0 || circle >= static_cast<int>(t->shape.circles.size()) || !(c.r > 0.0))
+  if (!t || circle < 0 || circle >= static_cast<int>(t->shape.circles.size()) || !(c.r > 0.0) ||
+      !withinLimits(c.r) || !withinLimits(c.c))
     return false;
   return editType(type, "edit circle", [&](AgentType& ty) { ty.shape.circles[circle] = c; },
                   merge.empty() ? "" : merge + std::to_string(circle));
@@ -370,7 +476,7 @@ bool Editor::removeTypeEdge(const std::string& type, int edge) {
 // ---- obstacles and world ----
 
 int Editor::addObstacle(Polygon poly) {
-  if (poly.vertices.size() < 3) return -1;
+  if (poly.vertices.size() < 3 || !withinLimits(poly)) return -1;
   checkpoint("add obstacle", "");
   scene_.obstacles.push_back(std::move(poly));
   touched();
@@ -390,7 +496,7 @@ bool Editor::deleteObstacle(int index) {
 bool Editor::moveObstacleVertex(int ob, int v, Vec2 p, const std::string& merge) {
   if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
   auto& vs = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
-  if (v < 0 || v >= static_cast<int>(vs.size())) return false;
+  if (v < 0 || v >= static_cast<int>(vs.size()) || !withinLimits(p)) return false;
   checkpoint("move vertex", merge.empty() ? "" : merge + std::to_string(ob) + ":" + std::to_string(v));
   scene_.obstacles[static_cast<std::size_t>(ob)].vertices[static_cast<std::size_t>(v)] = p;
   touched();
@@ -400,7 +506,7 @@ bool Editor::moveObstacleVertex(int ob, int v, Vec2 p, const std::string& merge)
 bool Editor::insertObstacleVertex(int ob, int after, Vec2 p) {
   if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
   auto& vs = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
-  if (after < 0 || after >= static_cast<int>(vs.size())) return false;
+  if (after < 0 || after >= static_cast<int>(vs.size()) || !withinLimits(p)) return false;
   checkpoint("insert vertex", "");
   auto& w = scene_.obstacles[static_cast<std::size_t>(ob)].vertices;
   w.insert(w.begin() + after + 1, p);
@@ -421,6 +527,8 @@ bool Editor::removeObstacleVertex(int ob, int v) {
 
 bool Editor::moveObstacle(int ob, Vec2 delta) {
   if (ob < 0 || ob >= static_cast<int>(scene_.obstacles.size())) return false;
+  for (const Vec2& v : scene_.obstacles[static_cast<std::size_t>(ob)].vertices)
+    if (!withinLimits(v + delta)) return false;
   checkpoint("move obstacle", "move-obstacle" + std::to_string(ob));
   for (Vec2& v : scene_.obstacles[static_cast<std::size_t>(ob)].vertices) v = v + delta;
   touched();
@@ -428,7 +536,7 @@ bool Editor::moveObstacle(int ob, Vec2 delta) {
 }
 
 bool Editor::setBounds(Vec2 lo, Vec2 hi) {
-  if (!(hi.x > lo.x && hi.y > lo.y)) return false;
+  if (!(hi.x > lo.x && hi.y > lo.y) || !withinLimits(lo) || !withinLimits(hi)) return false;
   checkpoint("bounds", "bounds");
   scene_.bounds_min = lo;
   scene_.bounds_max = hi;
@@ -437,6 +545,8 @@ bool Editor::setBounds(Vec2 lo, Vec2 hi) {
 }
 
 void Editor::setSceneParams(const ParamSet& params) {
+  for (const auto& [name, v] : params.values())
+    if (!std::isfinite(v)) return;
   checkpoint("store parameters", "");
   scene_.params = params;
   touched();
@@ -445,7 +555,13 @@ void Editor::setSceneParams(const ParamSet& params) {
 void Editor::startFromState(const World& world) {
   const double t = world.time();
   const double rest = scene_.duration - t;
-  const Scene next = sceneFromState(scene_, trajectoryRows(world, 0), rest > 0.0 ? rest : scene_.duration);
+  Scene next = sceneFromState(scene_, trajectoryRows(world, 0), rest > 0.0 ? rest : scene_.duration);
+  for (AgentDef& a : next.agents) {  // what a file of this state (autorvo scene-from-run) holds
+    a.heading = fileAngle(a.heading);
+    a.steer = fileAngle(a.steer);
+  }
+  if (!std::all_of(next.agents.begin(), next.agents.end(), [](const AgentDef& a) { return withinLimits(a); }))
+    throw std::invalid_argument("the simulated state is not finite");
   char label[64];
   std::snprintf(label, sizeof label, "start from t = %.2f s", t);
   checkpoint(label, "");

@@ -28,6 +28,26 @@ PlacedShape agentShape(const Scene& scene, const AgentDef& a);
 /// Index of the agent's type in scene.types, -1 if unknown.
 int typeIndexOf(const Scene& scene, const std::string& type);
 
+/// The angle a scene file gives back for `rad`: files hold degrees, and about one radian double
+/// in ten (headings near 100 deg, for example) is degToRad of no double, so it would come back
+/// from save + open one ulp off. Edited angles are stored as this value (idempotent).
+double fileAngle(double rad);
+/// Files hold heading, steering, phi_max and phi_rate_max in degrees: those that changed from
+/// `before` become fileAngle values.
+void fileAngles(AgentDef& a, const AgentDef& before);
+void fileAngles(AgentType& t, const AgentType& before);
+
+/// Largest magnitude of any number in a document (m, m/s, s...). The contact check works in
+/// float (Box2D), where 1e39 is already inf, and scene files cannot hold nan or inf (JSON has
+/// neither); a Ctrl+clicked ImGui field takes any typed value unclamped ("nan", "1e300").
+constexpr double kMaxMagnitude = 1e9;
+/// Every number finite and within +-kMaxMagnitude; the editor refuses edits that break this.
+bool withinLimits(double v);
+bool withinLimits(Vec2 v);
+bool withinLimits(const AgentDef& a);
+bool withinLimits(const AgentType& t);
+bool withinLimits(const Scene& s);
+
 class Editor {
  public:
   Editor();
@@ -51,11 +71,16 @@ class Editor {
   /// (naming the option) for a bad request and keeps the current document then.
   void newFromGenerator(const GeneratorRequest& request);
   /// Writes the scene atomically (engine/io.hpp writeFileAtomic) to `path` ("" = the current
-  /// path). Throws std::runtime_error when there is no path or the write fails.
+  /// path). Throws std::runtime_error when there is no path or the write fails, and InputErrors
+  /// (every problem, as validate() lists them) without writing when the loader would reject the
+  /// scene (agents overlapping or outside the bounds, a broken type...).
   void save(const std::string& path = "");
 
   // ---- undo / redo ----
+  /// Undo steps kept at most; the oldest go first (snapshots are whole scenes).
+  static constexpr std::size_t kUndoLimit = 500;
   bool canUndo() const { return !undo_.empty(); }
+  std::size_t undoDepth() const { return undo_.size(); }
   bool canRedo() const { return !redo_.empty(); }
   bool undo();
   bool redo();
@@ -70,6 +95,8 @@ class Editor {
   void clearSelection();
   void selectAgent(AgentId id, bool additive = false);
   void selectObstacle(int index);
+  /// Ctrl+A: every agent (the obstacle selection is dropped).
+  void selectAll();
   /// Topmost agent whose shape (or, for tiny shapes, a 0.5 m pick radius) contains `p`; -1 if none.
   AgentId agentAt(Vec2 p, double pick_radius_m = 0.5) const;
   /// Obstacle containing p (or with a vertex within pick radius), -1 if none.
@@ -81,7 +108,8 @@ class Editor {
   const AgentDef* findAgent(AgentId id) const;
 
   // ---- agents (each call is one undo step unless merged) ----
-  /// Places a new agent (next free id) and selects it. Goal defaults to 10 m ahead.
+  /// Places a new agent (next free id) and selects it. Goal defaults to 10 m ahead. -1 (nothing
+  /// placed) for a position or heading that is not finite.
   AgentId addAgent(const std::string& type, Vec2 position, double heading_rad = 0.0);
   /// Deletes the selected agents (or the selected obstacle). Returns how many were removed.
   int deleteSelected();
@@ -98,6 +126,9 @@ class Editor {
   /// Per-agent override of one type field: creates the per-agent type "base#id" the first time.
   template <class F>
   bool editAgentOverride(AgentId id, F&& fn, const std::string& merge = "");
+  /// The type combo: the agent takes `type` (a shared type) and its per-agent type, if any, is
+  /// dropped, in one undo step. False if the agent or the type is unknown.
+  bool setAgentType(AgentId id, const std::string& type);
   /// Drops the agent's per-agent type (back to its base type).
   bool clearAgentOverride(AgentId id);
 
@@ -147,6 +178,8 @@ class Editor {
   };
   /// Records the state before an edit (nothing when merged into the previous entry).
   void checkpoint(const std::string& label, const std::string& merge);
+  /// After every edit: per-agent types exist exactly for the agents that use them, after the
+  /// shared types and in agent order (as the loader builds them), so save + open is exact.
   void touched();
   AgentDef* agentMut(AgentId id);
   AgentType* typeMut(const std::string& name);
@@ -163,11 +196,18 @@ class Editor {
 };
 
 // ---- template definitions ----
+// Each edit runs on a copy first: a refused value (not finite) leaves the document, the
+// history and the redo stack untouched.
 template <class F>
 bool Editor::editAgent(AgentId id, const std::string& label, F&& fn, const std::string& merge) {
   if (!findAgent(id)) return false;
+  AgentDef next = *findAgent(id);
+  fn(next);
+  next.id = id;  // the id is the key; changing it is not an edit
+  fileAngles(next, *findAgent(id));
+  if (!withinLimits(next)) return false;
   checkpoint(label, merge.empty() ? "" : merge + "#" + std::to_string(id));
-  fn(*agentMut(id));
+  *agentMut(id) = std::move(next);
   touched();
   return true;
 }
@@ -176,9 +216,13 @@ template <class F>
 bool Editor::editType(const std::string& name, const std::string& label, F&& fn,
                       const std::string& merge) {
   if (!typeMut(name)) return false;
+  AgentType next = *typeMut(name);
+  fn(next);
+  next.name = name;  // the name is the key; rename is not an edit
+  fileAngles(next, *typeMut(name));
+  if (!withinLimits(next)) return false;
   checkpoint(label, merge.empty() ? "" : merge + "#" + name);
-  fn(*typeMut(name));
-  typeMut(name)->name = name;  // the name is the key; rename is not an edit
+  *typeMut(name) = std::move(next);
   touched();
   return true;
 }
@@ -189,23 +233,30 @@ bool Editor::editAgentOverride(AgentId id, F&& fn, const std::string& merge) {
   if (!a) return false;
   const std::string base = a->type.substr(0, a->type.find('#'));
   const std::string own = base + "#" + std::to_string(id);
+  const AgentType before = typeMut(own) ? *typeMut(own) : *typeMut(a->type);
+  AgentType next = before;
+  fn(next);
+  next.name = own;
+  fileAngles(next, before);
+  if (!withinLimits(next)) return false;
   checkpoint("override " + own, merge.empty() ? "" : merge + "#" + own);
   if (!typeMut(own)) {
-    AgentType t = *typeMut(a->type);
-    t.name = own;
-    scene_.types.push_back(t);
+    scene_.types.push_back(std::move(next));
     agentMut(id)->type = own;
+  } else {
+    *typeMut(own) = std::move(next);
   }
-  fn(*typeMut(own));
-  typeMut(own)->name = own;
   touched();
   return true;
 }
 
 template <class F>
 void Editor::editScene(const std::string& label, F&& fn, const std::string& merge) {
+  Scene next = scene_;
+  fn(next);
+  if (!withinLimits(next)) return;
   checkpoint(label, merge);
-  fn(scene_);
+  scene_ = std::move(next);
   touched();
 }
 

@@ -3,7 +3,9 @@
 #include <doctest/doctest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -77,7 +79,9 @@ TEST_CASE("editor: start from the simulated state, then undo back to the scene")
     const AgentDef* d = ed.findAgent(a.id);
     REQUIRE(d);
     CHECK(d->speed == a.state.v);
-    CHECK(d->steer == a.state.phi);
+    // Angles as a scene file holds them (degrees): at most an ulp or two from the world's.
+    CHECK(d->steer == fileAngle(a.state.phi));
+    CHECK(std::abs(d->steer - a.state.phi) <= 1e-15);
     CHECK(d->goal == a.goal);
   }
   CHECK(ed.validate().empty());  // the state is a loadable scene (steer_deg, backing speeds)
@@ -400,4 +404,167 @@ TEST_CASE("scene view: the edited scene at step 0, the selection ring and the in
   sim.scrub(3);  // scrubbed: no stale inspection drawn
   buildView(sim, {1}, &ins, vo, rs);
   CHECK(rs.overlay_points.empty());
+}
+
+// ---- regressions found by the GUI monkey (tests/gui/test_gui_monkey.cpp) ----
+
+TEST_CASE("editor: Save refuses a scene the loader rejects and leaves the file as it was") {
+  // Monkey seed 20261224, action 23: a goal dragged past the bounds was saved, and the file no
+  // longer opened ("goal ... is outside the bounds").
+  const fs::path dir = tempDir("save-invalid");
+  const fs::path file = dir / "s.json";
+  Editor ed;
+  ed.open(scenePath("head-on.json"));
+  ed.save(file.string());
+  const std::string on_disk = [&] {
+    std::ifstream in(file);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }();
+  ed.setGoal(0, {0.0, 50.5});
+  CHECK(ed.validate().find("outside the bounds") != std::string::npos);
+  CHECK_THROWS_AS(ed.save(), InputErrors);
+  CHECK(ed.dirty());
+  std::ifstream in(file);
+  std::stringstream now;
+  now << in.rdbuf();
+  CHECK(now.str() == on_disk);
+  // Overlapping agents too (a duplicate lands on its original's neighbour).
+  ed.setGoal(0, {20.0, 0.0});
+  ed.selectAgent(0);
+  ed.moveSelected({38.0, 0.0});  // onto car 1
+  CHECK_THROWS_AS(ed.save((dir / "t.json").string()), InputErrors);
+  CHECK_FALSE(fs::exists(dir / "t.json"));
+  ed.undo();
+  ed.save((dir / "t.json").string());
+  CHECK(loadScene((dir / "t.json").string(), builtinTypes()).agents.size() == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("editor: nan, inf and huge typed values are refused, so the world can be built") {
+  // Monkey seeds 2 and 5: "nan" or 1e300 typed into an obstacle vertex field reached Box2D (float
+  // coordinates) and aborted the editor in ContactChecker (b2Body: position.IsValid()).
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = HUGE_VAL;
+  Editor ed;
+  ed.open(scenePath("bottleneck.json"));
+  const std::string start = json(ed);
+  CHECK_FALSE(ed.moveObstacleVertex(0, 0, {nan, 0.0}));
+  CHECK_FALSE(ed.moveObstacleVertex(0, 0, {1e300, 0.0}));
+  CHECK_FALSE(ed.insertObstacleVertex(0, 0, {0.0, inf}));
+  CHECK_FALSE(ed.moveObstacle(0, {-inf, 0.0}));
+  CHECK(ed.addObstacle(Polygon{{{0, 0}, {1, 0}, {nan, 1}}}) == -1);
+  CHECK(ed.addAgent("car", {nan, 0.0}) == -1);
+  CHECK_FALSE(ed.setBounds({-1e300, -10}, {10, 10}));
+  ed.selectAgent(0);
+  ed.moveSelected({kMaxMagnitude * 2, 0.0});
+  ed.setHeading(0, nan);
+  ed.setGoal(0, {0.0, -inf});
+  CHECK_FALSE(ed.editAgent(0, "speed", [&](AgentDef& d) { d.speed = nan; }));
+  CHECK_FALSE(ed.editType("car", "v_max", [&](AgentType& t) { t.v_max = inf; }));
+  CHECK_FALSE(ed.editAgentOverride(0, [](AgentType& t) { t.width = 1e300; }));
+  CHECK_FALSE(ed.setTypeCircle("car", 0, Circle{{0, 0}, inf}));
+  ed.editScene("duration", [&](Scene& s) { s.duration = nan; });
+  CHECK(json(ed) == start);
+  CHECK_FALSE(ed.canUndo());  // refused edits leave no undo step
+  Simulation sim;
+  sim.load(ed.scene());  // aborted before the fix
+  sim.run(3);
+  // Finite values in range still go through.
+  CHECK(ed.moveObstacleVertex(0, 0, {1.0, 2.0}));
+  CHECK(ed.editAgent(0, "speed", [](AgentDef& d) { d.speed = 0.5; }));
+}
+
+TEST_CASE("editor: an edited angle survives save + open bit for bit") {
+  // Monkey seed 2, action 267: heading 1.7263823921637513 rad came back 1.7263823921637516 (files
+  // hold degrees; that radian value is degToRad of no double).
+  const double h = 1.7263823921637513;
+  REQUIRE(degToRad(radToDeg(h)) != h);
+  CHECK(fileAngle(fileAngle(h)) == fileAngle(h));
+  CHECK(std::abs(fileAngle(h) - h) < 1e-15);
+  const fs::path dir = tempDir("angle");
+  Editor ed;
+  ed.open(scenePath("head-on.json"));
+  ed.setHeading(1, h);
+  REQUIRE(ed.editAgent(0, "steering", [](AgentDef& d) { d.steer = 0.3012345678901234; }));
+  REQUIRE(ed.editType("car", "phi", [](AgentType& t) { t.phi_max = 1.7263823921637513 / 3; }));
+  ed.save((dir / "a.json").string());
+  Editor back;
+  back.open((dir / "a.json").string());
+  for (int i = 0; i < 2; ++i) {
+    CHECK(back.scene().agents[i].heading == ed.scene().agents[i].heading);
+    CHECK(back.scene().agents[i].steer == ed.scene().agents[i].steer);
+  }
+  const int car = typeIndexOf(ed.scene(), "car");
+  CHECK(back.scene().types[car].phi_max == ed.scene().types[car].phi_max);
+  // An angle that is a file angle already is kept as it is.
+  CHECK(fileAngle(degToRad(98.5)) == degToRad(98.5));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("editor: per-agent types are kept in the loader's order and die with their agent") {
+  // Monkey seeds 20261224 and 5: after overriding agent 3 then agent 1, the editor held
+  // [..., "pedestrian#3", "pedestrian#1"] and a save + open gave them in agent order.
+  const fs::path dir = tempDir("types");
+  Editor ed;
+  ed.open(scenePath("narrow-street.json"));
+  REQUIRE(ed.editAgentOverride(3, [](AgentType& t) { t.v_max *= 0.9; }));
+  REQUIRE(ed.editAgentOverride(1, [](AgentType& t) { t.v_max *= 0.8; }));
+  std::vector<std::string> own;
+  for (const AgentType& t : ed.scene().types)
+    if (t.name.find('#') != std::string::npos) own.push_back(t.name);
+  const std::string t1 = ed.findAgent(1)->type, t3 = ed.findAgent(3)->type;
+  CHECK(own == std::vector<std::string>{t1, t3});
+  ed.save((dir / "a.json").string());
+  Editor back;
+  back.open((dir / "a.json").string());
+  REQUIRE(back.scene().types.size() == ed.scene().types.size());
+  for (std::size_t i = 0; i < ed.scene().types.size(); ++i)
+    CHECK(back.scene().types[i].name == ed.scene().types[i].name);
+  // Start from the simulated state after agent 1 or 3 left the world: its type goes with it, so
+  // a new agent given its id does not inherit its overrides.
+  Simulation sim;
+  sim.load(ed.scene());
+  AgentId gone = -1;
+  for (int i = 0; i < 3000 && gone < 0; ++i) {
+    sim.step();
+    for (AgentId id : {AgentId{1}, AgentId{3}}) {
+      const auto& as = sim.world().agents();
+      if (std::none_of(as.begin(), as.end(), [&](const Agent& a) { return a.id == id; })) gone = id;
+    }
+  }
+  if (gone >= 0) {
+    ed.startFromState(sim.world());
+    CHECK(typeIndexOf(ed.scene(), gone == 1 ? t1 : t3) == -1);
+  } else {
+    MESSAGE("neither agent 1 nor 3 left narrow-street within 100 s; orphan check skipped");
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("editor: Ctrl+A selects every agent, whatever was selected") {
+  // app.cpp toggled each agent (additive selectAgent), so Ctrl+A with one agent selected
+  // deselected it.
+  Editor ed;
+  ed.open(scenePath("head-on.json"));
+  ed.selectAgent(1);
+  ed.selectAll();
+  CHECK(ed.selectedAgents() == std::set<AgentId>{0, 1});
+  ed.selectAll();
+  CHECK(ed.selectedAgents() == std::set<AgentId>{0, 1});
+}
+
+TEST_CASE("editor: history keeps the last kUndoLimit steps") {
+  Editor ed;
+  ed.open(scenePath("head-on.json"));
+  ed.selectAgent(0);
+  std::string after3;
+  for (std::size_t i = 0; i < Editor::kUndoLimit + 3; ++i) {
+    ed.editAgent(0, "speed", [&](AgentDef& d) { d.speed = 0.001 * static_cast<double>(i + 1); });
+    if (i == 2) after3 = json(ed);
+  }
+  CHECK(ed.undoDepth() == Editor::kUndoLimit);
+  while (ed.undo()) {
+  }
+  CHECK(json(ed) == after3);  // the 3 oldest steps are gone
 }

@@ -1,7 +1,7 @@
 # The interactive scene editor autorvo-gui (Dear ImGui 1.86 + GLFW, docs/gui.md).
 #
 # arvo_gui_model: document model, edit commands, undo/redo, simulation session, CLI-command
-# generation and the RenderScene builder. No GL, GLFW or ImGui, so tests/gui links it without a
+# generation, the RenderScene builder and the monkey test's identity check. No GL, GLFW or ImGui, so tests/gui links it without a
 # window. autorvo-gui: the window, built only when GLFW, Dear ImGui and OpenGL are installed.
 # Its gl* calls resolve to libOpenGL (glvnd) through OpenGL::GL; it never links OSMesa
 # (build-stack.md §4: the two in one binary break each other).
@@ -13,6 +13,7 @@ endif()
 add_library(arvo_gui_model STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/editor_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/generator_form.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/monkey_check.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/simulation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene_view.cpp)
 target_link_libraries(arvo_gui_model PUBLIC arvo_inspection_overlay arvo_methods arvo_engine)

@@ -9,9 +9,11 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 #include <stb_image_write.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +28,7 @@
 #include "engine/render/renderer.hpp"
 #include "gui/editor_model.hpp"
 #include "gui/generator_form.hpp"
+#include "gui/monkey_check.hpp"
 #include "gui/scene_view.hpp"
 #include "gui/simulation.hpp"
 
@@ -92,6 +95,25 @@ struct App {
   std::string param_filter;
   int frame_no = 0;
   std::map<std::string, std::array<float, 4>> layout;
+  // --monkey (see AppOptions::monkey).
+  struct MonkeyInput {
+    ImVec2 pos;
+    bool down[3] = {false, false, false};
+    bool ctrl = false, shift = false;
+    int key = -1;  // GLFW key held for this frame
+    float wheel = 0.f;
+    std::string chars;
+  };
+  std::deque<MonkeyInput> monkey_queue;
+  std::uint64_t monkey_state = 0;
+  int monkey_done = 0, monkey_saved = 0, monkey_refused = 0, monkey_quits = 0, monkey_edits = 0;
+  std::uint64_t monkey_revision = 0;
+  int monkey_last_key = -1;
+  bool monkey_failed = false, monkey_finished = false;
+  std::string monkey_action;
+  Scene monkey_loaded;  // the scene as last opened: undo all must give it back
+  std::map<std::string, std::array<float, 4>> monkey_layout;  // the last frame's widgets
+  std::chrono::steady_clock::time_point monkey_t0;
 
   // ---- helpers ----
   void note(const std::string& s) {
@@ -151,6 +173,7 @@ struct App {
     playing = false;
     inspect_key = ~0ull;
     fitScene();
+    monkey_loaded = editor.scene();
   }
 
   void openScene(const std::string& path) {
@@ -286,6 +309,194 @@ struct App {
       writeFileAtomic(opt.layout, os.str());
     } catch (...) {
     }
+  }
+
+  // ---- --monkey: random input through ImGui's IO, so every widget and shortcut handler runs ----
+  std::uint64_t monkeyNext() {
+    std::uint64_t z = (monkey_state += 0x9E3779B97F4A7C15ull);  // splitmix64
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  float monkeyU() { return static_cast<float>(monkeyNext() >> 40) * (1.f / 16777216.f); }
+  int monkeyBelow(int n) { return n <= 0 ? 0 : static_cast<int>(monkeyNext() % static_cast<std::uint64_t>(n)); }
+  ImVec2 monkeyPoint() { return ImVec2(monkeyU() * fb_w, monkeyU() * fb_h); }
+  ImVec2 monkeyWidget() {
+    // Any widget of the last frame but Quit (a quit would end the run) and Shot (a 4 MB PNG).
+    std::vector<std::array<float, 4>> rects;
+    for (const auto& [k, r] : monkey_layout)
+      if (k != "button:quit" && k != "button:screenshot") rects.push_back(r);
+    if (rects.empty()) return monkeyPoint();
+    const auto& r = rects[static_cast<std::size_t>(monkeyBelow(static_cast<int>(rects.size())))];
+    return ImVec2(r[0] + monkeyU() * (r[2] - r[0]), r[1] + monkeyU() * (r[3] - r[1]));
+  }
+  ImVec2 monkeyAgentPoint() {
+    const auto& agents = editor.scene().agents;
+    if (agents.empty()) return monkeyPoint();
+    const AgentDef& a = agents[static_cast<std::size_t>(monkeyBelow(static_cast<int>(agents.size())))];
+    ImVec2 gp, hp;
+    if (singleSelection() == a.id && handles(gp, hp) && monkeyU() < 0.5f) return monkeyU() < 0.5f ? gp : hp;
+    return toPx(a.position);
+  }
+  void monkeyClick(ImVec2 p, int button = 0, bool ctrl = false, bool shift = false) {
+    MonkeyInput in;
+    in.pos = p;
+    in.ctrl = ctrl;
+    in.shift = shift;
+    monkey_queue.push_back(in);
+    in.down[button] = true;
+    monkey_queue.push_back(in);
+    in.down[button] = false;
+    monkey_queue.push_back(in);
+  }
+  void monkeyDrag(ImVec2 a, ImVec2 b, int button, bool ctrl) {
+    MonkeyInput in;
+    in.pos = a;
+    in.ctrl = ctrl;
+    monkey_queue.push_back(in);
+    in.down[button] = true;
+    const int n = 2 + monkeyBelow(5);
+    for (int k = 0; k <= n; ++k) {
+      in.pos = ImVec2(a.x + (b.x - a.x) * k / n, a.y + (b.y - a.y) * k / n);
+      monkey_queue.push_back(in);
+    }
+    in.down[button] = false;
+    monkey_queue.push_back(in);
+  }
+  void monkeyKey(int key, bool ctrl, bool shift) {
+    MonkeyInput in;
+    in.pos = ImGui::GetIO().MousePos;
+    in.ctrl = ctrl;
+    in.shift = shift;
+    monkey_queue.push_back(in);
+    in.key = key;
+    monkey_queue.push_back(in);
+    in.key = -1;
+    monkey_queue.push_back(in);
+  }
+  void monkeyPlan() {
+    static const char* const typed[] = {"0", "-0", "1", "2.5", "-3", "45", "180", "1e9", "1e300",
+                                        "-1e300", "nan", "inf", "-inf", "0.001", "99999", "abc"};
+    static const int keys[] = {GLFW_KEY_Z, GLFW_KEY_Y, GLFW_KEY_S, GLFW_KEY_D, GLFW_KEY_A,
+                               GLFW_KEY_O, GLFW_KEY_N, GLFW_KEY_DELETE, GLFW_KEY_SPACE,
+                               GLFW_KEY_PERIOD, GLFW_KEY_RIGHT, GLFW_KEY_R, GLFW_KEY_F,
+                               GLFW_KEY_ENTER, GLFW_KEY_ESCAPE, GLFW_KEY_TAB, GLFW_KEY_BACKSPACE};
+    char what[160];
+    if (!editable() && monkeyU() < 0.3f) {
+      monkeyKey(GLFW_KEY_R, false, false);  // as a user would: Reset, to edit at t = 0
+      monkey_action = "key R (reset)";
+      return;
+    }
+    const int k = monkeyBelow(100);
+    if (k < 22) {
+      const ImVec2 p = monkeyWidget();
+      monkeyClick(p);
+      std::snprintf(what, sizeof what, "click widget at (%.0f, %.0f)", p.x, p.y);
+    } else if (k < 34) {
+      const ImVec2 p = monkeyPoint();
+      monkeyClick(p, monkeyU() < 0.85f ? 0 : 1, false, monkeyU() < 0.15f);
+      std::snprintf(what, sizeof what, "click at (%.0f, %.0f)", p.x, p.y);
+    } else if (k < 50) {
+      const ImVec2 a = monkeyAgentPoint();
+      const ImVec2 b(a.x + (monkeyU() - 0.5f) * 200.f, a.y + (monkeyU() - 0.5f) * 200.f);
+      monkeyDrag(a, b, 0, monkeyU() < 0.2f);
+      std::snprintf(what, sizeof what, "drag from agent/handle (%.0f, %.0f) to (%.0f, %.0f)", a.x, a.y, b.x, b.y);
+    } else if (k < 62) {
+      // Sliders and drag fields: press on a widget and move sideways.
+      const ImVec2 a = monkeyU() < 0.6f ? monkeyWidget() : monkeyPoint();
+      const ImVec2 b(a.x + (monkeyU() - 0.5f) * 400.f, a.y + (monkeyU() - 0.5f) * 40.f);
+      monkeyDrag(a, b, monkeyU() < 0.9f ? 0 : 1, false);
+      std::snprintf(what, sizeof what, "drag (%.0f, %.0f) to (%.0f, %.0f)", a.x, a.y, b.x, b.y);
+    } else if (k < 72) {
+      const ImVec2 p = monkeyU() < 0.5f ? monkeyWidget() : monkeyPoint();
+      const char* text = typed[monkeyBelow(static_cast<int>(sizeof typed / sizeof *typed))];
+      monkeyClick(p, 0, true);  // Ctrl+click: a slider or drag becomes a text field
+      MonkeyInput in;
+      in.pos = p;
+      in.key = GLFW_KEY_A;  // select what is there
+      in.ctrl = true;
+      monkey_queue.push_back(in);
+      in = MonkeyInput{};
+      in.pos = p;
+      in.chars = text;
+      monkey_queue.push_back(in);
+      in.chars.clear();
+      in.key = GLFW_KEY_ENTER;
+      monkey_queue.push_back(in);
+      in.key = -1;
+      monkey_queue.push_back(in);
+      std::snprintf(what, sizeof what, "type '%s' into (%.0f, %.0f)", text, p.x, p.y);
+    } else if (k < 78) {
+      // A menu of the menu bar (File, Edit, View), then a point under it (an item, or outside).
+      const ImVec2 m(10.f + monkeyU() * 110.f, 0.5f * menu_h);
+      monkeyClick(m);
+      const ImVec2 item(m.x + (monkeyU() - 0.3f) * 120.f, menu_h + monkeyU() * 230.f);
+      monkeyClick(item);
+      std::snprintf(what, sizeof what, "menu at x %.0f, then (%.0f, %.0f)", m.x, item.x, item.y);
+    } else if (k < 92) {
+      // Undo is a third of the keys: the monkey must also walk back to scenes that can be saved.
+      const bool undo = monkeyU() < 0.33f;
+      const int key = undo ? GLFW_KEY_Z : keys[monkeyBelow(static_cast<int>(sizeof keys / sizeof *keys))];
+      const bool ctrl = undo || monkeyU() < 0.5f, shift = !undo && monkeyU() < 0.2f;
+      monkeyKey(key, ctrl, shift);
+      std::snprintf(what, sizeof what, "key %d%s%s", key, ctrl ? " +ctrl" : "", shift ? " +shift" : "");
+    } else {
+      MonkeyInput in;
+      in.pos = monkeyPoint();
+      in.wheel = (monkeyU() - 0.5f) * 6.f;
+      monkey_queue.push_back(in);
+      std::snprintf(what, sizeof what, "wheel %.1f at (%.0f, %.0f)", in.wheel, in.pos.x, in.pos.y);
+    }
+    monkey_action = what;
+  }
+  /// Called between the backend's NewFrame and ImGui::NewFrame: checks the last action once its
+  /// frames are done, plans the next, and writes this frame's input over the (idle) real input.
+  void monkeyFrame() {
+    ImGuiIO& io = ImGui::GetIO();
+    if (monkey_queue.empty()) {
+      if (monkey_done > 0) {
+        const fs::path scratch = fs::temp_directory_path() /
+                                 ("autorvo-gui-monkey-" + std::to_string(::getpid()) + ".json");
+        const IdentityCheck c = checkIdentities(editor, monkey_loaded, scratch.string());
+        std::error_code ec;
+        fs::remove(scratch, ec);
+        ++(c.saved ? monkey_saved : monkey_refused);
+        monkey_edits += editor.revision() != monkey_revision;
+        if (!c.error.empty()) {
+          std::fprintf(stderr, "autorvo-gui --monkey: FAILED at seed %llu, action %d (%s): %s\n",
+                       static_cast<unsigned long long>(opt.monkey_seed), monkey_done - 1,
+                       monkey_action.c_str(), c.error.c_str());
+          monkey_failed = monkey_finished = should_quit = true;
+          return;
+        }
+      }
+      if (monkey_done == opt.monkey) {
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - monkey_t0).count();
+        std::fprintf(stderr, "autorvo-gui --monkey: %d actions, seed %llu, %.1f s, %d frames, %d "
+                     "actions changed the document; identities hold after every action (save + "
+                     "open checked %d times, refused %d: invalid scene); quit requests ignored %d\n",
+                     monkey_done, static_cast<unsigned long long>(opt.monkey_seed), s, frame_no,
+                     monkey_edits, monkey_saved, monkey_refused, monkey_quits);
+        monkey_finished = should_quit = true;
+        return;
+      }
+      monkeyPlan();
+      ++monkey_done;
+      monkey_revision = editor.revision();
+    }
+    const MonkeyInput in = monkey_queue.front();
+    monkey_queue.pop_front();
+    io.MousePos = in.pos;
+    for (int b = 0; b < 3; ++b) io.MouseDown[b] = in.down[b];
+    io.MouseWheel = in.wheel;
+    io.KeyCtrl = in.ctrl;
+    io.KeyShift = in.shift;
+    io.KeysDown[GLFW_KEY_LEFT_CONTROL] = in.ctrl;
+    io.KeysDown[GLFW_KEY_LEFT_SHIFT] = in.shift;
+    if (monkey_last_key >= 0) io.KeysDown[monkey_last_key] = false;
+    if (in.key >= 0) io.KeysDown[in.key] = true;
+    monkey_last_key = in.key;
+    for (char c : in.chars) io.AddInputCharacter(static_cast<unsigned char>(c));
   }
 
   // ---- per-frame parts ----
@@ -1455,6 +1666,10 @@ struct App {
     glfwGetFramebufferSize(window, &fb_w, &fb_h);
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
+    if (opt.monkey > 0 && !monkey_finished) {
+      monkeyFrame();
+      monkey_layout = layout;
+    }
     ImGui::NewFrame();
     layout.clear();
 
@@ -1492,6 +1707,10 @@ struct App {
     }
     glfwSwapBuffers(window);
     writeLayout();  // only with --layout (scripted tests): a few hundred bytes per frame
+    if (should_quit && opt.monkey > 0 && !monkey_finished) {
+      should_quit = false;  // File > Quit or a popup's Discard: the monkey's run goes on
+      ++monkey_quits;
+    }
     return last || should_quit;
   }
 };
@@ -1552,6 +1771,9 @@ int runApp(const AppOptions& opt) {
   if (opt.inspect >= 0) a.editor.selectAgent(opt.inspect);
   if (const AgentDef* d = a.editor.findAgent(opt.inspect)) a.type_sel = d->type;
   a.playing = opt.play;
+  a.monkey_loaded = a.editor.scene();
+  a.monkey_state = opt.monkey_seed;
+  a.monkey_t0 = std::chrono::steady_clock::now();
 
   if (!glfwInit()) {
     std::cerr << "autorvo-gui: cannot open a display (glfwInit failed; DISPLAY="
@@ -1600,6 +1822,7 @@ int runApp(const AppOptions& opt) {
     }
     while (rc == 0 && !a.frame()) {
     }
+    if (a.monkey_failed) rc = 1;
     a.renderer.shutdown();
   }
   ImGui_ImplOpenGL3_Shutdown();

@@ -2,6 +2,7 @@
 // logic lives in arvo_gui_model (editor_model.hpp, simulation.hpp); this layer only maps input to
 // those calls and draws.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,6 +26,11 @@ struct AppOptions {
   std::string tool;                  ///< initial tool: select, agent, obstacle
   std::string view;                  ///< "x0,y0,x1,y1" initial view (m); "" = fit
   double sample_horizon = -1.0;      ///< candidates drawn after this many s (< 0: H_c)
+  /// > 0: the window monkey (tests/gui/test_gui_e2e.cpp): this many random input actions (mouse,
+  /// drags, keys, typing) fed to ImGui's IO, the identities of gui/monkey_check.hpp checked after
+  /// each; exit 0 when they all hold, 1 (with the seed and action) when one breaks.
+  int monkey = 0;
+  std::uint64_t monkey_seed = 1;
 };
 
 /// Runs the editor. Returns the process exit code: 0 ok, 2 usage, 3 bad input, 77 no display.

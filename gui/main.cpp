@@ -26,6 +26,8 @@ const char* kUsage =
     "  --screenshot FILE.png  screenshot target (menu File > Screenshot, F12, --frames)\n"
     "  --steps-per-frame K    advance exactly K steps per frame while playing (reproducible)\n"
     "  --layout FILE.json     write widget rectangles and the camera (for scripted tests)\n"
+    "  --monkey N             test: N random input actions, identities checked after each\n"
+    "  --monkey-seed S        the monkey's seed (default 1)\n"
     "Exit codes: 0 ok, 2 usage, 3 invalid scene, 77 no display.\n";
 
 bool parseInt(const char* s, long long& out) {
@@ -112,6 +114,10 @@ int main(int argc, char** argv) {
       o.screenshot = value("--screenshot");
     } else if (a == "--steps-per-frame") {
       o.steps_per_frame = static_cast<int>(number("--steps-per-frame", 1));
+    } else if (a == "--monkey") {
+      o.monkey = static_cast<int>(number("--monkey", 1));
+    } else if (a == "--monkey-seed") {
+      o.monkey_seed = static_cast<std::uint64_t>(number("--monkey-seed", 0));
     } else if (a == "--layout") {
       o.layout = value("--layout");
     } else if (!a.empty() && a[0] == '-') {

@@ -272,3 +272,56 @@ TEST_CASE("gui end to end: place an agent, drag its goal, set weight a, run, sav
   CHECK(green > 300);
   fs::remove_all(s.dir);
 }
+
+// The window monkey (issue 21): autorvo-gui --monkey feeds random input to ImGui's IO (clicks on
+// widgets and anywhere, drags of agents, handles, sliders and fields, Ctrl+click typing of
+// values such as nan and 1e300, menus, shortcuts, the wheel) and checks after every action that
+// undo all gives back the scene as opened and that save + open gives the same scene
+// (gui/monkey_check.hpp). This hits the real widgets and handlers of gui/app.cpp, which the
+// model monkey (test_gui_monkey.cpp) only mirrors. AUTORVO_GUI_MONKEY_ACTIONS (default 200) and
+// AUTORVO_GUI_MONKEY_SEED (default 1) choose the run.
+TEST_CASE("gui monkey: random input in the real window keeps undo-all and save/load identities") {
+  if (!onPath("Xvfb")) {
+    MESSAGE("skipped: Xvfb is not installed (apt-get install xvfb)");
+    return;
+  }
+  auto env = [](const char* name, long long fallback) {
+    const char* v = std::getenv(name);
+    return v && *v ? std::atoll(v) : fallback;
+  };
+  const long long actions = env("AUTORVO_GUI_MONKEY_ACTIONS", 200), seed = env("AUTORVO_GUI_MONKEY_SEED", 1);
+  MESSAGE("window monkey: seed " << seed << ", " << actions << " actions");
+  Session s;
+  s.dir = fs::temp_directory_path() / ("autorvo-gui-monkey-e2e-" + std::to_string(::getpid()));
+  fs::remove_all(s.dir);
+  fs::create_directories(s.dir / "scenes");  // File > Open lists scenes/ (relative to the cwd)
+  for (const char* name : {"head-on.json", "bottleneck.json", "intersection.json"})
+    fs::copy_file(std::string(AUTORVO_SOURCE_DIR) + "/scenes/" + name, s.dir / "scenes" / name);
+  fs::copy_file(s.dir / "scenes" / "bottleneck.json", s.dir / "scene.json");
+  if (!s.startX()) {
+    MESSAGE("skipped: Xvfb did not start: " << readAll(s.dir / "xvfb.log"));
+    return;
+  }
+  // The monkey may Save As "untitled.json" or take screenshots: run it in its own directory.
+  s.gui = Session::spawn("sh -c 'cd " + s.dir.string() + " && exec " + s.env() + std::string(AUTORVO_GUI) +
+                         " scene.json --size 1280x800 --steps-per-frame 1 --monkey " +
+                         std::to_string(actions) + " --monkey-seed " + std::to_string(seed) +
+                         " >gui.log 2>&1'");
+  int status = 0;
+  bool exited = false;
+  for (int i = 0; i < 20 * 1200 && !exited; ++i) {  // 20 min: ASan builds are slow
+    exited = ::waitpid(s.gui, &status, WNOHANG) == s.gui;
+    if (!exited) sleepMs(50);
+  }
+  REQUIRE_MESSAGE(exited, "autorvo-gui --monkey did not finish: " << readAll(s.dir / "gui.log"));
+  s.gui = -1;
+  const std::string log = readAll(s.dir / "gui.log");
+  const auto summary = log.find("autorvo-gui --monkey: " + std::to_string(actions) + " actions");
+  CHECK_MESSAGE(WIFEXITED(status), log);
+  CHECK_MESSAGE(WEXITSTATUS(status) == 0, log.substr(log.size() > 4000 ? log.size() - 4000 : 0));
+  REQUIRE_MESSAGE(summary != std::string::npos, log.substr(log.size() > 4000 ? log.size() - 4000 : 0));
+  MESSAGE(log.substr(summary, log.find('\n', summary) - summary));
+  CHECK(log.find("identities hold after every action") != std::string::npos);
+  CHECK(log.find("FAILED") == std::string::npos);
+  fs::remove_all(s.dir);
+}

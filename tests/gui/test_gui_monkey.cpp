@@ -4,9 +4,11 @@
 //       and redoing as many steps returns exactly to the current scene;
 //   (b) save + load gives the same scene (or, for a scene the loader would reject, Save refuses
 //       and leaves the file alone).
-// Both are checked on a copy of the Editor (history included), so the checks never change the
-// document, its history or the merge state of a drag in progress. Undoing a copy costs
-// O(history) per action, not O(actions): a load starts a new history.
+// Both are checked on a copy of the Editor (history included; gui/monkey_check.cpp, shared with
+// the window monkey), so the checks never change the document, its history or the merge state of
+// a drag in progress; scenes are compared as JSON and field by field, bit for bit. Undoing a copy
+// costs O(history) per action, not O(actions): a load starts a new history, and the history is
+// bounded (Editor::kUndoLimit; the monkey reopens a scene before it fills up).
 //
 // Layer: every action calls what the window code (gui/app.cpp) calls for that input: Editor
 // (editor_model.hpp) for edits, selection, undo/redo, save and open; Simulation for play, step,
@@ -40,6 +42,7 @@
 
 #include "autorvo/registry.hpp"
 #include "gui/editor_model.hpp"
+#include "gui/monkey_check.hpp"
 #include "gui/scene_view.hpp"
 #include "gui/simulation.hpp"
 
@@ -87,63 +90,6 @@ std::string fmt(double v) {
 }
 std::string fmt(Vec2 v) { return "(" + fmt(v.x) + ", " + fmt(v.y) + ")"; }
 
-// Structural equality, bit for bit (the JSON leaves out built-in types that are unchanged and
-// cannot tell -0 from 0). `path` is left out: save and open change it.
-bool same(double a, double b) {
-  std::uint64_t x, y;
-  std::memcpy(&x, &a, sizeof x);
-  std::memcpy(&y, &b, sizeof y);
-  return x == y;
-}
-bool same(Vec2 a, Vec2 b) { return same(a.x, b.x) && same(a.y, b.y); }
-std::string differs(const Scene& a, const Scene& b) {
-  if (a.schema_version != b.schema_version || a.name != b.name || a.description != b.description ||
-      a.seed != b.seed || !same(a.dt, b.dt) || !same(a.control_interval, b.control_interval) ||
-      !same(a.duration, b.duration) || !same(a.bounds_min, b.bounds_min) || !same(a.bounds_max, b.bounds_max) ||
-      a.method != b.method)
-    return "scene fields";
-  if (!(a.params == b.params)) return "params";
-  if (a.obstacles.size() != b.obstacles.size()) return "obstacle count";
-  for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
-    const auto &va = a.obstacles[i].vertices, &vb = b.obstacles[i].vertices;
-    if (va.size() != vb.size()) return "obstacle " + std::to_string(i);
-    for (std::size_t k = 0; k < va.size(); ++k)
-      if (!same(va[k], vb[k])) return "obstacle " + std::to_string(i);
-  }
-  if (a.types.size() != b.types.size()) return "type count";
-  for (std::size_t i = 0; i < a.types.size(); ++i) {
-    const AgentType &s = a.types[i], &t = b.types[i];
-    const std::string who = "type " + s.name + ": ";
-    if (s.name != t.name) return who + "name " + t.name;
-    if (s.motion != t.motion || s.type_code != t.type_code || s.color != t.color) return who + "motion, code or colour";
-    if (s.shape.edges != t.shape.edges || s.shape.circles.size() != t.shape.circles.size()) return who + "shape";
-    const std::pair<const char*, double AgentType::*> fields[] = {
-        {"wheelbase", &AgentType::wheelbase}, {"width", &AgentType::width},
-        {"body_x_min", &AgentType::body_x_min}, {"body_x_max", &AgentType::body_x_max},
-        {"bounding_radius", &AgentType::bounding_radius}, {"v_max", &AgentType::v_max},
-        {"a_max", &AgentType::a_max}, {"b_max", &AgentType::b_max}, {"v_reverse", &AgentType::v_reverse},
-        {"phi_max", &AgentType::phi_max}, {"phi_rate_max", &AgentType::phi_rate_max}};
-    for (const auto& [name, m] : fields)
-      if (!same(s.*m, t.*m)) return who + name + " " + fmt(s.*m) + " vs " + fmt(t.*m);
-    for (std::size_t k = 0; k < s.shape.circles.size(); ++k)
-      if (!same(s.shape.circles[k].c, t.shape.circles[k].c) || !same(s.shape.circles[k].r, t.shape.circles[k].r))
-        return who + "circle " + std::to_string(k);
-  }
-  if (a.agents.size() != b.agents.size()) return "agent count";
-  for (std::size_t i = 0; i < a.agents.size(); ++i) {
-    const AgentDef &s = a.agents[i], &t = b.agents[i];
-    const std::string who = "agent " + std::to_string(s.id) + ": ";
-    if (s.id != t.id || s.type != t.type) return who + "id or type";
-    if (!same(s.position, t.position) || !same(s.goal, t.goal)) return who + "position or goal";
-    const std::pair<const char*, double AgentDef::*> fields[] = {
-        {"heading", &AgentDef::heading}, {"speed", &AgentDef::speed}, {"steer", &AgentDef::steer},
-        {"goal_tolerance", &AgentDef::goal_tolerance}, {"preferred_speed", &AgentDef::preferred_speed}};
-    for (const auto& [name, m] : fields)
-      if (!same(s.*m, t.*m)) return who + name + " " + fmt(s.*m) + " vs " + fmt(t.*m);
-  }
-  return "";
-}
-
 // A crash (assert, segfault) or a sanitizer report ends the process before doctest can print
 // anything of ours, so the current action is kept in a buffer that a signal handler and the
 // sanitizers' death callback write to stderr.
@@ -187,8 +133,7 @@ struct Monkey {
   Simulation sim;
   std::uint64_t sim_revision = ~0ull;
   bool playing = false;
-  std::string baseline;  // the scene as last loaded (JSON)
-  Scene baseline_scene;  // and as the Editor holds it
+  Scene baseline_scene;  // the scene as last loaded
   std::vector<std::string> files;  // scenes the monkey may open (copies; Save may overwrite them)
   std::deque<std::string> recent;  // the last actions, for the failure message
   std::map<std::string, int> counts;
@@ -239,7 +184,6 @@ struct Monkey {
     }
     sim_revision = ed.revision();
     playing = false;
-    baseline = json(ed);
     baseline_scene = ed.scene();
   }
   void frame() {  // App::syncSimulation with --steps-per-frame 1..3
@@ -840,58 +784,9 @@ struct Monkey {
   /// The identities, on a copy of the editor (see the comment at the top).
   void check() {
     ++checks;
-    const std::string now = json(ed);
-    Editor copy = ed;
-    const fs::path file = dir / "check.json";
-    std::error_code ec;
-    fs::remove(file, ec);
-    const std::string problems = ed.validate();
-    bool saved = false;
-    std::string why;
-    try {
-      copy.save(file.string());
-      saved = true;
-    } catch (const std::exception& e) {
-      why = e.what();
-    }
-    if (saved) {
-      if (!problems.empty())
-        FAIL("Save wrote a scene the loader rejects:\n" << problems << context());
-      Editor back;
-      try {
-        back.open(file.string());
-      } catch (const std::exception& e) {
-        FAIL("the saved scene does not load: " << e.what() << "\n" << context());
-      }
-      if (json(back) != now) FAIL("save + load changed the scene\n" << context());
-      if (const std::string d = differs(back.scene(), ed.scene()); !d.empty())
-        FAIL("save + load changed the scene (" << d << ")\n" << context());
-      ++check_saved;
-      if (back.dirty() || back.canUndo()) FAIL("a freshly opened scene is dirty or has history\n" << context());
-    } else {
-      if (problems.empty()) FAIL("Save refused a valid scene: " << why << "\n" << context());
-      if (fs::exists(file)) FAIL("a refused Save left a file behind\n" << context());
-      ++check_refused;
-    }
-    int k = 0;
-    while (copy.undo()) ++k;
-    if (json(copy) != baseline)
-      FAIL("undo all (" << k << " steps) does not give back the scene as loaded\n" << context());
-    if (const std::string d = differs(copy.scene(), baseline_scene); !d.empty())
-      FAIL("undo all (" << k << " steps) does not give back the scene as loaded (" << d << ")\n" << context());
-    if (copy.selectedObstacle() >= static_cast<int>(copy.scene().obstacles.size()))
-      FAIL("undo all left a stale obstacle selection\n" << context());
-    for (int i = 0; i < k; ++i)
-      if (!copy.redo()) FAIL("redo ran out after " << i << " of " << k << " steps\n" << context());
-    if (json(copy) != now) FAIL("redo all does not return to the current scene\n" << context());
-    if (const std::string d = differs(copy.scene(), ed.scene()); !d.empty())
-      FAIL("redo all does not return to the current scene (" << d << ")\n" << context());
-    if (copy.canRedo() != ed.canRedo()) FAIL("undo all + redo all changed the redo stack\n" << context());
-    // Cheap consistency of what the window draws from.
-    for (AgentId id : ed.selectedAgents())
-      if (!ed.findAgent(id)) FAIL("selection holds a deleted agent " << id << "\n" << context());
-    if (ed.selectedObstacle() >= static_cast<int>(ed.scene().obstacles.size()))
-      FAIL("selection holds a deleted obstacle\n" << context());
+    const IdentityCheck c = checkIdentities(ed, baseline_scene, (dir / "check.json").string());
+    if (!c.error.empty()) FAIL(c.error << "\n" << context());
+    ++(c.saved ? check_saved : check_refused);
     if (sim.cursor() < 0 || sim.cursor() >= static_cast<int>(sim.timeline().size()))
       FAIL("timeline cursor out of range\n" << context());
   }
@@ -949,7 +844,7 @@ TEST_CASE("gui monkey: random editor actions keep undo-all and save/load identit
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream os;
   for (const auto& [k, c] : m.counts) os << " " << k << "=" << c;
-  MESSAGE(n << " actions in " << fmt(s) << " s; saves " << m.saves_ok << " ok, " << m.saves_refused
+  MESSAGE(n << " actions in " << std::lround(s * 10) / 10.0 << " s; saves " << m.saves_ok << " ok, " << m.saves_refused
             << " refused (invalid scene); per-action save + load " << m.check_saved << " written, "
             << m.check_refused << " refused; forced reloads " << m.forced_loads << ";" << os.str());
   CHECK(m.checks == n);

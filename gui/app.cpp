@@ -110,6 +110,8 @@ struct App {
   std::uint64_t monkey_revision = 0;
   int monkey_last_key = -1;
   bool monkey_failed = false, monkey_finished = false;
+  bool modal_open = false;  // a modal dialog was drawn this frame
+  int monkey_modal = 0;     // actions planned while one was open
   std::string monkey_action;
   Scene monkey_loaded;  // the scene as last opened: undo all must give it back
   std::map<std::string, std::array<float, 4>> monkey_layout;  // the last frame's widgets
@@ -387,6 +389,19 @@ struct App {
       monkey_action = "key R (reset)";
       return;
     }
+    if (modal_open) {
+      ++monkey_modal;
+      std::vector<std::string> buttons;
+      for (const auto& [name, r] : monkey_layout)
+        if (name.rfind("popup:", 0) == 0 || name.rfind("gen:", 0) == 0) buttons.push_back(name);
+      if (!buttons.empty() && monkeyU() < 0.5f) {
+        const std::string& b = buttons[static_cast<std::size_t>(monkeyBelow(static_cast<int>(buttons.size())))];
+        const auto& r = monkey_layout[b];
+        monkeyClick(ImVec2(0.5f * (r[0] + r[2]), 0.5f * (r[1] + r[3])));
+        monkey_action = "dialog: click " + b;
+        return;
+      }
+    }
     const int k = monkeyBelow(100);
     if (k < 22) {
       const ImVec2 p = monkeyWidget();
@@ -474,9 +489,10 @@ struct App {
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - monkey_t0).count();
         std::fprintf(stderr, "autorvo-gui --monkey: %d actions, seed %llu, %.1f s, %d frames, %d "
                      "actions changed the document; identities hold after every action (save + "
-                     "open checked %d times, refused %d: invalid scene); quit requests ignored %d\n",
+                     "open checked %d times, refused %d: invalid scene); %d actions with a dialog "
+                     "open; quit requests ignored %d\n",
                      monkey_done, static_cast<unsigned long long>(opt.monkey_seed), s, frame_no,
-                     monkey_edits, monkey_saved, monkey_refused, monkey_quits);
+                     monkey_edits, monkey_saved, monkey_refused, monkey_modal, monkey_quits);
         monkey_finished = should_quit = true;
         return;
       }
@@ -1569,10 +1585,13 @@ struct App {
       gen_error.clear();
       ImGui::CloseCurrentPopup();
     }
+    rect("gen:cancel");
+    modal_open = true;
     ImGui::EndPopup();
   }
 
   void dialogs() {
+    modal_open = false;
     if (open_unsaved_popup) ImGui::OpenPopup("Unsaved changes");
     if (open_open_popup) {
       path_buffer = editor.path().empty() ? "scenes/" : fs::path(editor.path()).parent_path().string() + "/";
@@ -1607,6 +1626,7 @@ struct App {
         ImGui::CloseCurrentPopup();
       }
       rect("popup:cancel");
+      modal_open = true;
       ImGui::EndPopup();
     }
     if (ImGui::BeginPopupModal("Open scene", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -1622,15 +1642,20 @@ struct App {
       for (const auto& e : fs::directory_iterator(dir.empty() ? "." : dir, ec))
         if (e.path().extension() == ".json") files.push_back(e.path().string());
       std::sort(files.begin(), files.end());
-      for (const std::string& f : files)
+      for (const std::string& f : files) {
         if (ImGui::Selectable(f.c_str(), f == path_buffer)) path_buffer = f;
+        rect("popup:open-file:" + f);
+      }
       ImGui::EndChild();
       if (ImGui::Button("Open") || enter) {
         ImGui::CloseCurrentPopup();
         openScene(path_buffer);
       }
+      rect("popup:open");
       ImGui::SameLine();
       if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+      rect("popup:open-cancel");
+      modal_open = true;
       ImGui::EndPopup();
     }
     if (ImGui::BeginPopupModal("Save scene as", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -1640,11 +1665,14 @@ struct App {
         ImGui::CloseCurrentPopup();
         if (saveTo(path_buffer) && pending != Pending::None) perform(pending);
       }
+      rect("popup:saveas");
       ImGui::SameLine();
       if (ImGui::Button("Cancel")) {
         pending = Pending::None;
         ImGui::CloseCurrentPopup();
       }
+      rect("popup:saveas-cancel");
+      modal_open = true;
       ImGui::EndPopup();
     }
   }

@@ -108,6 +108,15 @@ void Editor::newScene() { setDocument(emptyScene(), ""); }
 void Editor::open(const std::string& path) {
   initialiseRegistry();
   Scene s = loadScene(path, builtinTypes());  // throws InputErrors; document untouched then
+  if (!withinLimits(s)) {
+    // The loader takes any finite number inside the bounds; a coordinate beyond float range
+    // would abort the world's contact check (Box2D) as soon as the editor builds it.
+    InputError e;
+    e.file = path;
+    e.message = "a number is beyond +-" + std::to_string(static_cast<long long>(kMaxMagnitude)) +
+                " (the editor's limit: its contact check works in float)";
+    throw InputErrors({e});
+  }
   setDocument(std::move(s), path);
 }
 

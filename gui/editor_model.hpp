@@ -62,7 +62,7 @@ class Editor {
   /// Replaces the document with an empty scene (clears history).
   void newScene();
   /// Loads a scene file; throws arvo::InputErrors (file, pointer, message) and keeps the current
-  /// document on error.
+  /// document on error, also for a scene with a number beyond the editor's limits (withinLimits).
   void open(const std::string& path);
   /// Replaces the document with `scene` (clears history); `path` may be "".
   void setDocument(Scene scene, const std::string& path);

@@ -756,7 +756,12 @@ struct Monkey {
            if (k == 2) {
              // A file that does not load: the document and its history stay.
              const fs::path bad = dir / "broken.json";
-             std::ofstream(bad) << (rng.chance(0.5) ? "{\"schema_version\": 1, \"agents\": [" : "{}");
+             const char* texts[] = {
+                 "{\"schema_version\": 1, \"agents\": [", "{}",
+                 // Valid for the loader, beyond the editor's limits (its contact check is float).
+                 R"({"schema_version": 1, "name": "far", "bounds": {"min": [-1e40, -1e40], "max": [1e40, 1e40]},
+                     "obstacles": [{"polygon": [[1e39, 0], [1.1e39, 0], [1.1e39, 1e38]]}], "agents": []})"};
+             std::ofstream(bad) << texts[rng.below(3)];
              const std::string before = json(ed);
              const bool could_undo = ed.canUndo();
              try {

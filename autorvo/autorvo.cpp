@@ -9,6 +9,7 @@
 
 #include "autorvo/autorvo_steps.hpp"
 #include "autorvo/inspection.hpp"
+#include "autorvo/safety_shield.hpp"
 
 namespace arvo {
 
@@ -47,7 +48,6 @@ ParamSpec choiceSpec(const char* name, int def, std::vector<std::string> choices
 const std::vector<std::string> kSamplingRanges = {"current", "literal"};
 const std::vector<std::string> kSpeedupRules = {"vmax", "window_top", "off"};
 const std::vector<std::string> kFreeDistances = {"arc", "heading"};
-const std::vector<std::string> kPredictDecel = {"off", "soft", "hard"};
 const std::vector<std::string> kPedFanFollows = {"off", "obstacles", "always"};
 const std::vector<std::string> kProfiles = {"default", "paper"};
 const std::vector<std::string> kPreferredSpeed = {"cap", "track"};
@@ -156,18 +156,6 @@ std::vector<ParamSpec> autorvoParamSpecs() {
                "reverse gear's rate (the backward v_max2; 0 disables)"),
       realSpec("autorvo.reverse_stop_margin", p.reverse_stop_margin, 0, 2, "m",
                "the backward speed limit stops this short of the nearest body behind"),
-      boolSpec("autorvo.reverse_yield", p.reverse_yield,
-               "of two reversible vehicles stopped nose to nose only the higher id starts backing "
-               "out; of two backing, the lower id stops (beyond the paper)"),
-      realSpec("autorvo.yield_range", p.yield_range, 0, 10, "m",
-               "a stopped or backing vehicle facing this one in its path within this separation "
-               "is its head-on opponent"),
-      realSpec("autorvo.yield_patience", p.yield_patience, 0, 60, "s",
-               "the lower id waits at most this long for its opponent to back out first"),
-      choiceSpec("autorvo.predict_decel", static_cast<int>(p.predict_decel), kPredictDecel,
-                 "a vehicle braking now is also checked braking on at its present rate until it "
-                 "stops: off (constant controls only), soft (at the first filter level only), "
-                 "hard (at every level; beyond the paper)"),
       boolSpec("autorvo.predict_braking", p.predict_braking,
                "the filter also checks every moving neighbour braking at its type's rate "
                "(safe whether it holds its controls or brakes; beyond the paper)"),
@@ -295,18 +283,12 @@ AutoRvoParams AutoRvoParams::from(const ParamSet* params) {
   p.orbit_breaker = getBool("autorvo.orbit_breaker", p.orbit_breaker);
   p.reverse_reaction_time = get("autorvo.reverse_reaction_time", p.reverse_reaction_time);
   p.reverse_stop_margin = get("autorvo.reverse_stop_margin", p.reverse_stop_margin);
-  p.reverse_yield = getBool("autorvo.reverse_yield", p.reverse_yield);
-  p.yield_range = get("autorvo.yield_range", p.yield_range);
-  p.yield_patience = get("autorvo.yield_patience", p.yield_patience);
   p.stand_unwind = getBool("autorvo.stand_unwind", p.stand_unwind);
   p.contact_escape = getBool("autorvo.contact_escape", p.contact_escape);
   p.reverse_unwind = getBool("autorvo.reverse_unwind", p.reverse_unwind);
   p.reverse_static = getBool("autorvo.reverse_static", p.reverse_static);
   p.ped_turn_guard = getBool("autorvo.ped_turn_guard", p.ped_turn_guard);
   p.predict_braking = getBool("autorvo.predict_braking", p.predict_braking);
-  const int decel = getInt("autorvo.predict_decel", static_cast<int>(p.predict_decel));
-  p.predict_decel = decel == 0 ? PredictDecel::Off
-                               : (decel == 2 ? PredictDecel::Hard : PredictDecel::Soft);
   p.liveness = getBool("autorvo.liveness", p.liveness);
   p.stuck_time = std::max(0.1, get("autorvo.stuck_time", p.stuck_time));
   p.yield_limit = std::max(0.0, get("autorvo.yield_limit", p.yield_limit));
@@ -349,13 +331,11 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.ped_step_back = false;
   p.ped_turn_guard = false;
   p.reverse = false;
-  p.reverse_yield = false;
   p.stand_unwind = false;
   p.contact_escape = false;
   p.reverse_unwind = false;
   p.reverse_static = false;
   p.predict_braking = false;
-  p.predict_decel = PredictDecel::Off;
   p.orbit_breaker = false;
   p.turn_round_angle = kPi;
   p.turn_round_standing_angle = kPi;
@@ -395,6 +375,10 @@ class AutoRvoMethod final : public Method {
   std::string name() const override { return "autorvo"; }
   void prepare(const Snapshot& snap) override { prepared_.update(snap); }
   Decision decide(const Snapshot& snap, std::size_t i, Inspection* ins) const override;
+  // The safety shield: not a parameter, so no setting can switch it off.
+  void resolve(const Snapshot& snap, std::vector<Decision>& decisions) override {
+    autorvo::shieldDecisions(snap, prepared_.templates, prepared_.obstacle_fast, decisions);
+  }
 
  private:
   autorvo::Prepared prepared_;

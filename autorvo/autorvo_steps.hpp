@@ -98,7 +98,6 @@ struct Slot {
   double sep_now = 1e300;          ///< current separation, exact below margin + buffers (m)
   double weight = 1.0;             ///< f3 type weight
   bool braking = false;            ///< filter-only copy of an agent slot predicted braking
-  double brake_rate = 0.0;         ///< m/s^2 of that braking (0: the type's full rate)
 };
 
 /// One sampled (v, phi) for vehicles or (v, theta) for pedestrians.
@@ -289,8 +288,6 @@ double neighbourRange(const Decider& d);
 Neighbourhood findNeighbourhood(Decider& d);
 /// Rule predict_braking: a filter-only copy of every moving agent slot, braking at full rate.
 void addBrakingCopies(Decider& d);
-/// Rule predict_decel: a filter-only copy of every vehicle braking now, braking on at its rate.
-void addDecelerationCopies(Decider& d);
 
 // ---------------------------------------------------------------------------------------------
 // Step 2: fan spaces and the preferred direction d° (autorvo_preferred.cpp).
@@ -387,24 +384,15 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
 
 struct BackingOut {
   bool reversing = false;
-  AgentId yields_to = -1;  ///< the head-on opponent this one lets back out first
-  AgentMemory next;        ///< held, back_steer for the next step (turning_round: step 9)
+  AgentMemory next;        ///< back_steer for the next step (turning_round: step 9)
 };
-/// The head-on opponent (agent index, -1: none).
-struct HeadOn {
-  int opponent = -1;
-};
-/// May turn `pref` into a reverse (v° < 0, phi° the opposite lock) or a pass beside.
+/// May turn `pref` into a reverse (v° < 0, phi° the opposite lock).
 BackingOut backOut(Decider& d, Preferred& pref);
-/// Rule reverse_yield: finds the head-on opponent and the one to pass.
-HeadOn headOnOpponents(Decider& d);
 /// Rule reverse: stopped with no reachable arc of reverse_trigger, or backing without one of
 /// reverse_resume.
 bool boxedIn(Decider& d);
 /// Rule reverse_static: the arc of phi° (or the remembered steering) meets a static body.
 bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, BackingOut& out);
-/// Rule reverse_yield: of two nose to nose the lower id waits, or stops backing.
-bool yieldHeadOn(const Decider& d, int opponent, bool reversing, BackingOut& out);
 /// Rule reverse_unwind: backing with no room behind at phi°, take the nearest steering with room.
 void reverseUnwind(Decider& d, Preferred& pref);
 

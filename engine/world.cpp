@@ -177,8 +177,11 @@ void World::decideAll() {
     work(0);
     for (auto& th : pool) th.join();
   }
-  double total = 0.0;
+  const auto r0 = std::chrono::steady_clock::now();
+  method_->resolve(snap, decisions_);
+  double total = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count();
   for (double m : micros) total += m;
+  for (const Decision& d : decisions_) safety_brakes_ += d.safety_brake ? 1 : 0;
   last_decide_us_ = total / static_cast<double>(agents_.size());
 }
 
@@ -198,6 +201,7 @@ void World::step() {
     for (std::size_t i = 0; i < agents_.size(); ++i) {
       agents_[i].behaviour = decisions_[i].behaviour;
       agents_[i].memory = decisions_[i].memory;
+      agents_[i].safety_brake = decisions_[i].safety_brake;
       if (!decisions_[i].holonomic) agents_[i].last_controls = decisions_[i].controls;
     }
   }

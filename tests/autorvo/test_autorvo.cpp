@@ -1005,8 +1005,8 @@ namespace {
 struct NoseToNose {
   World world;
   std::vector<Polygon> walls;
-  NoseToNose(bool yield, double half_width)
-      : world(WorldConfig{}, {BoxedInCar::withReverse(carType(), 2.0)}, params(yield)) {
+  NoseToNose(bool live, double half_width)
+      : world(WorldConfig{}, {BoxedInCar::withReverse(carType(), 2.0)}, params(live)) {
     for (const double side : {-1.0, 1.0}) {
       Polygon wall;
       const double y0 = side * half_width, y1 = side * (half_width + 1.0);
@@ -1026,10 +1026,9 @@ struct NoseToNose {
     }
     world.setMethod(makeAutoRvo());
   }
-  static ParamSet params(bool yield) {
+  static ParamSet params(bool live) {
     ParamSet p = BoxedInCar::params(true);
-    REQUIRE_FALSE(p.set("autorvo.reverse_yield", yield ? 1.0 : 0.0));
-    REQUIRE_FALSE(p.set("autorvo.liveness", 0.0));  // the rule alone (liveness resolves it too)
+    REQUIRE_FALSE(p.set("autorvo.liveness", live ? 1.0 : 0.0));
     return p;
   }
 };
@@ -1068,35 +1067,23 @@ NoseToNoseRun runNoseToNose(NoseToNose& nn) {
 }
 }  // namespace
 
-TEST_CASE("two cars nose to nose in a corridor: only the higher id backs out, the other gets through") {
-  // The livelock of issue 3 in its simplest form: without autorvo.reverse_yield both back out
-  // at once, meet again and repeat, and neither reaches its goal in 60 s.
-  for (const bool yield : {true, false}) {
-    NoseToNose nn(yield, 4.0);  // an 8 m corridor
-    {
-      // The inspector says who waits for whom, and for how long so far.
-      const Inspection low = inspectAgent(nn.world, 0), high = inspectAgent(nn.world, 1);
-      CHECK(low.yields_to == (yield ? nn.world.agents()[1].id : -1));
-      CHECK(low.standoff_held == doctest::Approx(yield ? 0.1 : 0.0));
-      CHECK_FALSE(low.reversing == yield);
-      CHECK(high.yields_to == -1);
-      CHECK(high.reversing);
-    }
+TEST_CASE("two cars nose to nose in a corridor: with liveness they get through, without they back out together for good") {
+  // The livelock of issue 3 in its simplest form: both back out at once, meet again and repeat.
+  // The head-on yield rule that fixed it (reverse_yield) went on 2026-12-24: the liveness
+  // mechanism's rank makes one of the stuck pair give way (docs/autorvo-method.md, "Liveness").
+  for (const bool live : {true, false}) {
+    NoseToNose nn(live, 4.0);  // an 8 m corridor
     const NoseToNoseRun r = runNoseToNose(nn);
-    MESSAGE("reverse_yield " << yield << ": both backing " << r.both_backing << ", backed "
-                             << r.backed[0] << r.backed[1] << ", at goal " << r.at_goal[0]
-                             << r.at_goal[1] << " after " << r.seconds << " s");
+    MESSAGE("liveness " << live << ": both backing " << r.both_backing << ", backed "
+                        << r.backed[0] << r.backed[1] << ", at goal " << r.at_goal[0]
+                        << r.at_goal[1] << " after " << r.seconds << " s");
     CHECK(r.min_sep > 0.05);
     CHECK(r.min_obstacle > 0.0);
-    if (yield) {
-      CHECK_FALSE(r.both_backing);
-      CHECK_FALSE(r.backed[0]);  // the lower id holds ...
-      CHECK(r.backed[1]);        // ... while the higher id backs out
+    if (live) {
       CHECK(r.at_goal[0]);
+      CHECK(r.at_goal[1]);
     } else {
-      CHECK(r.both_backing);
-      CHECK_FALSE(r.at_goal[0]);
-      CHECK_FALSE(r.at_goal[1]);
+      CHECK_FALSE((r.at_goal[0] && r.at_goal[1]));
     }
   }
 }
@@ -1181,8 +1168,7 @@ TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of t
   int compared = 0, lost = 0;
   for (int k = 0; k < 3; ++k) {
     for (int s = 0; s < 60; ++s) w.step();
-    ParamSet off = w.params();  // constant controls only (predict_decel adds its own copies)
-    REQUIRE_FALSE(off.set("autorvo.predict_decel", 0.0));
+    ParamSet off = w.params();  // constant controls only
     REQUIRE_FALSE(off.set("autorvo.predict_braking", 0.0));
     ParamSet on = off;
     REQUIRE_FALSE(on.set("autorvo.predict_braking", 1.0));
@@ -1211,56 +1197,6 @@ TEST_CASE("predict_braking only adds checks: on dense-200 it keeps a subset of t
   MESSAGE(compared << " decisions compared, " << lost << " samples lost to the braking check");
   CHECK(compared > 300);
   CHECK(lost > 0);
-}
-
-TEST_CASE("predict_decel: braking vehicles add checks at the first level (soft) or every level (hard)") {
-  // A vehicle braking now is also rolled on braking at its present rate (a filter-only copy).
-  // soft asks for it with the buffer only, so at the first level it can only drop samples and
-  // at the relaxed levels it changes nothing; hard asks for it at every level.
-  registerAll();
-  const Scene scene =
-      loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-200.json", builtinTypes());
-  World w = makeWorld(scene, 1);
-  w.setMethod(makeMethod("autorvo"));
-  int first_level = 0, relaxed_level = 0, lost = 0, lost_hard_relaxed = 0;
-  for (int k = 0; k < 3; ++k) {
-    for (int s = 0; s < 60; ++s) w.step();
-    ParamSet modes[3] = {w.params(), w.params(), w.params()};
-    Snapshot snaps[3];
-    std::unique_ptr<Method> methods[3];
-    for (int m = 0; m < 3; ++m) {
-      REQUIRE_FALSE(modes[m].set("autorvo.predict_decel", m));
-      REQUIRE_FALSE(modes[m].set("autorvo.predict_braking", 0.0));  // it supersedes predict_decel
-      snaps[m] = w.snapshot();
-      snaps[m].params = &modes[m];
-      methods[m] = makeMethod("autorvo");
-      methods[m]->prepare(snaps[m]);
-    }
-    for (std::size_t i = 0; i < w.agents().size(); ++i) {
-      Inspection in[3];
-      for (int m = 0; m < 3; ++m) methods[m]->decide(snaps[m], i, &in[m]);
-      REQUIRE(in[0].candidates.size() == in[1].candidates.size());
-      if (in[0].fallback || in[1].fallback) continue;
-      if (!in[0].relaxed && !in[1].relaxed) {
-        ++first_level;
-        for (std::size_t c = 0; c < in[0].candidates.size(); ++c) {
-          if (in[1].candidates[c].feasible) CHECK(in[0].candidates[c].feasible);
-          lost += in[0].candidates[c].feasible && !in[1].candidates[c].feasible;
-        }
-      } else if (in[0].relaxed && in[1].relaxed) {
-        ++relaxed_level;
-        CHECK(in[1].chosen == in[0].chosen);  // soft: the relaxed levels as without it
-        if (!in[2].fallback && in[2].relaxed && in[2].candidates.size() == in[0].candidates.size())
-          for (std::size_t c = 0; c < in[0].candidates.size(); ++c)
-            lost_hard_relaxed += in[0].candidates[c].feasible && !in[2].candidates[c].feasible;
-      }
-    }
-  }
-  MESSAGE(first_level << " first-level decisions, " << lost << " samples lost to soft; "
-          << relaxed_level << " relaxed, " << lost_hard_relaxed << " lost to hard there");
-  CHECK(first_level > 300);
-  CHECK(lost > 0);
-  CHECK(relaxed_level > 5);
 }
 
 TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half width it does not") {
@@ -1426,31 +1362,31 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
   }
 }
 
-TEST_CASE("ped_turn_guard: two walkers stepping back face to face in the same instant stay apart") {
+TEST_CASE("safety shield: two walkers stepping back face to face in the same instant stay apart") {
   // docs/cases/soak-walkers-turn.json (76 agents cut from the soak scene): walkers 7 and 57 both
   // step back at t = 1.73 s. Each checks its own turned shape against the other's shape as it
-  // stands; without the guard the two turned shapes overlap by 3.3 cm.
+  // stands; before the safety shield the two turned shapes overlapped by 3.3 cm without
+  // ped_turn_guard. The shield checks every pair's joint outcome, so neither the guard nor
+  // predict_braking is needed for it.
   registerAll();
-  for (const bool guard : {false, true}) {
-    CAPTURE(guard);
-    Scene scene = loadCase("soak-walkers-turn");
-    REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
-    REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
-    // The rule alone. With predict_braking on (opt-in since 2026-12-24) the two come 4.2 mm
-    // into each other here even with the guard (below metrics.collision_depth; issue 21).
-    REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", 0.0));
-    World w = makeWorld(scene, 1);
-    w.setMethod(makeMethod("autorvo"));
-    double closest = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 30 * 3; ++k) {
-      w.step();
-      closest = std::min(closest, minPairSeparation(w));
-    }
-    if (guard)
+  for (const bool guard : {false, true})
+    for (const bool braking : {false, true}) {
+      CAPTURE(guard);
+      CAPTURE(braking);
+      Scene scene = loadCase("soak-walkers-turn");
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
+      REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", braking ? 1.0 : 0.0));
+      World w = makeWorld(scene, 1);
+      w.setMethod(makeMethod("autorvo"));
+      double closest = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 30 * 3; ++k) {
+        w.step();
+        closest = std::min(closest, minPairSeparation(w));
+      }
       CHECK(closest > 0.0);
-    else
-      CHECK(closest < -0.02);  // the contact the guard removes
-  }
+      if (!guard) CHECK(w.safetyBrakes() > 0);  // the shield, not luck, kept them apart
+    }
 }
 
 TEST_CASE("ped_fan_follows_goal: a walker facing away from its gap along a wall turns to it") {
@@ -1604,7 +1540,7 @@ TEST_CASE("profile paper turns every rule beyond the paper off, whatever its own
   CHECK_FALSE(paper.ped_step_back);
   CHECK(paper.detour_clearance == 0.0);
   CHECK(paper.kappa_follow == 0.0);
-  CHECK(paper.predict_decel == PredictDecel::Off);
+  CHECK_FALSE(paper.predict_braking);
   CHECK(paper.turn_round_angle == doctest::Approx(kPi));
   // What the paper specifies is left as set.
   CHECK(paper.a == def.a);

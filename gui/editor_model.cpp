@@ -395,13 +395,8 @@ void Editor::setGoal(AgentId id, Vec2 goal) {
 bool Editor::setAgentType(AgentId id, const std::string& type) {
   if (!findAgent(id) || type.find('#') != std::string::npos || !typeMut(type)) return false;
   checkpoint("type", "");
-  const std::string own = agentMut(id)->type;
   agentMut(id)->type = type;
-  if (own.find('#') != std::string::npos)
-    scene_.types.erase(std::remove_if(scene_.types.begin(), scene_.types.end(),
-                                      [&](const AgentType& t) { return t.name == own; }),
-                       scene_.types.end());
-  touched();
+  touched();  // drops the per-agent type the agent no longer uses
   return true;
 }
 

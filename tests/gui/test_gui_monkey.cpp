@@ -851,11 +851,13 @@ TEST_CASE("gui monkey: random editor actions keep undo-all and save/load identit
   for (const auto& [k, c] : m.counts) os << " " << k << "=" << c;
   MESSAGE(n << " actions in " << std::lround(s * 10) / 10.0 << " s; saves " << m.saves_ok << " ok, " << m.saves_refused
             << " refused (invalid scene); per-action save + load " << m.check_saved << " written, "
-            << m.check_refused << " refused; forced reloads " << m.forced_loads << ";" << os.str());
+            << m.check_refused << " refused; forced reloads " << m.forced_loads << "; parameter sliders moved "
+            << m.params_touched.size() << " of " << ParamTable::instance().all().size() << ";" << os.str());
   CHECK(m.checks == n);
   // Every kind of action ran, and with enough actions every parameter slider was moved.
   for (const auto& e : m.actions) CHECK_MESSAGE(m.counts[e.name] > 0, e.name << " never ran");
-  if (m.counts["param-slider"] >= static_cast<int>(ParamTable::instance().all().size()))
+  // The CI slice (2,000 actions) moves every slider: the parameter action takes them in turn.
+  if (n >= 2000 || m.counts["param-slider"] >= static_cast<int>(ParamTable::instance().all().size()))
     CHECK(m.params_touched.size() == ParamTable::instance().all().size());
   // The save path itself ran, not only its refusals.
   CHECK(m.saves_ok > 0);

@@ -112,6 +112,8 @@ struct App {
   bool monkey_failed = false, monkey_finished = false;
   bool modal_open = false;  // a modal dialog was drawn this frame
   int monkey_modal = 0;     // actions planned while one was open
+  int monkey_reopens = 0;
+  std::string monkey_reopen;  // the scene the monkey reopens when the history fills up
   std::string monkey_action;
   Scene monkey_loaded;  // the scene as last opened: undo all must give it back
   std::map<std::string, std::array<float, 4>> monkey_layout;  // the last frame's widgets
@@ -384,6 +386,25 @@ struct App {
                                GLFW_KEY_PERIOD, GLFW_KEY_RIGHT, GLFW_KEY_R, GLFW_KEY_F,
                                GLFW_KEY_ENTER, GLFW_KEY_ESCAPE, GLFW_KEY_TAB, GLFW_KEY_BACKSPACE};
     char what[160];
+    if (editor.undoDepth() + 12 >= Editor::kUndoLimit) {
+      // Past the history's bound undo all cannot reach the opened scene: reopen it first (File >
+      // Open, called directly).
+      try {
+        editor.open(monkey_reopen);
+      } catch (const std::exception&) {
+        editor.newScene();
+      }
+      documentChanged();
+      ++monkey_reopens;
+      monkey_queue.push_back(MonkeyInput{});
+      monkey_action = "reopen " + monkey_reopen + " (history nearly full)";
+      return;
+    }
+    if (editor.scene().agents.size() > 80) {
+      monkeyKey(GLFW_KEY_Z, true, false);  // keeps frames and checks fast: Ctrl+D doubles the scene
+      monkey_action = "key Ctrl+Z (over 80 agents)";
+      return;
+    }
     if (!editable() && monkeyU() < 0.3f) {
       monkeyKey(GLFW_KEY_R, false, false);  // as a user would: Reset, to edit at t = 0
       monkey_action = "key R (reset)";
@@ -490,12 +511,16 @@ struct App {
         std::fprintf(stderr, "autorvo-gui --monkey: %d actions, seed %llu, %.1f s, %d frames, %d "
                      "actions changed the document; identities hold after every action (save + "
                      "open checked %d times, refused %d: invalid scene); %d actions with a dialog "
-                     "open; quit requests ignored %d\n",
+                     "open; quit requests ignored %d; reopened with a full history %d\n",
                      monkey_done, static_cast<unsigned long long>(opt.monkey_seed), s, frame_no,
-                     monkey_edits, monkey_saved, monkey_refused, monkey_modal, monkey_quits);
+                     monkey_edits, monkey_saved, monkey_refused, monkey_modal, monkey_quits, monkey_reopens);
         monkey_finished = should_quit = true;
         return;
       }
+      if (monkey_done > 0 && monkey_done % 100 == 0)
+        std::fprintf(stderr, "autorvo-gui --monkey: %d of %d actions, %.1f s, %zu agents\n", monkey_done,
+                     opt.monkey, std::chrono::duration<double>(std::chrono::steady_clock::now() - monkey_t0).count(),
+                     editor.scene().agents.size());
       monkeyPlan();
       ++monkey_done;
       monkey_revision = editor.revision();
@@ -1805,6 +1830,11 @@ int runApp(const AppOptions& opt) {
   if (const AgentDef* d = a.editor.findAgent(opt.inspect)) a.type_sel = d->type;
   a.playing = opt.play;
   a.monkey_loaded = a.editor.scene();
+  if (opt.monkey > 0 && opt.scene.empty()) {
+    std::cerr << "autorvo-gui: --monkey needs a SCENE (it reopens it when the history fills up)\n";
+    return 2;
+  }
+  a.monkey_reopen = opt.scene;
   a.monkey_state = opt.monkey_seed;
   a.monkey_t0 = std::chrono::steady_clock::now();
 

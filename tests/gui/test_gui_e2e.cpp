@@ -309,7 +309,9 @@ TEST_CASE("gui monkey: random input in the real window keeps undo-all and save/l
                          " >gui.log 2>&1'");
   int status = 0;
   bool exited = false;
-  for (int i = 0; i < 20 * 1200 && !exited; ++i) {  // 20 min: ASan builds are slow
+  // Up to 2 s per action (ASan, a loaded machine, scenes the monkey grew to 100+ agents).
+  const long long limit_ms = 120000 + 2000 * actions;
+  for (long long i = 0; i < limit_ms / 50 && !exited; ++i) {
     exited = ::waitpid(s.gui, &status, WNOHANG) == s.gui;
     if (!exited) sleepMs(50);
   }

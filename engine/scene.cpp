@@ -73,6 +73,11 @@ struct Range {
 };
 
 constexpr Range kAnyRange{};
+/// Coordinates (m): 1,000 km either way holds any road scene; beyond it the contact check's
+/// single-precision Box2D loses centimetres, and past 3e38 it overflows (an assertion, not an
+/// error message, before this limit).
+constexpr double kMaxCoordinate = 1e6;
+constexpr Range kCoordinateRange{-kMaxCoordinate, false, kMaxCoordinate, false};
 constexpr Range kPositive{0.0, true, kInf, false};
 constexpr Range kNonNegative{0.0, false, kInf, false};
 
@@ -516,8 +521,8 @@ class Reader {
       error(ptr, std::string("expected a point [x, y] (") + units + "), got " + describeValue(v));
       return std::nullopt;
     }
-    const auto x = number(v[0], join(ptr, 0), kAnyRange, units);
-    const auto y = number(v[1], join(ptr, 1), kAnyRange, units);
+    const auto x = number(v[0], join(ptr, 0), kCoordinateRange, units);
+    const auto y = number(v[1], join(ptr, 1), kCoordinateRange, units);
     if (!x || !y) return std::nullopt;
     return Vec2{*x, *y};
   }
@@ -1808,7 +1813,9 @@ std::string sceneJsonSchema() {
   Json defs = Json::object();
   defs["point"] = Json{{"description", "a point [x, y] in metres"},
                        {"type", "array"},
-                       {"items", Json{{"type", "number"}}},
+                       {"items", Json{{"type", "number"},
+                                      {"minimum", -kMaxCoordinate},
+                                      {"maximum", kMaxCoordinate}}},
                        {"minItems", 2},
                        {"maxItems", 2}};
   defs["bounds"] = objectSchema("world rectangle", {&boundsFields()});

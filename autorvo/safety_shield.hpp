@@ -30,7 +30,10 @@ Controls brakingControls(const AgentType& type, const AgentState& s);
 
 struct ShieldStats {
   int overridden = 0;      ///< decisions replaced by braking in this control step
-  int outside = 0;         ///< agents whose own backup already meets another's or an obstacle
+  /// Agents found outside the guarantee: a backup from now that already meets another's or an
+  /// obstacle. Looked for only where a choice came within the clearance, so with braking
+  /// decisions (agentsOutsideGuarantee) it counts every such agent.
+  int outside = 0;
   std::int64_t pairs = 0;  ///< agent pairs whose backups could meet (broad phase)
 };
 

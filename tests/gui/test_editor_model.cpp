@@ -470,14 +470,15 @@ TEST_CASE("editor: nan, inf and huge typed values are refused, so the world can 
   Simulation sim;
   sim.load(ed.scene());  // aborted before the fix
   sim.run(3);
-  // A file the loader takes but with coordinates beyond float range: the editor refuses to open
-  // it (building its world aborted in Box2D, as `autorvo run` still does) and keeps its document.
+  // A file with coordinates beyond float range: the loader refuses it since 2026-12-24 (scene
+  // coordinates are limited to +-1e6 m; building its world aborted in Box2D, in the editor and
+  // in `autorvo run`), and the editor keeps its document.
   const fs::path dir = tempDir("far");
   std::ofstream(dir / "far.json")
       << R"({"schema_version": 1, "name": "far", "bounds": {"min": [-1e40, -1e40], "max": [1e40, 1e40]},
              "obstacles": [{"polygon": [[1e39, 0], [1.1e39, 0], [1.1e39, 1e38]]}],
              "agents": [{"type": "pedestrian", "position": [0, 0], "goal": [5, 0]}]})";
-  REQUIRE_NOTHROW(loadScene((dir / "far.json").string(), builtinTypes()));
+  CHECK_THROWS_AS(loadScene((dir / "far.json").string(), builtinTypes()), InputErrors);
   CHECK_THROWS_AS(ed.open((dir / "far.json").string()), InputErrors);
   CHECK(json(ed) == start);
   fs::remove_all(dir);

@@ -344,3 +344,63 @@ TEST_CASE("generated scenes start inside the guarantee: braking together from th
   CHECK(scenes == 12 * static_cast<int>(generatorFamilies().size()));
   CHECK(agents > 1000);
 }
+
+TEST_CASE("outside the guarantee: a body thinner than its step can cross another between steps") {
+  // Assumption 3: contacts are judged at the world's steps. Two 5 cm needles at 30 m/s (1 m per
+  // 1/30 s step) crossing at right angles pass through each other between two steps: no step
+  // shows an overlap, so neither the contact check nor the shield sees one.
+  ensureParams();
+  std::vector<AgentType> types = builtinTypes();
+  AgentType needle = typeNamed(types, "pedestrian");
+  needle.name = "needle";
+  needle.shape.circles = {Circle{{0.0, 0.0}, 0.05}};
+  needle.shape.edges.clear();
+  needle.width = 0.1;
+  needle.body_x_min = -0.05;
+  needle.body_x_max = 0.05;
+  needle.v_max = 30.0;
+  types.push_back(needle);
+  World w(WorldConfig{}, types, ParamSet::defaults());
+  AgentDef a;
+  a.type = "needle";
+  a.position = {-10.5, 0.0};
+  a.heading = 0.0;
+  a.speed = 30.0;
+  a.goal = {100.0, 0.0};
+  w.addAgent(a);
+  AgentDef b = a;
+  b.position = {0.0, -10.5};
+  b.heading = 0.5 * kPi;
+  b.goal = {0.0, 100.0};
+  w.addAgent(b);
+  {
+    // The shield, asked about both holding their speed, sees no conflict at any step.
+    const Snapshot snap = w.snapshot();
+    std::vector<Decision> hold(2);
+    for (std::size_t i = 0; i < 2; ++i) {
+      hold[i].controls.u_t = 0.0;
+      hold[i].controls.heading = (*snap.agents)[i].state.theta;
+    }
+    std::vector<PreparedShape> bodies, edges;
+    for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
+    CHECK(shieldDecisions(snap, bodies, edges, hold).overridden == 0);
+  }
+  // Braking (the shield's own backup) does not stop them before they cross.
+  w.setMethod(std::make_unique<BrakeAll>());
+  double at_steps = std::numeric_limits<double>::infinity();
+  double between = std::numeric_limits<double>::infinity();
+  Vec2 pa = w.agents()[0].state.p, pb = w.agents()[1].state.p;
+  for (int k = 0; k < 30; ++k) {
+    w.step();
+    const Vec2 qa = w.agents()[0].state.p, qb = w.agents()[1].state.p;
+    at_steps = std::min(at_steps, norm(qa - qb) - 0.1);
+    // Closest approach of the two straight moves within the step (relative motion is linear).
+    const Vec2 d0 = pa - pb, dd = (qa - qb) - d0;
+    const double s = normSq(dd) > 0.0 ? std::clamp(-dot(d0, dd) / normSq(dd), 0.0, 1.0) : 0.0;
+    between = std::min(between, norm(d0 + s * dd) - 0.1);
+    pa = qa;
+    pb = qb;
+  }
+  CHECK(at_steps > 0.0);   // every step: apart
+  CHECK(between < 0.0);    // between two of them: through each other
+}

@@ -253,14 +253,18 @@ ShieldStats shieldDecisions(const Snapshot& snap, const std::vector<PreparedShap
   return stats;
 }
 
+ShieldStats shieldDecisions(const Snapshot& snap, std::vector<Decision>& decisions) {
+  std::vector<PreparedShape> bodies, edges;
+  for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
+  for (const Polygon& p : *snap.obstacles) edges.push_back(preparePolygonEdges(p));
+  return shieldDecisions(snap, bodies, edges, decisions);
+}
+
 int agentsOutsideGuarantee(const Snapshot& snap) {
   std::vector<Decision> brake(snap.agents->size());
   for (std::size_t i = 0; i < brake.size(); ++i)
     brake[i].controls = brakingControls(snap.typeOf((*snap.agents)[i]), (*snap.agents)[i].state);
-  std::vector<PreparedShape> bodies, edges;
-  for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
-  for (const Polygon& p : *snap.obstacles) edges.push_back(preparePolygonEdges(p));
-  return shieldDecisions(snap, bodies, edges, brake).outside;
+  return shieldDecisions(snap, brake).outside;
 }
 
 }  // namespace arvo::autorvo

@@ -46,6 +46,9 @@ ShieldStats shieldDecisions(const Snapshot& snap, const std::vector<PreparedShap
                             const std::vector<PreparedShape>& obstacle_edges,
                             std::vector<Decision>& decisions);
 
+/// The same, preparing the shapes from the snapshot first (one-off callers: tests, tools).
+ShieldStats shieldDecisions(const Snapshot& snap, std::vector<Decision>& decisions);
+
 /// Agents whose braking from now meets another agent's braking or an obstacle: the state is
 /// outside the guarantee (a scene that starts so is inside an inevitable collision for them).
 int agentsOutsideGuarantee(const Snapshot& snap);

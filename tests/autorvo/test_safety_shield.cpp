@@ -62,11 +62,7 @@ class RandomDriver final : public Method {
   }
   void resolve(const Snapshot& snap, std::vector<Decision>& decisions) override {
     if (!shield_) return;
-    std::vector<PreparedShape> bodies, edges;
-    for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
-    for (const Polygon& p : *snap.obstacles) edges.push_back(preparePolygonEdges(p));
-    const ShieldStats s = shieldDecisions(snap, bodies, edges, decisions);
-    overridden += s.overridden;
+    overridden += shieldDecisions(snap, decisions).overridden;
   }
   long overridden = 0;
 
@@ -329,17 +325,9 @@ TEST_CASE("generated scenes start inside the guarantee: braking together from th
       req.density = 3.0;
       const GeneratedScene g = generateScene(req);
       World w = makeWorld(g.scene, 1);
-      const Snapshot snap = w.snapshot();
-      std::vector<Decision> brake(snap.agents->size());
-      for (std::size_t i = 0; i < brake.size(); ++i)
-        brake[i].controls = brakingControls(snap.typeOf((*snap.agents)[i]), (*snap.agents)[i].state);
-      std::vector<PreparedShape> bodies, edges;
-      for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
-      for (const Polygon& p : *snap.obstacles) edges.push_back(preparePolygonEdges(p));
-      const ShieldStats stats = shieldDecisions(snap, bodies, edges, brake);
-      CHECK(stats.outside == 0);
+      CHECK(agentsOutsideGuarantee(w.snapshot()) == 0);
       ++scenes;
-      agents += static_cast<int>(brake.size());
+      agents += static_cast<int>(w.agents().size());
     }
   CHECK(scenes == 12 * static_cast<int>(generatorFamilies().size()));
   CHECK(agents > 1000);
@@ -381,9 +369,7 @@ TEST_CASE("outside the guarantee: a body thinner than its step can cross another
       hold[i].controls.u_t = 0.0;
       hold[i].controls.heading = (*snap.agents)[i].state.theta;
     }
-    std::vector<PreparedShape> bodies, edges;
-    for (const AgentType& t : *snap.types) bodies.push_back(prepareShape(t.shape));
-    CHECK(shieldDecisions(snap, bodies, edges, hold).overridden == 0);
+    CHECK(shieldDecisions(snap, hold).overridden == 0);
   }
   // Braking (the shield's own backup) does not stop them before they cross.
   w.setMethod(std::make_unique<BrakeAll>());

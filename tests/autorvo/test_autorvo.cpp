@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "ensure_params.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -20,11 +22,7 @@ namespace {
 // The autorvo.* entries must be in the table for ParamSet::defaults(); the registry may or may
 // not add them yet, so add them only when missing (after registerAll, which would throw on a
 // duplicate otherwise).
-void ensureParams() {
-  registerAll();
-  if (ParamTable::instance().find("autorvo.a") == nullptr)
-    ParamTable::instance().add(autorvoParamSpecs());
-}
+using arvo::test::ensureParams;
 
 // Spec 2.3 car template.
 AgentType carType() {

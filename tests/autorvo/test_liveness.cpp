@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "ensure_params.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -16,11 +18,7 @@ using namespace arvo::autorvo;
 
 namespace {
 
-void ensureParams() {
-  registerAll();
-  if (ParamTable::instance().find("autorvo.a") == nullptr)
-    ParamTable::instance().add(autorvoParamSpecs());
-}
+using arvo::test::ensureParams;
 
 ParamSet paramsWith(bool live) {
   ensureParams();

@@ -3,6 +3,8 @@
 // guarantee").
 #include <doctest/doctest.h>
 
+#include "ensure_params.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -22,11 +24,7 @@ using namespace arvo::autorvo;
 
 namespace {
 
-void ensureParams() {
-  registerAll();
-  if (ParamTable::instance().find("autorvo.a") == nullptr)
-    ParamTable::instance().add(autorvoParamSpecs());
-}
+using arvo::test::ensureParams;
 
 const AgentType& typeNamed(const std::vector<AgentType>& types, const char* name) {
   for (const AgentType& t : types)

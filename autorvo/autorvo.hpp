@@ -13,6 +13,9 @@ namespace arvo {
 
 /// The "autorvo.*" entries of the parameter table (names, defaults, ranges, units, docs).
 std::vector<ParamSpec> autorvoParamSpecs();
+struct AutoRvoParams;
+/// The autorvo.* declarations (name, range, doc and the AutoRvoParams field each fills).
+const ParamFields<AutoRvoParams>& autorvoFields();
 
 /// A new AutoRVO method instance (registered as "autorvo" by autorvo/registry.cpp).
 std::unique_ptr<Method> makeAutoRvo();

@@ -228,32 +228,54 @@ Vec2 cndVelocity(const CtmatShape& body_shape, const Pose& pose, Vec2 current_ve
   return any_safe ? best_safe : best_fallback;
 }
 
-std::vector<ParamSpec> cndParamSpecs() {
-  return {
-      {"cnd.time_horizon", ParamKind::Real, 2.0, 0.1, 20.0, "s",
-       "velocities colliding with an agent within this time are rejected", {}},
-      {"cnd.obstacle_time_horizon", ParamKind::Real, 1.0, 0.1, 20.0, "s",
-       "velocities hitting a static obstacle within this time are rejected", {}},
-      {"cnd.neighbour_dist", ParamKind::Real, 10.0, 0.0, 100.0, "m",
-       "agents whose bounding-circle gap is within this distance are neighbours", {}},
-      {"cnd.max_neighbours", ParamKind::Int, 10, 0, 100, "1",
-       "at most this many nearest agents are avoided", {}},
-      {"cnd.speed_factor", ParamKind::Real, 0.5, 0.0, 1.0, "1",
-       "preferred speed as a fraction of the type's v_max (when the agent sets none)", {}},
-      {"cnd.slowdown_distance", ParamKind::Real, 2.0, 0.0, 50.0, "m",
-       "the preferred speed falls linearly to zero over this last distance to the goal", {}},
-      {"cnd.directions", ParamKind::Int, 16, 1, 64, "1",
-       "sampled headings, evenly spaced starting at the preferred direction", {}},
-      {"cnd.speeds", ParamKind::Int, 6, 1, 20, "1",
-       "sampled speeds per heading, v_max (k / speeds)^2 for k = 1..speeds", {}},
-      {"cnd.ttc_weight", ParamKind::Real, 0.1, 0.0, 20.0, "m",
-       "weight of 1/TTC in the candidate cost |v - v_pref| + weight / TTC", {}},
-      {"cnd.reciprocal", ParamKind::Bool, 1, 0, 1, "1",
-       "assume neighbours share the avoidance (RVO: test 2v - v_A - v_B)", {}},
-      {"cnd.vehicle_turn_rate", ParamKind::Real, 1.0, 0.0, 20.0, "rad/s",
-       "vehicles turn their velocity (and heading) at most this fast; 0 = instantly", {}},
-  };
+namespace {
+
+// "cnd.*", declared once with the field each fills (defaults: the initialisers).
+struct CndParams {
+  double time_horizon = 2.0;           ///< s, tau for agents
+  double obstacle_time_horizon = 1.0;  ///< s, tau for static obstacles
+  double neighbour_dist = 10.0;        ///< m, bounding-circle gap of a neighbour
+  int max_neighbours = 10;             ///< nearest agents avoided
+  double speed_factor = 0.5;           ///< preferred speed / v_max when the agent sets none
+  double slowdown_distance = 2.0;      ///< m, the preferred speed falls to 0 over this
+  int directions = 16;                 ///< sampled headings
+  int speeds = 6;                      ///< sampled speeds per heading
+  double ttc_weight = 0.1;             ///< m, weight of 1/TTC in the cost
+  bool reciprocal = true;              ///< RVO's shared avoidance
+  double vehicle_turn_rate = 1.0;      ///< rad/s, vehicles' heading rate; 0 = instantly
+};
+
+const ParamFields<CndParams>& cndFields() {
+  using P = CndParams;
+  static const ParamFields<CndParams> fields = ParamFields<CndParams>()
+      .real("cnd.time_horizon", &P::time_horizon, 0.1, 20.0, "s",
+            "velocities colliding with an agent within this time are rejected")
+      .real("cnd.obstacle_time_horizon", &P::obstacle_time_horizon, 0.1, 20.0, "s",
+            "velocities hitting a static obstacle within this time are rejected")
+      .real("cnd.neighbour_dist", &P::neighbour_dist, 0.0, 100.0, "m",
+            "agents whose bounding-circle gap is within this distance are neighbours")
+      .integer("cnd.max_neighbours", &P::max_neighbours, 0, 100,
+               "at most this many nearest agents are avoided")
+      .real("cnd.speed_factor", &P::speed_factor, 0.0, 1.0, "1",
+            "preferred speed as a fraction of the type's v_max (when the agent sets none)")
+      .real("cnd.slowdown_distance", &P::slowdown_distance, 0.0, 50.0, "m",
+            "the preferred speed falls linearly to zero over this last distance to the goal")
+      .integer("cnd.directions", &P::directions, 1, 64,
+               "sampled headings, evenly spaced starting at the preferred direction")
+      .integer("cnd.speeds", &P::speeds, 1, 20,
+               "sampled speeds per heading, v_max (k / speeds)^2 for k = 1..speeds")
+      .real("cnd.ttc_weight", &P::ttc_weight, 0.0, 20.0, "m",
+            "weight of 1/TTC in the candidate cost |v - v_pref| + weight / TTC")
+      .flag("cnd.reciprocal", &P::reciprocal,
+            "assume neighbours share the avoidance (RVO: test 2v - v_A - v_B)")
+      .real("cnd.vehicle_turn_rate", &P::vehicle_turn_rate, 0.0, 20.0, "rad/s",
+            "vehicles turn their velocity (and heading) at most this fast; 0 = instantly");
+  return fields;
 }
+
+}  // namespace
+
+std::vector<ParamSpec> cndParamSpecs() { return cndFields().specs(); }
 
 namespace {
 
@@ -263,17 +285,13 @@ class CndMethod final : public Method {
 
   void prepare(const Snapshot& snap) override {
     const ParamSet& p = *snap.params;
-    settings_.time_horizon = p.get("cnd.time_horizon");
-    settings_.obstacle_time_horizon = p.get("cnd.obstacle_time_horizon");
-    settings_.directions = p.getInt("cnd.directions");
-    settings_.speeds = p.getInt("cnd.speeds");
-    settings_.ttc_weight = p.get("cnd.ttc_weight");
-    settings_.reciprocal = p.getBool("cnd.reciprocal");
-    neighbour_dist_ = p.get("cnd.neighbour_dist");
-    max_neighbours_ = p.getInt("cnd.max_neighbours");
-    speed_factor_ = p.get("cnd.speed_factor");
-    slowdown_distance_ = p.get("cnd.slowdown_distance");
-    vehicle_turn_rate_ = p.get("cnd.vehicle_turn_rate");
+    params_ = cndFields().read(&p);
+    settings_.time_horizon = params_.time_horizon;
+    settings_.obstacle_time_horizon = params_.obstacle_time_horizon;
+    settings_.directions = params_.directions;
+    settings_.speeds = params_.speeds;
+    settings_.ttc_weight = params_.ttc_weight;
+    settings_.reciprocal = params_.reciprocal;
   }
 
   Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
@@ -285,8 +303,8 @@ class CndMethod final : public Method {
     settings.time_step = snap.control_interval;
     settings.max_speed = type.v_max;
     // Pedestrians turn instantly (spec 2.6); vehicles at most vehicle_turn_rate.
-    settings.max_turn = type.motion == MotionModel::Car && vehicle_turn_rate_ > 0.0
-                            ? vehicle_turn_rate_ * snap.control_interval
+    settings.max_turn = type.motion == MotionModel::Car && params_.vehicle_turn_rate > 0.0
+                            ? params_.vehicle_turn_rate * snap.control_interval
                             : -1.0;
 
     // Farthest shape point from the pose origin: bounds the shape at every heading.
@@ -305,7 +323,7 @@ class CndMethod final : public Method {
       const Circle& bound = (*snap.shapes)[i].bound;
       search += norm(bound.c - a.state.p) + reach - bound.r;
     }
-    findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search), found);
+    findNeighbours(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search), found);
 
     std::size_t obstacle_count = 0;
     for (const Neighbour& n : found)
@@ -331,11 +349,11 @@ class CndMethod final : public Method {
 
     const Vec2 centre = footprintCentreOf(type, a.state);
     const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
-                                                 : speed_factor_ * type.v_max;
+                                                 : params_.speed_factor * type.v_max;
     // Within the goal tolerance the agent has arrived and stops.
     const Vec2 v_pref = norm(a.goal - centre) <= a.goal_tolerance
                             ? Vec2{0.0, 0.0}
-                            : preferredVelocityToGoal(centre, a.goal, speed, slowdown_distance_);
+                            : preferredVelocityToGoal(centre, a.goal, speed, params_.slowdown_distance);
 
     Decision d;
     d.holonomic = true;
@@ -347,12 +365,8 @@ class CndMethod final : public Method {
   }
 
  private:
+  CndParams params_;
   CndSettings settings_;
-  double neighbour_dist_ = 10.0;
-  int max_neighbours_ = 10;
-  double speed_factor_ = 0.5;
-  double slowdown_distance_ = 2.0;
-  double vehicle_turn_rate_ = 1.0;
 };
 
 }  // namespace

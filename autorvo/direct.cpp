@@ -20,16 +20,30 @@ double arrivalSpeed(double distance, double decel) {
   return std::sqrt(2.0 * std::max(0.0, decel) * std::max(0.0, distance));
 }
 
-std::vector<ParamSpec> directParamSpecs() {
-  return {
-      {"direct.speed_factor", ParamKind::Real, 0.5, 0.0, 1.0, "1",
-       "preferred speed as a fraction of the type's v_max (when the agent sets none)", {}},
-      {"direct.lookahead_gain", ParamKind::Real, 1.0, 0.0, 10.0, "s",
-       "pure-pursuit lookahead per unit speed", {}},
-      {"direct.arrival_decel", ParamKind::Real, 0.5, 0.01, 1.0, "1",
-       "deceleration used to arrive at the goal, as a fraction of b_max", {}},
-  };
+namespace {
+
+// "direct.*", declared once with the field each fills (defaults: the initialisers).
+struct DirectParams {
+  double speed_factor = 0.5;    ///< preferred speed / v_max when the agent sets none
+  double lookahead_gain = 1.0;  ///< s, pure-pursuit lookahead per unit speed
+  double arrival_decel = 0.5;   ///< fraction of b_max used to stop at the goal
+};
+
+const ParamFields<DirectParams>& directFields() {
+  using P = DirectParams;
+  static const ParamFields<DirectParams> fields = ParamFields<DirectParams>()
+      .real("direct.speed_factor", &P::speed_factor, 0.0, 1.0, "1",
+            "preferred speed as a fraction of the type's v_max (when the agent sets none)")
+      .real("direct.lookahead_gain", &P::lookahead_gain, 0.0, 10.0, "s",
+            "pure-pursuit lookahead per unit speed")
+      .real("direct.arrival_decel", &P::arrival_decel, 0.01, 1.0, "1",
+            "deceleration used to arrive at the goal, as a fraction of b_max");
+  return fields;
 }
+
+}  // namespace
+
+std::vector<ParamSpec> directParamSpecs() { return directFields().specs(); }
 
 namespace {
 
@@ -38,9 +52,7 @@ class DirectMethod final : public Method {
   std::string name() const override { return "direct"; }
 
   void prepare(const Snapshot& snap) override {
-    speed_factor_ = snap.params->get("direct.speed_factor");
-    lookahead_gain_ = snap.params->get("direct.lookahead_gain");
-    arrival_decel_ = snap.params->get("direct.arrival_decel");
+    params_ = directFields().read(snap.params);
   }
 
   Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
@@ -49,9 +61,9 @@ class DirectMethod final : public Method {
     const Vec2 centre = footprintCentreOf(type, a.state);
     const double dist = norm(a.goal - centre);
     const double v_pref = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
-                                                  : speed_factor_ * type.v_max;
+                                                  : params_.speed_factor * type.v_max;
     double v_target = std::min(v_pref, arrivalSpeed(dist - 0.5 * a.goal_tolerance,
-                                                    arrival_decel_ * type.b_max));
+                                                    params_.arrival_decel * type.b_max));
     Decision d;
     d.behaviour = Behaviour::Ahead;
     if (type.motion == MotionModel::Pedestrian) {
@@ -59,7 +71,7 @@ class DirectMethod final : public Method {
     } else {
       const double min_lookahead = std::max(1.5, 2.0 * type.wheelbase);
       const double phi = purePursuitSteer(a.state.p, a.state.theta, a.goal, type.wheelbase,
-                                          a.state.v, lookahead_gain_, min_lookahead,
+                                          a.state.v, params_.lookahead_gain, min_lookahead,
                                           type.phi_max);
       d.controls.u_phi = steerFor(type, phi);
       // Slow down in tight turns so the turn stays within the centripetal bound.
@@ -71,9 +83,7 @@ class DirectMethod final : public Method {
   }
 
  private:
-  double speed_factor_ = 0.5;
-  double lookahead_gain_ = 1.0;
-  double arrival_decel_ = 0.5;
+  DirectParams params_;
 };
 
 }  // namespace

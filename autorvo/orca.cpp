@@ -392,26 +392,43 @@ Vec2 preferredVelocityToGoal(Vec2 position, Vec2 goal, double speed, double slow
   return to_goal * (s / dist);
 }
 
-std::vector<ParamSpec> orcaParamSpecs() {
-  return {
-      {"orca.time_horizon", ParamKind::Real, 2.0, 0.1, 20.0, "s",
-       "ORCA time horizon tau for agent pairs", {}},
-      {"orca.obstacle_time_horizon", ParamKind::Real, 1.0, 0.1, 20.0, "s",
-       "ORCA time horizon for static obstacles", {}},
-      {"orca.neighbour_dist", ParamKind::Real, 10.0, 0.0, 100.0, "m",
-       "agents whose bounding-circle gap is within this distance are neighbours", {}},
-      {"orca.max_neighbours", ParamKind::Int, 10, 0, 100, "1",
-       "at most this many nearest agents constrain the velocity", {}},
-      {"orca.speed_factor", ParamKind::Real, 0.5, 0.0, 1.0, "1",
-       "preferred speed as a fraction of the type's v_max (when the agent sets none)", {}},
-      {"orca.slowdown_distance", ParamKind::Real, 2.0, 0.0, 50.0, "m",
-       "the preferred speed falls linearly to zero over this last distance to the goal", {}},
-      {"orca.disk_centre", ParamKind::Choice, 0, 0, 1, "",
-       "footprint: type bounding disk about the footprint centre (spec 3.3); pivot: disk about "
-       "the pose origin covering the shape at every heading",
-       {"footprint", "pivot"}},
-  };
+namespace {
+
+// "orca.*", declared once with the field each fills (defaults: the initialisers).
+struct OrcaParams {
+  double time_horizon = 2.0;           ///< s, tau for agent pairs
+  double obstacle_time_horizon = 1.0;  ///< s, tau for static obstacles
+  double neighbour_dist = 10.0;        ///< m, bounding-circle gap of a neighbour
+  int max_neighbours = 10;             ///< nearest agents that constrain the velocity
+  double speed_factor = 0.5;           ///< preferred speed / v_max when the agent sets none
+  double slowdown_distance = 2.0;      ///< m, the preferred speed falls to 0 over this
+  bool pivot_disks = false;            ///< disks about the pose origin, not the footprint centre
+};
+
+const ParamFields<OrcaParams>& orcaFields() {
+  using P = OrcaParams;
+  static const ParamFields<OrcaParams> fields = ParamFields<OrcaParams>()
+      .real("orca.time_horizon", &P::time_horizon, 0.1, 20.0, "s",
+            "ORCA time horizon tau for agent pairs")
+      .real("orca.obstacle_time_horizon", &P::obstacle_time_horizon, 0.1, 20.0, "s",
+            "ORCA time horizon for static obstacles")
+      .real("orca.neighbour_dist", &P::neighbour_dist, 0.0, 100.0, "m",
+            "agents whose bounding-circle gap is within this distance are neighbours")
+      .integer("orca.max_neighbours", &P::max_neighbours, 0, 100,
+               "at most this many nearest agents constrain the velocity")
+      .real("orca.speed_factor", &P::speed_factor, 0.0, 1.0, "1",
+            "preferred speed as a fraction of the type's v_max (when the agent sets none)")
+      .real("orca.slowdown_distance", &P::slowdown_distance, 0.0, 50.0, "m",
+            "the preferred speed falls linearly to zero over this last distance to the goal")
+      .choice("orca.disk_centre", &P::pivot_disks, {"footprint", "pivot"}, 1,
+              "footprint: type bounding disk about the footprint centre (spec 3.3); pivot: disk "
+              "about the pose origin covering the shape at every heading");
+  return fields;
 }
+
+}  // namespace
+
+std::vector<ParamSpec> orcaParamSpecs() { return orcaFields().specs(); }
 
 namespace {
 
@@ -632,19 +649,13 @@ class OrcaMethod final : public Method {
 
   void prepare(const Snapshot& snap) override {
     const ParamSet& p = *snap.params;
-    time_horizon_ = p.get("orca.time_horizon");
-    obstacle_time_horizon_ = p.get("orca.obstacle_time_horizon");
-    neighbour_dist_ = p.get("orca.neighbour_dist");
-    max_neighbours_ = p.getInt("orca.max_neighbours");
-    speed_factor_ = p.get("orca.speed_factor");
-    slowdown_distance_ = p.get("orca.slowdown_distance");
-    pivot_disks_ = p.getChoice("orca.disk_centre") == "pivot";
+    params_ = orcaFields().read(&p);
     // Every agent's disk once per step: each agent is ~10 others' neighbour, and a disk costs
     // two cos/sin pairs. decide() uses an entry only while the agent's state is unchanged.
     cache_.clear();
     if (snap.agents != nullptr && snap.types != nullptr)
       for (const Agent& a : *snap.agents) cache_.push_back({a.state, a.type_index, diskOf(a, snap.typeOf(a))});
-    grid_.build(snap, neighbour_dist_);
+    grid_.build(snap, params_.neighbour_dist);
     // Obstacles may change between steps (editor); rebuilding the chains is cheap.
     vertices_.clear();
     first_vertex_.clear();
@@ -667,14 +678,14 @@ class OrcaMethod final : public Method {
     const OrcaDisk self = diskFor(snap, i);
     const Vec2 centre = footprintCentreOf(type, a.state);
     OrcaSettings settings;
-    settings.time_horizon = time_horizon_;
-    settings.obstacle_time_horizon = obstacle_time_horizon_;
+    settings.time_horizon = params_.time_horizon;
+    settings.obstacle_time_horizon = params_.obstacle_time_horizon;
     settings.time_step = snap.control_interval;
     settings.max_speed = type.v_max;
 
     // RVO2's obstacle range: what the agent can reach within the obstacle horizon. The
     // neighbour search measures from the snapshot's bounding circle, so widen by its offset.
-    const double obstacle_range = obstacle_time_horizon_ * type.v_max + self.radius;
+    const double obstacle_range = params_.obstacle_time_horizon * type.v_max + self.radius;
     double search_range = obstacle_range;
     if (snap.shapes != nullptr && i < snap.shapes->size()) {
       const Circle& bound = (*snap.shapes)[i].bound;
@@ -688,10 +699,10 @@ class OrcaMethod final : public Method {
     thread_local std::vector<NeighbourGrid::Entry> pool;
     thread_local std::vector<double> nearest;
     if (grid_.validFor(snap))
-      grid_.find(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range), pool,
+      grid_.find(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search_range), pool,
                  nearest, found);
     else
-      findNeighbours(snap, i, neighbour_dist_, max_neighbours_, std::max(0.0, search_range),
+      findNeighbours(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search_range),
                      found);
     disks.clear();
     edges.clear();
@@ -714,12 +725,12 @@ class OrcaMethod final : public Method {
     });
 
     const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
-                                                 : speed_factor_ * type.v_max;
+                                                 : params_.speed_factor * type.v_max;
     // Within the goal tolerance the agent has arrived and stops.
     const Vec2 v_pref =
         norm(a.goal - centre) <= a.goal_tolerance
             ? Vec2{0.0, 0.0}
-            : preferredVelocityToGoal(centre, a.goal, speed, slowdown_distance_);
+            : preferredVelocityToGoal(centre, a.goal, speed, params_.slowdown_distance);
 
     Decision d;
     d.holonomic = true;
@@ -751,19 +762,13 @@ class OrcaMethod final : public Method {
   // its velocity; a disk about that origin stays put when it turns.
   OrcaDisk diskOf(const Agent& agent, const AgentType& type) const {
     const Vec2 velocity = agent.state.v * unitFromAngle(agent.state.theta);
-    if (!pivot_disks_) return {footprintCentreOf(type, agent.state), velocity, type.bounding_radius};
+    if (!params_.pivot_disks) return {footprintCentreOf(type, agent.state), velocity, type.bounding_radius};
     double reach = 0.0;
     for (const Circle& c : type.shape.circles) reach = std::max(reach, norm(c.c) + c.r);
     return {agent.state.p, velocity, reach};
   }
 
-  bool pivot_disks_ = false;
-  double time_horizon_ = 2.0;
-  double obstacle_time_horizon_ = 1.0;
-  double neighbour_dist_ = 10.0;
-  int max_neighbours_ = 10;
-  double speed_factor_ = 0.5;
-  double slowdown_distance_ = 2.0;
+  OrcaParams params_;
   std::vector<OrcaObstacleVertex> vertices_;
   std::vector<int> first_vertex_;  ///< per polygon, -1 if it has fewer than 2 vertices
   std::vector<int> vertex_count_;

@@ -7,25 +7,13 @@
 namespace arvo {
 namespace {
 
-double paramOr(const ParamSet& params, const char* name, double fallback) {
-  try {
-    return params.get(name);
-  } catch (const std::out_of_range&) {
-    return fallback;  // table not registered (unit tests that build a bare ParamSet)
-  }
-}
-
 /// Chords shorter than this (m) are too short for a meaningful curvature ratio.
 constexpr double kMinChord = 1e-6;
 
 }  // namespace
 
 MetricsRecorder::MetricsRecorder(const ParamSet& params)
-    : collision_depth_(paramOr(params, "metrics.collision_depth", 0.01)),
-      kinematic_tolerance_(paramOr(params, "metrics.kinematic_tolerance", 1e-6)),
-      gridlock_time_(paramOr(params, "metrics.gridlock_time", 10.0)),
-      stall_time_(paramOr(params, "metrics.stall_time", 20.0)),
-      stall_progress_(paramOr(params, "metrics.stall_progress", 1.0)) {}
+    : limits_(MetricsParams::from(params)) {}
 
 void MetricsRecorder::begin(const World& world) {
   tracks_.clear();
@@ -49,7 +37,7 @@ void MetricsRecorder::begin(const World& world) {
 
 bool MetricsRecorder::checkKinematics(const AgentType& type, const Track& track,
                                       const AgentState& now, double dt) {
-  const double tol = kinematic_tolerance_;
+  const double tol = limits_.kinematic_tolerance;
   // Relative slack, absolute for limits below 1 so that zero-ish caps keep a floor.
   auto exceeds = [tol](double value, double cap) {
     return value > cap + tol * std::max(1.0, std::fabs(cap));
@@ -125,12 +113,12 @@ void MetricsRecorder::observe(const World& world, bool advance) {
       if (std::fabs(a.state.v) < kStillSpeed && !track.reached) {
         // Counting whole steps keeps "more than T seconds" free of accumulated rounding.
         ++track.still_steps_any;
-        if (static_cast<double>(track.still_steps_any) * dt > gridlock_time_ + 1e-9)
+        if (static_cast<double>(track.still_steps_any) * dt > limits_.gridlock_time + 1e-9)
           track.stood_still = true;
         // A body on the goal: no way to it is open, so the wait is not counted (nor reset).
         if (!goalCovered(world, i)) {
           ++track.still_steps;
-          if (static_cast<double>(track.still_steps) * dt > gridlock_time_ + 1e-9)
+          if (static_cast<double>(track.still_steps) * dt > limits_.gridlock_time + 1e-9)
             track.gridlocked = true;
         }
       } else {
@@ -138,13 +126,13 @@ void MetricsRecorder::observe(const World& world, bool advance) {
         track.still_steps_any = 0;
       }
       // Progress clock: reset whenever the agent gets stall_progress closer than its best.
-      if (!track.has_best || goal_dist < track.best_goal_dist - stall_progress_) {
+      if (!track.has_best || goal_dist < track.best_goal_dist - limits_.stall_progress) {
         track.best_goal_dist = goal_dist;
         track.has_best = true;
         track.steps_without_progress = 0;
       } else if (!track.reached) {
         ++track.steps_without_progress;
-        if (static_cast<double>(track.steps_without_progress) * dt > stall_time_ + 1e-9)
+        if (static_cast<double>(track.steps_without_progress) * dt > limits_.stall_time + 1e-9)
           track.stalled = true;
       }
     }
@@ -175,7 +163,7 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
   };
   for (const PairContact& c : report.agent_pairs) {
     max_penetration_ = std::max(max_penetration_, c.depth);
-    if (c.depth > collision_depth_) {
+    if (c.depth > limits_.collision_depth) {
       AgentId a = idAt(c.a, c.id_a), b = idAt(c.b, c.id_b);
       if (b < a) std::swap(a, b);
       const auto it = collision_pairs_.try_emplace({a, b}, ContactEvent{sim_time_, 0.0}).first;
@@ -184,7 +172,7 @@ void MetricsRecorder::afterStep(const World& now, const ContactReport& report) {
   }
   for (const ObstacleContact& c : report.obstacle_hits) {
     max_obstacle_penetration_ = std::max(max_obstacle_penetration_, c.depth);
-    if (c.depth > collision_depth_) {
+    if (c.depth > limits_.collision_depth) {
       const auto it = obstacle_collisions_
                           .try_emplace({idAt(c.agent, c.agent_id), c.obstacle},
                                        ContactEvent{sim_time_, 0.0})

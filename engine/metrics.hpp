@@ -73,8 +73,8 @@ class MetricsRecorder {
   nlohmann::json result() const;
 
   const KinematicViolationCounts& violationsByKind() const { return by_kind_; }
-  double collisionDepth() const { return collision_depth_; }
-  double gridlockTime() const { return gridlock_time_; }
+  double collisionDepth() const { return limits_.collision_depth; }
+  double gridlockTime() const { return limits_.gridlock_time; }
 
  private:
   struct Track {
@@ -100,11 +100,7 @@ class MetricsRecorder {
   /// True when another agent's body lies within half of agent i's width of its goal point.
   static bool goalCovered(const World& world, std::size_t i);
 
-  double collision_depth_ = 0.01;
-  double kinematic_tolerance_ = 1e-6;
-  double gridlock_time_ = 10.0;
-  double stall_time_ = 20.0;
-  double stall_progress_ = 1.0;
+  MetricsParams limits_;
   static constexpr double kStillSpeed = 0.05;  ///< m/s, "stood still" threshold
 
   std::map<AgentId, Track> tracks_;  ///< ordered: deterministic iteration

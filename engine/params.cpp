@@ -230,28 +230,47 @@ std::string ParamSet::toString(const std::string& name) const {
   return formatReal(v);
 }
 
+namespace {
+
+const ParamFields<WorldParams>& worldFields() {
+  using P = WorldParams;
+  static const ParamFields<WorldParams> fields = ParamFields<WorldParams>()
+      .real("world.neighbour_cell", &P::neighbour_cell, 0.5, 100.0, "m",
+            "cell size of the spatial index over agents' bounding circles")
+      .flag("world.remove_at_goal", &P::remove_at_goal,
+            "an agent leaves the world the step after it reaches its goal (a sink, like an exit "
+            "of a drone clip); off: it stops and holds its goal (the paper)");
+  return fields;
+}
+
+const ParamFields<MetricsParams>& metricsFields() {
+  using P = MetricsParams;
+  static const ParamFields<MetricsParams> fields = ParamFields<MetricsParams>()
+      .real("metrics.collision_depth", &P::collision_depth, 0.0, 1.0, "m",
+            "penetration depth above which an overlapping pair counts as a collision")
+      .real("metrics.kinematic_tolerance", &P::kinematic_tolerance, 0.0, 0.1, "1",
+            "relative slack allowed when checking speed, acceleration and steering limits")
+      .real("metrics.gridlock_time", &P::gridlock_time, 0.1, 3600.0, "s",
+            "standstill time after which an agent that has not reached its goal counts as "
+            "gridlocked")
+      .real("metrics.stall_time", &P::stall_time, 0.1, 3600.0, "s",
+            "an agent not at its goal that gets no metrics.stall_progress closer to it for this "
+            "long counts as stalled (moving or not)")
+      .real("metrics.stall_progress", &P::stall_progress, 0.0, 100.0, "m",
+            "progress towards the goal that resets the stall clock");
+  return fields;
+}
+
+}  // namespace
+
+WorldParams WorldParams::from(const ParamSet& params) { return worldFields().read(&params); }
+MetricsParams MetricsParams::from(const ParamSet& params) { return metricsFields().read(&params); }
+
 void registerEngineParams() {
   static std::once_flag once;
   std::call_once(once, [] {
-    ParamTable::instance().add({
-        {"metrics.collision_depth", ParamKind::Real, 0.01, 0.0, 1.0, "m",
-         "penetration depth above which an overlapping pair counts as a collision", {}},
-        {"metrics.kinematic_tolerance", ParamKind::Real, 1e-6, 0.0, 0.1, "1",
-         "relative slack allowed when checking speed, acceleration and steering limits", {}},
-        {"metrics.gridlock_time", ParamKind::Real, 10.0, 0.1, 3600.0, "s",
-         "standstill time after which an agent that has not reached its goal counts as gridlocked",
-         {}},
-        {"metrics.stall_time", ParamKind::Real, 20.0, 0.1, 3600.0, "s",
-         "an agent not at its goal that gets no metrics.stall_progress closer to it for this long "
-         "counts as stalled (moving or not)", {}},
-        {"metrics.stall_progress", ParamKind::Real, 1.0, 0.0, 100.0, "m",
-         "progress towards the goal that resets the stall clock", {}},
-        {"world.neighbour_cell", ParamKind::Real, 5.0, 0.5, 100.0, "m",
-         "cell size of the spatial index over agents' bounding circles", {}},
-        {"world.remove_at_goal", ParamKind::Bool, 0.0, 0.0, 1.0, "",
-         "an agent leaves the world the step after it reaches its goal (a sink, like an exit of "
-         "a drone clip); off: it stops and holds its goal (the paper)", {}},
-    });
+    ParamTable::instance().add(metricsFields().specs());
+    ParamTable::instance().add(worldFields().specs());
   });
 }
 

@@ -137,10 +137,7 @@ Snapshot World::snapshot() const {
   // snapshot with the index of the last decide found the wrong neighbours.
   std::vector<Circle> bounds(shapes_.size());
   for (std::size_t i = 0; i < shapes_.size(); ++i) bounds[i] = shapes_[i].bound;
-  double cell = 5.0;
-  if (ParamTable::instance().find("world.neighbour_cell") != nullptr)
-    cell = params_.get("world.neighbour_cell");
-  index_.build(bounds, cell);
+  index_.build(bounds, WorldParams::from(params_).neighbour_cell);
   s.index = &index_;
   s.params = &params_;
   s.seed = cfg_.seed;
@@ -189,8 +186,7 @@ void World::decideAll() {
 
 void World::step() {
   // Sinks: removed one step after arrival, so observers see every agent at its goal once.
-  if (ParamTable::instance().find("world.remove_at_goal") != nullptr &&
-      params_.getBool("world.remove_at_goal")) {
+  if (WorldParams::from(params_).remove_at_goal) {
     for (std::size_t i = agents_.size(); i-- > 0;) {
       if (!agents_[i].reached_goal) continue;
       // Decisions hold between control steps and are indexed like agents_.

@@ -193,6 +193,28 @@ TEST_CASE("parameter table: every entry is autorvo.*, unique, in range, and read
   CHECK(AutoRvoParams::from(nullptr).grid_v == 10);
 }
 
+TEST_CASE("parameter table: each autorvo.* entry fills its own AutoRvoParams field, no other") {
+  ensureParams();
+  const ParamFields<AutoRvoParams>& fields = autorvoFields();
+  const std::vector<ParamSpec> specs = fields.specs();
+  const std::vector<double> defaults = fields.values(AutoRvoParams{});
+  REQUIRE(defaults.size() == specs.size());
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const ParamSpec& s = specs[i];
+    CAPTURE(s.name);
+    CHECK(defaults[i] == s.default_value);
+    double v = s.default_value != s.max ? s.max : s.min;
+    if (s.kind == ParamKind::Bool) v = 1.0 - s.default_value;
+    ParamSet ps = ParamSet::defaults();
+    REQUIRE_FALSE(ps.set(s.name, v));
+    const std::vector<double> got = fields.values(fields.read(&ps));
+    for (std::size_t j = 0; j < specs.size(); ++j) {
+      CAPTURE(specs[j].name);
+      CHECK(got[j] == (j == i ? v : defaults[j]));
+    }
+  }
+}
+
 TEST_CASE("pure pursuit law: hand values, saturation and a target behind") {
   SteeringQuery q;
   q.alpha = -0.386;

@@ -193,3 +193,102 @@ TEST_CASE("ParamSet equality follows values") {
   REQUIRE_FALSE(b.setFromString("test.real", "4"));
   CHECK(a == b);
 }
+
+namespace {
+
+enum class Shade { Light, Dark, Off };
+
+// A settings struct declared through ParamFields, as the methods declare theirs.
+struct ToySettings {
+  double length = 1.5;
+  int count = 3;
+  bool enabled = true;
+  Shade shade = Shade::Dark;
+  bool exact = false;  ///< the choice {"fast", "exact"}
+};
+
+const ParamFields<ToySettings>& toyFields() {
+  static const ParamFields<ToySettings> fields =
+      ParamFields<ToySettings>()
+          .real("fields.length", &ToySettings::length, 0.5, 4.0, "m", "a length")
+          .integer("fields.count", &ToySettings::count, 1, 9, "a count")
+          .flag("fields.enabled", &ToySettings::enabled, "a switch")
+          .choice("fields.shade", &ToySettings::shade, {"light", "dark", "off"}, "an enum")
+          .choice("fields.exact", &ToySettings::exact, {"fast", "exact"}, 1, "a two-way choice");
+  static std::once_flag once;
+  std::call_once(once, [] { ParamTable::instance().add(fields.specs()); });
+  return fields;
+}
+
+}  // namespace
+
+TEST_CASE("ParamFields: one declaration gives the table entry, its default and its field") {
+  const ParamFields<ToySettings>& fields = toyFields();
+  const std::vector<ParamSpec> specs = fields.specs();
+  REQUIRE(specs.size() == 5);
+  CHECK(specs[0].name == "fields.length");
+  CHECK(specs[0].kind == ParamKind::Real);
+  CHECK(specs[0].default_value == 1.5);  // the struct's initialiser
+  CHECK(specs[0].min == 0.5);
+  CHECK(specs[0].max == 4.0);
+  CHECK(specs[0].units == "m");
+  CHECK(specs[1].kind == ParamKind::Int);
+  CHECK(specs[1].default_value == 3.0);
+  CHECK(specs[2].kind == ParamKind::Bool);
+  CHECK(specs[2].default_value == 1.0);
+  CHECK(specs[3].kind == ParamKind::Choice);
+  CHECK(specs[3].default_value == 1.0);  // Shade::Dark
+  CHECK(specs[3].max == 2.0);
+  CHECK(specs[4].default_value == 0.0);  // exact = false is "fast"
+
+  const ToySettings def = fields.read(nullptr);
+  CHECK(def.length == 1.5);
+  CHECK(def.shade == Shade::Dark);
+
+  ParamSet ps = ParamSet::defaults();
+  REQUIRE_FALSE(ps.set("fields.length", 3.25));
+  REQUIRE_FALSE(ps.set("fields.count", 7));
+  REQUIRE_FALSE(ps.setFromString("fields.enabled", "false"));
+  REQUIRE_FALSE(ps.setFromString("fields.shade", "off"));
+  REQUIRE_FALSE(ps.setFromString("fields.exact", "exact"));
+  const ToySettings s = fields.read(&ps);
+  CHECK(s.length == 3.25);
+  CHECK(s.count == 7);
+  CHECK_FALSE(s.enabled);
+  CHECK(s.shade == Shade::Off);
+  CHECK(s.exact);
+  CHECK(fields.values(s) == std::vector<double>{3.25, 7, 0, 2, 1});
+  CHECK(fields.values(def) == std::vector<double>{1.5, 3, 1, 1, 0});
+}
+
+TEST_CASE("ParamFields: a set without an entry keeps that field's default") {
+  const ParamFields<ToySettings>& fields = toyFields();
+  const ParamSet empty;  // no values at all (a bare set in a unit test)
+  const ToySettings s = fields.read(&empty);
+  CHECK(s.length == 1.5);
+  CHECK(s.count == 3);
+  CHECK(s.enabled);
+}
+
+TEST_CASE("world.* and metrics.* fill WorldParams and MetricsParams") {
+  registerTestParams();
+  ParamSet ps = ParamSet::defaults();
+  CHECK(WorldParams::from(ps).neighbour_cell == 5.0);
+  CHECK_FALSE(WorldParams::from(ps).remove_at_goal);
+  CHECK(MetricsParams::from(ps).collision_depth == 0.01);
+  REQUIRE_FALSE(ps.set("world.neighbour_cell", 7.5));
+  REQUIRE_FALSE(ps.setFromString("world.remove_at_goal", "true"));
+  REQUIRE_FALSE(ps.set("metrics.collision_depth", 0.05));
+  REQUIRE_FALSE(ps.set("metrics.kinematic_tolerance", 0.01));
+  REQUIRE_FALSE(ps.set("metrics.gridlock_time", 11));
+  REQUIRE_FALSE(ps.set("metrics.stall_time", 21));
+  REQUIRE_FALSE(ps.set("metrics.stall_progress", 2));
+  CHECK(WorldParams::from(ps).neighbour_cell == 7.5);
+  CHECK(WorldParams::from(ps).remove_at_goal);
+  const MetricsParams m = MetricsParams::from(ps);
+  CHECK(m.collision_depth == 0.05);
+  CHECK(m.kinematic_tolerance == 0.01);
+  CHECK(m.gridlock_time == 11);
+  CHECK(m.stall_time == 21);
+  CHECK(m.stall_progress == 2);
+}

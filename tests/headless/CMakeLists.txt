@@ -46,6 +46,15 @@ add_test(NAME cli/sweep-through-gnu-parallel
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
 set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES LABELS cli SKIP_RETURN_CODE 77)
 
+# The same rows through a real single-node Slurm the test starts itself (munged, slurmctld, slurmd
+# with everything under sweep-slurm/slurm and free ports, so no lock against other tests; stopped
+# at the end), compared with GNU parallel; skipped (exit 77) unless root with slurm-wlm, munge and
+# parallel installed.
+add_test(NAME cli/sweep-through-slurm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm.sh $<TARGET_FILE:autorvo> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-slurm)
+set_tests_properties(cli/sweep-through-slurm PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # `run --video`: the MP4 decodes to the frames rendered (skipped, exit 77, without ffprobe or GL).
 add_test(NAME cli/video-decodes-to-the-frames-rendered
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/video_check.sh $<TARGET_FILE:autorvo>

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/params.hpp"
-#include "engine/world.hpp"
+#include "engine/core/params.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

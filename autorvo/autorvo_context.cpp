@@ -5,7 +5,7 @@
 
 #include "autorvo/autorvo_steps.hpp"
 #include "autorvo/speed_bounds.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::autorvo {
 
@@ -146,7 +146,7 @@ double rayDistance(const PlacedShape& me, const PlacedShape& other, Vec2 dir, do
   return rayEntryTime(mink, dir);
 }
 
-// Braking at its type's rate (backing: the reverse gear's throttle rate, engine/kinematics).
+// Braking at its type's rate (backing: the reverse gear's throttle rate, engine/core/kinematics).
 AgentState brakingPose(const Slot& sl, double tan_phi, double t) {
   const double v = std::abs(sl.state.v);
   const double b = sl.state.v < 0.0 ? sl.type->a_max : sl.type->b_max;

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "autorvo/autorvo_steps.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::autorvo {
 
@@ -224,7 +224,7 @@ bool rollout(Decider& d, Candidate& c, bool early_exit, double& f4_sum, const Ag
       const double dt = S.times[k] - tau;
       double dist;  // signed arc length from the pose at tau (m)
       if (p.brake_after_tau) {
-        // A backward motion slows at the reverse gear's throttle rate (engine/kinematics).
+        // A backward motion slows at the reverse gear's throttle rate (engine/core/kinematics).
         const double speed = std::abs(s_tau.v);
         const double decel = s_tau.v < 0.0 ? T.a_max : T.b_max;
         const double tt = std::min(dt, speed / decel);

@@ -6,7 +6,7 @@
 
 #include "autorvo/autorvo_steps.hpp"
 #include "autorvo/liveness.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::autorvo {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "autorvo/autorvo_steps.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::autorvo {
 

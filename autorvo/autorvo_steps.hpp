@@ -29,9 +29,9 @@
 #include "autorvo/liveness.hpp"
 #include "autorvo/neighbours.hpp"
 #include "autorvo/speed_bounds.hpp"
-#include "engine/geometry.hpp"
-#include "engine/roadmap.hpp"
-#include "engine/world.hpp"
+#include "engine/core/geometry.hpp"
+#include "engine/core/roadmap.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo::autorvo {
 
@@ -46,7 +46,7 @@ inline constexpr double kContactRange = 0.02;
 
 // ---------------------------------------------------------------------------------------------
 // Fast CTMAT kernels. The rollout evaluates thousands of tuple pairs per decision, so it uses the
-// prepared form of the spec 2.5 closed forms (engine/geometry.hpp: per-tuple constants computed
+// prepared form of the spec 2.5 closed forms (engine/core/geometry.hpp: per-tuple constants computed
 // once per agent type and only rotated when a shape is placed, sqrt instead of hypot).
 
 using FastShape = PreparedShape;

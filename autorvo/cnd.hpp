@@ -6,9 +6,9 @@
 #include <memory>
 #include <vector>
 
-#include "engine/geometry.hpp"
-#include "engine/params.hpp"
-#include "engine/world.hpp"
+#include "engine/core/geometry.hpp"
+#include "engine/core/params.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

@@ -5,7 +5,7 @@
 #pragma once
 #include <memory>
 
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

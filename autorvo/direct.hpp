@@ -4,8 +4,8 @@
 #include <memory>
 #include <vector>
 
-#include "engine/params.hpp"
-#include "engine/world.hpp"
+#include "engine/core/params.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

@@ -8,7 +8,7 @@
 #pragma once
 #include <vector>
 
-#include "engine/geometry.hpp"
+#include "engine/core/geometry.hpp"
 
 namespace arvo {
 

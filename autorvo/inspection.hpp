@@ -1,4 +1,4 @@
-// What the GUI inspector shows for one agent's AutoRVO decision (engine/world.hpp forward-declares
+// What the GUI inspector shows for one agent's AutoRVO decision (engine/core/world.hpp forward-declares
 // arvo::Inspection). AutoRVO's decide() fills it when given a non-null pointer; other methods may
 // leave it untouched. Filling it allocates; the normal (null) path does not.
 #pragma once
@@ -9,7 +9,7 @@
 
 #include "autorvo/fan_space.hpp"
 #include "autorvo/speed_bounds.hpp"
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo {
 

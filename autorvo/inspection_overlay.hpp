@@ -11,7 +11,7 @@
 
 #include "autorvo/inspection.hpp"
 #include "engine/render/render_scene.hpp"
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

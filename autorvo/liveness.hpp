@@ -17,7 +17,7 @@
 // Everything is read from the snapshot (the others' memory of the last control step), so the
 // rule is deterministic and independent of agent order and thread count.
 #pragma once
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo::autorvo::liveness {
 

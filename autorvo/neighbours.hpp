@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

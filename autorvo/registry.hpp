@@ -3,7 +3,7 @@
 #include <memory>
 #include <string>
 
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::autorvo {
 
@@ -141,7 +141,7 @@ Controls brakingControls(const AgentType& type, const AgentState& s) {
     return c;
   }
   // Forward gear never goes below zero under the brake; backward, the reverse gear's throttle
-  // slows the motion and stops at zero (engine/kinematics).
+  // slows the motion and stops at zero (engine/core/kinematics).
   c.reverse = s.v < 0.0;
   c.u_t = c.reverse ? 1.0 : -1.0;
   c.u_phi = type.phi_max > 0.0 ? std::clamp(s.phi / type.phi_max, -1.0, 1.0) : 0.0;

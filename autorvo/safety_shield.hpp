@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/geometry.hpp"
-#include "engine/world.hpp"
+#include "engine/core/geometry.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo::autorvo {
 

@@ -1,7 +1,7 @@
 // AutoRVO speed bounds (paper Eqs. 2-4, spec 3.6 step 4) and the sampling windows T and S
 // (spec 3.6 step 6). Pure functions of their arguments.
 #pragma once
-#include "engine/agent_type.hpp"
+#include "engine/core/agent_type.hpp"
 
 namespace arvo {
 

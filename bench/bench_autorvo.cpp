@@ -2,7 +2,7 @@
 //  (a) one AutoRVO update vs neighbours N = 1..10 (M = 100) and vs samples M = 25..400 (N = 5),
 //  (b) whole control steps of dense mixed traffic, 100 / 1,000 / 10,000 agents, 1 and 2 threads,
 //  (c) ORCA per agent-step on the "cross" scenario (RVO2 Circle parameters),
-//  (d) the CTMAT kernels of engine/geometry.
+//  (d) the CTMAT kernels of engine/core/geometry.
 // Run: build-X/bin/bench_autorvo [--benchmark_filter=Fig7]   (see docs/performance.md)
 #include <benchmark/benchmark.h>
 
@@ -10,7 +10,7 @@
 
 #include "autorvo/registry.hpp"
 #include "autorvo/safety_shield.hpp"
-#include "engine/geometry.hpp"
+#include "engine/core/geometry.hpp"
 #include "headless/bench_scenarios.hpp"
 
 using namespace arvo;

@@ -1,44 +1,8 @@
-# Simulation core: no GL, GLFW or ImGui.
-file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-
-# Built-in agent types: assets/types/*.json embedded as strings (the binary runs from anywhere).
-file(GLOB AUTORVO_TYPE_ASSETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/assets/types/*.json)
-set(EMBED_OUT ${CMAKE_CURRENT_BINARY_DIR}/builtin_assets.cpp)
-add_custom_command(OUTPUT ${EMBED_OUT}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${EMBED_OUT} "-DFILES=${AUTORVO_TYPE_ASSETS}"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
-  DEPENDS ${AUTORVO_TYPE_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
-  COMMENT "Embedding agent-type assets" VERBATIM)
-
-find_package(Eigen3 3.4 CONFIG REQUIRED)
-find_package(ZLIB REQUIRED)  # trajectories.csv.gz (engine/gzip.cpp)
-# Version and build type in one generated file, refreshed at every build (build_info.cmake
-# rewrites it only when the commit or the build type changes).
-set(BUILD_INFO_OUT ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
-# The same script at configure time, so the file exists before the first build.
-set(SRC ${CMAKE_SOURCE_DIR})
-set(FALLBACK ${PROJECT_VERSION})
-set(IN ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in)
-set(OUT ${BUILD_INFO_OUT})
-include(${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake)
-unset(SRC)
-unset(FALLBACK)
-unset(IN)
-unset(OUT)
-add_custom_target(arvo_build_info
-  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DFALLBACK=${PROJECT_VERSION}
-          -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
-          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/build_info.cpp.in -DOUT=${BUILD_INFO_OUT}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
-  BYPRODUCTS ${BUILD_INFO_OUT}
-  COMMENT "Refreshing the build's version string" VERBATIM)
-
-add_library(arvo_engine STATIC ${ENGINE_SOURCES} ${EMBED_OUT} ${BUILD_INFO_OUT})
-target_include_directories(arvo_engine PUBLIC ${CMAKE_SOURCE_DIR})
-add_dependencies(arvo_engine arvo_build_info)
-target_link_libraries(arvo_engine PUBLIC box2d::box2d nlohmann_json::nlohmann_json
-  PRIVATE OpenSSL::Crypto Threads::Threads Eigen3::Eigen ZLIB::ZLIB)
-
+# engine/ in layers, each its own library (docs/architecture.md): core <- data <- eval; the
+# renderer draws a RenderScene built from core types. No GL, GLFW or ImGui outside render/.
+add_subdirectory(core)
+add_subdirectory(data)
+add_subdirectory(eval)
 if(AUTORVO_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
 endif()

@@ -12,10 +12,10 @@
 #include <fstream>
 #include <string>
 
-#include "engine/import.hpp"
-#include "engine/scene.hpp"
-#include "engine/tracks.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/data/import.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/data/tracks.hpp"
+#include "engine/data/trajectory_csv.hpp"
 
 // tests/hardening replays the corpora through these same harnesses under its own entry names.
 #ifndef AUTORVO_FUZZ_ENTRY

@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "engine/import.hpp"
+#include "engine/data/import.hpp"
 #include "fuzz/fuzz_common.hpp"
 
 extern "C" int AUTORVO_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {

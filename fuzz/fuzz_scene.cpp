@@ -6,7 +6,7 @@
 
 #include "fuzz/fuzz_common.hpp"
 
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 
 extern "C" int AUTORVO_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
   static const std::vector<arvo::AgentType> types = arvo::builtinTypes();

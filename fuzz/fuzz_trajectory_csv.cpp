@@ -6,9 +6,9 @@
 
 #include "fuzz/fuzz_common.hpp"
 
-#include "engine/scene.hpp"
-#include "engine/tracks.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/data/tracks.hpp"
+#include "engine/data/trajectory_csv.hpp"
 
 extern "C" int AUTORVO_FUZZ_ENTRY(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -16,7 +16,7 @@ add_library(arvo_gui_model STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/monkey_check.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/simulation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene_view.cpp)
-target_link_libraries(arvo_gui_model PUBLIC arvo_inspection_overlay arvo_methods arvo_engine)
+target_link_libraries(arvo_gui_model PUBLIC arvo_inspection_overlay arvo_methods arvo_data arvo_eval)
 
 find_package(glfw3 3.3 CONFIG QUIET)
 set(OpenGL_GL_PREFERENCE GLVND)

@@ -23,8 +23,8 @@
 #include <sstream>
 
 #include "autorvo/registry.hpp"
-#include "engine/io.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/io.hpp"
+#include "engine/core/kinematics.hpp"
 #include "engine/render/renderer.hpp"
 #include "gui/editor_model.hpp"
 #include "gui/generator_form.hpp"

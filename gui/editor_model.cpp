@@ -7,8 +7,8 @@
 #include <stdexcept>
 
 #include "autorvo/registry.hpp"
-#include "engine/io.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/trajectory_csv.hpp"
 
 namespace arvo::gui {
 
@@ -33,7 +33,7 @@ int typeIndexOf(const Scene& scene, const std::string& type) {
 }
 
 double fileAngle(double rad) {
-  // A file angle is degToRad of some double d; the writer (engine/scene.cpp degreesFor) looks for
+  // A file angle is degToRad of some double d; the writer (engine/core/scene.cpp degreesFor) looks for
   // d within 16 ulps of radToDeg(rad), and so does this test.
   const double d = radToDeg(rad);
   double up = d, down = d;

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene.hpp"
-#include "engine/scene_generator.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/data/scene_generator.hpp"
 
 namespace arvo::gui {
 
@@ -70,7 +70,7 @@ class Editor {
   /// history; unsaved, so Save asks for a path and New/Open/Quit ask first). Throws InputErrors
   /// (naming the option) for a bad request and keeps the current document then.
   void newFromGenerator(const GeneratorRequest& request);
-  /// Writes the scene atomically (engine/io.hpp writeFileAtomic) to `path` ("" = the current
+  /// Writes the scene atomically (engine/core/io.hpp writeFileAtomic) to `path` ("" = the current
   /// path). Throws std::runtime_error when there is no path or the write fails, and InputErrors
   /// (every problem, as validate() lists them) without writing when the loader would reject the
   /// scene (agents overlapping or outside the bounds, a broken type...).

@@ -1,5 +1,5 @@
 // File > New from generator: the dialog's state, built from the generator's family table
-// (engine/scene_generator.hpp), and the request it makes. Plain C++ (no ImGui): the window only
+// (engine/data/scene_generator.hpp), and the request it makes. Plain C++ (no ImGui): the window only
 // draws these fields; tests/gui drives them without a window.
 #pragma once
 #include <cstdint>
@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/scene_generator.hpp"
+#include "engine/data/scene_generator.hpp"
 
 namespace arvo::gui {
 

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <string>
 
-#include "engine/scene_generator.hpp"
+#include "engine/data/scene_generator.hpp"
 #include "gui/app.hpp"
 
 namespace {

@@ -7,7 +7,7 @@
 #pragma once
 #include <string>
 
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 #include "gui/editor_model.hpp"
 
 namespace arvo::gui {

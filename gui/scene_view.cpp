@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "engine/kinematics.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::gui {
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "autorvo/inspection.hpp"
-#include "engine/contact_check.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/contact_check.hpp"
+#include "engine/core/scene.hpp"
 
 namespace arvo::gui {
 

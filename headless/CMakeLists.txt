@@ -6,7 +6,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/suite_plot.py SUITE_PLOT_PY)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/suite_plot_script.cpp
   CONTENT "// Generated from headless/suite_plot.py. Do not edit.\nnamespace arvo::cli {\nextern const char* const kSuitePlotScript;\nconst char* const kSuitePlotScript = R\"suite_plot_py(@SUITE_PLOT_PY@)suite_plot_py\";\n}\n" @ONLY)
 add_executable(autorvo ${CLI_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/suite_plot_script.cpp)
-target_link_libraries(autorvo PRIVATE arvo_methods arvo_engine)
+target_link_libraries(autorvo PRIVATE arvo_methods arvo_data arvo_eval)
 
 # Off-screen frames: the renderer's gl* calls resolve to libOSMesa. Never add OpenGL::GL or glfw
 # here: a libGL/libOpenGL ahead of libOSMesa turns every gl* call into a no-op (build-stack.md P2).

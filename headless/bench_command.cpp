@@ -1,5 +1,5 @@
 // `autorvo bench [--suite fig7|steps|orca|kernels|all]... [--csv FIG7.csv] [--json FILE]`
-#include "engine/build_info.hpp"
+#include "engine/core/build_info.hpp"
 #include "headless/bench_command.hpp"
 
 #include <CLI/CLI.hpp>
@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "autorvo/registry.hpp"
-#include "engine/io.hpp"
+#include "engine/core/io.hpp"
 #include "headless/bench_scenarios.hpp"
 #include "headless/cli.hpp"
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene.hpp"
-#include "engine/world.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo::bench {
 

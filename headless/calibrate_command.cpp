@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "engine/io.hpp"
-#include "engine/param_file.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/param_file.hpp"
 #include "headless/cli.hpp"
 #include "headless/evaluate_command.hpp"
 #include "headless/progress.hpp"

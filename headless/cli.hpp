@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 
 #include <nlohmann/json_fwd.hpp>
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "autorvo/registry.hpp"
-#include "engine/io.hpp"
-#include "engine/param_file.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/param_file.hpp"
 #include "headless/cli.hpp"
 
 namespace arvo::cli {

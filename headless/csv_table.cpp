@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "engine/io.hpp"
+#include "engine/core/io.hpp"
 
 namespace arvo::cli {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 
 namespace arvo::cli {
 

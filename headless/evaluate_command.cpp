@@ -14,11 +14,11 @@
 #include <sstream>
 
 #include "autorvo/registry.hpp"
-#include "engine/contact_check.hpp"
-#include "engine/entropy_sim.hpp"
-#include "engine/io.hpp"
-#include "engine/metrics.hpp"
-#include "engine/param_file.hpp"
+#include "engine/core/contact_check.hpp"
+#include "engine/eval/entropy_sim.hpp"
+#include "engine/core/io.hpp"
+#include "engine/eval/metrics.hpp"
+#include "engine/data/param_file.hpp"
 #include "headless/cli.hpp"
 #include "headless/progress.hpp"
 

@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/entropy.hpp"
-#include "engine/params.hpp"
-#include "engine/tracks.hpp"
+#include "engine/eval/entropy.hpp"
+#include "engine/core/params.hpp"
+#include "engine/data/tracks.hpp"
 
 namespace CLI {
 class App;

@@ -17,7 +17,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/build_info.hpp"
+#include "engine/core/build_info.hpp"
 #include "headless/cli.hpp"
 
 #ifdef AUTORVO_HAVE_RENDERER
@@ -26,13 +26,13 @@
 #include "autorvo/inspection.hpp"
 #include "autorvo/inspection_overlay.hpp"
 #include "autorvo/registry.hpp"
-#include "engine/contact_check.hpp"
-#include "engine/import.hpp"
-#include "engine/io.hpp"
-#include "engine/kinematics.hpp"
-#include "engine/metrics.hpp"
+#include "engine/core/contact_check.hpp"
+#include "engine/data/import.hpp"
+#include "engine/core/io.hpp"
+#include "engine/core/kinematics.hpp"
+#include "engine/eval/metrics.hpp"
 #include "engine/render/renderer.hpp"
-#include "engine/tracks.hpp"
+#include "engine/data/tracks.hpp"
 #include "headless/osmesa_context.hpp"
 #endif
 

@@ -21,8 +21,8 @@
 
 #include <stb_image_write.h>
 
-#include "engine/io.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/io.hpp"
+#include "engine/core/kinematics.hpp"
 #include "autorvo/inspection_overlay.hpp"
 #include "autorvo/registry.hpp"
 #include "engine/render/renderer.hpp"

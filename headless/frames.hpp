@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "engine/render/render_scene.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 #include "headless/cli.hpp"
 
 namespace arvo::render {

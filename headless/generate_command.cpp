@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "autorvo/registry.hpp"
-#include "engine/io.hpp"
-#include "engine/scene_generator.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/scene_generator.hpp"
 #include "headless/cli.hpp"
 
 namespace arvo::cli {

@@ -1,5 +1,5 @@
 // `autorvo generate FAMILY --seed N ... --out SCENE.json` and `autorvo generate --list [--json]`
-// (headless/generate_command.cpp): scenes from engine/scene_generator.hpp.
+// (headless/generate_command.cpp): scenes from engine/data/scene_generator.hpp.
 #pragma once
 #include <cstdint>
 #include <optional>

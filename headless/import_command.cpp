@@ -7,9 +7,9 @@
 #include <map>
 #include <stdexcept>
 
-#include "engine/import.hpp"
-#include "engine/io.hpp"
-#include "engine/tracks.hpp"
+#include "engine/data/import.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/tracks.hpp"
 #include "headless/cli.hpp"
 
 namespace arvo::cli {

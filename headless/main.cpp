@@ -3,7 +3,7 @@
 #include <iostream>
 #include <thread>
 
-#include "engine/build_info.hpp"
+#include "engine/core/build_info.hpp"
 #include "autorvo/registry.hpp"
 #include "headless/bench_command.hpp"
 #include "headless/cli.hpp"

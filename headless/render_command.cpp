@@ -14,10 +14,10 @@
 #include "headless/cli.hpp"
 
 #ifdef AUTORVO_HAVE_RENDERER
-#include "engine/gzip.hpp"
-#include "engine/io.hpp"
+#include "engine/data/gzip.hpp"
+#include "engine/core/io.hpp"
 #include "engine/render/renderer.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/data/trajectory_csv.hpp"
 #include "headless/frames.hpp"
 #include "headless/osmesa_context.hpp"
 #endif

@@ -8,14 +8,14 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "engine/build_info.hpp"
+#include "engine/core/build_info.hpp"
 #include "autorvo/registry.hpp"
 #include "autorvo/safety_shield.hpp"
-#include "engine/contact_check.hpp"
-#include "engine/gzip.hpp"
-#include "engine/io.hpp"
-#include "engine/metrics.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/core/contact_check.hpp"
+#include "engine/data/gzip.hpp"
+#include "engine/core/io.hpp"
+#include "engine/eval/metrics.hpp"
+#include "engine/data/trajectory_csv.hpp"
 #include "headless/cli.hpp"
 #include "headless/frames.hpp"
 

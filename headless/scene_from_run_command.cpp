@@ -11,10 +11,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "engine/gzip.hpp"
-#include "engine/io.hpp"
-#include "engine/param_file.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/data/gzip.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/param_file.hpp"
+#include "engine/data/trajectory_csv.hpp"
 #include "headless/cli.hpp"
 
 namespace fs = std::filesystem;

@@ -23,10 +23,10 @@
 #include <thread>
 
 #include "autorvo/registry.hpp"
-#include "engine/build_info.hpp"
-#include "engine/io.hpp"
-#include "engine/scene_generator.hpp"
-#include "engine/suite.hpp"
+#include "engine/core/build_info.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/scene_generator.hpp"
+#include "engine/eval/suite.hpp"
 #include "headless/cli.hpp"
 #include "headless/csv_table.hpp"
 #include "headless/suite_folder.hpp"

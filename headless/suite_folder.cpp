@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "engine/io.hpp"
+#include "engine/core/io.hpp"
 
 namespace fs = std::filesystem;
 

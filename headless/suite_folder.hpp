@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scene_generator.hpp"
-#include "engine/suite.hpp"
+#include "engine/data/scene_generator.hpp"
+#include "engine/eval/suite.hpp"
 #include "headless/csv_table.hpp"
 
 namespace arvo::cli {

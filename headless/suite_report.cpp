@@ -1,5 +1,5 @@
 // `autorvo suite report DIR`: every row's metrics.json and row.json aggregated per family x
-// method/variant (engine/suite.hpp) into report.md, report.csv, rows.csv, report.json and one
+// method/variant (engine/eval/suite.hpp) into report.md, report.csv, rows.csv, report.json and one
 // matplotlib plot per family (headless/suite_plot.py, embedded). Column definitions: docs/suite.md.
 #include <fcntl.h>
 #include <spawn.h>
@@ -14,8 +14,8 @@
 #include <map>
 #include <set>
 
-#include "engine/io.hpp"
-#include "engine/suite.hpp"
+#include "engine/core/io.hpp"
+#include "engine/eval/suite.hpp"
 #include "headless/cli.hpp"
 #include "headless/csv_table.hpp"
 #include "headless/suite_command.hpp"

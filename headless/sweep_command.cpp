@@ -13,9 +13,9 @@
 #include <set>
 #include <sstream>
 
-#include "engine/io.hpp"
-#include "engine/param_file.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/param_file.hpp"
+#include "engine/core/scene.hpp"
 #include "headless/cli.hpp"
 #include "headless/csv_table.hpp"
 #include "headless/evaluate_command.hpp"

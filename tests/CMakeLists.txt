@@ -38,11 +38,24 @@ function(arvo_unit_test_executable target prefix)
   set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS ${target})
 endfunction()
 
+# tests/engine mirrors engine/'s layers (core/, data/, eval/): one executable for all three.
 foreach(dir engine autorvo)
-  file(GLOB TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  file(GLOB_RECURSE TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
   arvo_unit_test_executable(test_${dir} ${dir} FILES ${TEST_FILES}
-    LIBS arvo_methods arvo_engine COSTS scene_generator=100)
+    LIBS arvo_methods arvo_data arvo_eval COSTS scene_generator=100)
 endforeach()
+
+# The include rules of docs/architecture.md hold for the tree, and the check catches a breach
+# (tests/architecture/breach: a core file including data/, a method including a GL header).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME architecture/layers COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/scripts/check_layers
+         ${CMAKE_SOURCE_DIR})
+add_test(NAME architecture/layers-catch-a-breach
+         COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/scripts/check_layers
+                 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/breach)
+set_tests_properties(architecture/layers PROPERTIES LABELS unit)
+set_tests_properties(architecture/layers-catch-a-breach PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "engine/core/reaches_up.cpp:2: engine/core/ may not include engine/data/.*autorvo/draws.cpp:2: autorvo/ may not include GL")
 
 if(AUTORVO_BUILD_HEADLESS)
   add_subdirectory(headless)

@@ -7,4 +7,4 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET GLOBAL stb)
 add_library(arvo_render STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/render_scene.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/renderer.cpp)
-target_link_libraries(arvo_render PUBLIC arvo_engine PRIVATE PkgConfig::STB)
+target_link_libraries(arvo_render PUBLIC arvo_core PRIVATE PkgConfig::STB)

@@ -6,8 +6,8 @@
 #include <limits>
 #include <sstream>
 
-#include "engine/contact_check.hpp"
-#include "engine/kinematics.hpp"
+#include "engine/core/contact_check.hpp"
+#include "engine/core/kinematics.hpp"
 
 namespace arvo::render {
 

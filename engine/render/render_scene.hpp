@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "engine/agent_type.hpp"
-#include "engine/geometry.hpp"
-#include "engine/world.hpp"
+#include "engine/core/agent_type.hpp"
+#include "engine/core/geometry.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo::render {
 

@@ -2,7 +2,7 @@
 #pragma once
 #include "autorvo/autorvo.hpp"
 #include "autorvo/registry.hpp"
-#include "engine/params.hpp"
+#include "engine/core/params.hpp"
 
 namespace arvo::test {
 

@@ -13,7 +13,7 @@
 #include "autorvo/inspection.hpp"
 #include "autorvo/registry.hpp"
 #include "autorvo/speed_bounds.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 
 using namespace arvo;
 

@@ -13,7 +13,7 @@
 #include "autorvo/autorvo.hpp"
 #include "autorvo/autorvo_steps.hpp"
 #include "autorvo/registry.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 
 using namespace arvo;
 using namespace arvo::autorvo;

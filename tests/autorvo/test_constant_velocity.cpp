@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "autorvo/registry.hpp"
-#include "engine/scene.hpp"
-#include "engine/world.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/core/world.hpp"
 
 using namespace arvo;
 

@@ -10,8 +10,8 @@
 #include "autorvo/autorvo.hpp"
 #include "autorvo/liveness.hpp"
 #include "autorvo/registry.hpp"
-#include "engine/geometry.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/geometry.hpp"
+#include "engine/core/scene.hpp"
 
 using namespace arvo;
 using namespace arvo::autorvo;

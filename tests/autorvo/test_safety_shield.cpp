@@ -15,9 +15,9 @@
 #include "autorvo/autorvo.hpp"
 #include "autorvo/registry.hpp"
 #include "autorvo/safety_shield.hpp"
-#include "engine/geometry.hpp"
-#include "engine/scene.hpp"
-#include "engine/scene_generator.hpp"
+#include "engine/core/geometry.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/data/scene_generator.hpp"
 
 using namespace arvo;
 using namespace arvo::autorvo;

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/world.hpp"
+#include "engine/core/world.hpp"
 
 namespace arvo::testing {
 

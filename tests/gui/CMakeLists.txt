@@ -4,7 +4,7 @@ arvo_unit_test_executable(test_gui gui FILES ${GUI_TESTS} LIBS arvo_gui_model)
 
 if(TARGET autorvo-gui)
   add_executable(test_gui_e2e ${CMAKE_CURRENT_SOURCE_DIR}/test_gui_e2e.cpp)
-  target_link_libraries(test_gui_e2e PRIVATE arvo_test_main arvo_methods arvo_engine doctest::doctest PkgConfig::STB)
+  target_link_libraries(test_gui_e2e PRIVATE arvo_test_main arvo_methods arvo_data arvo_eval doctest::doctest PkgConfig::STB)
   target_compile_definitions(test_gui_e2e PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     AUTORVO_GUI="$<TARGET_FILE:autorvo-gui>")
   add_dependencies(test_gui_e2e autorvo-gui)

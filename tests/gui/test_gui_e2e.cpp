@@ -21,7 +21,7 @@
 #include <stb_image.h>
 
 #include "autorvo/registry.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/scene.hpp"
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;

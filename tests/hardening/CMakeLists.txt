@@ -12,13 +12,13 @@ foreach(h scene trajectory_csv import_sdd import_citr import_dut)
 endforeach()
 
 add_executable(test_hardening test_inputs.cpp test_fuzz_regressions.cpp test_kill.cpp ${HARNESS_SOURCES})
-target_link_libraries(test_hardening PRIVATE arvo_test_main arvo_methods arvo_engine doctest::doctest)
+target_link_libraries(test_hardening PRIVATE arvo_test_main arvo_methods arvo_data arvo_eval doctest::doctest)
 target_compile_definitions(test_hardening PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 doctest_discover_tests(test_hardening TEST_PREFIX "hardening/" PROPERTIES LABELS hardening)
 set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS test_hardening)
 
 add_executable(test_hardening_soak test_soak.cpp)
-target_link_libraries(test_hardening_soak PRIVATE arvo_test_main arvo_methods arvo_engine doctest::doctest)
+target_link_libraries(test_hardening_soak PRIVATE arvo_test_main arvo_methods arvo_data arvo_eval doctest::doctest)
 target_compile_definitions(test_hardening_soak PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # COST: started first under ctest -j (the longest single test; a clean build has no timings yet).
 doctest_discover_tests(test_hardening_soak TEST_PREFIX "hardening/" PROPERTIES LABELS soak
@@ -26,7 +26,7 @@ doctest_discover_tests(test_hardening_soak TEST_PREFIX "hardening/" PROPERTIES L
 
 if(AUTORVO_BUILD_HEADLESS)
   add_executable(test_hardening_cli test_cli_inputs.cpp test_determinism.cpp test_cli_kill.cpp)
-  target_link_libraries(test_hardening_cli PRIVATE arvo_test_main arvo_engine doctest::doctest)
+  target_link_libraries(test_hardening_cli PRIVATE arvo_test_main arvo_data arvo_eval doctest::doctest)
   target_compile_definitions(test_hardening_cli PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     AUTORVO_CLI="$<TARGET_FILE:autorvo>")
   add_dependencies(test_hardening_cli autorvo)

@@ -11,8 +11,8 @@
 #include <thread>
 #include <vector>
 
-#include "engine/io.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/trajectory_csv.hpp"
 #include "tests/hardening/cli_util.hpp"
 
 using namespace hardening;

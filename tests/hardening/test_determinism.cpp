@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "engine/io.hpp"
+#include "engine/core/io.hpp"
 #include "tests/hardening/cli_util.hpp"
 
 using namespace hardening;

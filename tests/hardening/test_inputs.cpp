@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/import.hpp"
-#include "engine/scene.hpp"
-#include "engine/tracks.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/data/import.hpp"
+#include "engine/core/scene.hpp"
+#include "engine/data/tracks.hpp"
+#include "engine/data/trajectory_csv.hpp"
 #include "tests/hardening/hardening_util.hpp"
 
 using namespace arvo;

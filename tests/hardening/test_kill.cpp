@@ -1,5 +1,5 @@
 // No lost data: a writer killed with SIGKILL mid-write leaves the previous file intact and nothing
-// partial under the final name. writeFileAtomic (engine/io.hpp) is killed inside its write and
+// partial under the final name. writeFileAtomic (engine/core/io.hpp) is killed inside its write and
 // fsync; `autorvo run` (tests/hardening/test_cli_kill.cpp) is killed mid-run and mid-write.
 #include <doctest/doctest.h>
 #include <signal.h>
@@ -11,7 +11,7 @@
 #include <string>
 #include <thread>
 
-#include "engine/io.hpp"
+#include "engine/core/io.hpp"
 #include "tests/hardening/hardening_util.hpp"
 
 using namespace hardening;

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "autorvo/registry.hpp"
-#include "engine/contact_check.hpp"
-#include "engine/scene.hpp"
+#include "engine/core/contact_check.hpp"
+#include "engine/core/scene.hpp"
 
 using namespace arvo;
 

@@ -1,7 +1,7 @@
 # CLI tests: doctest cases that run the real `autorvo` binary and parse what it writes.
 file(GLOB CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(test_cli ${CLI_TESTS})
-target_link_libraries(test_cli PRIVATE arvo_test_main arvo_engine doctest::doctest)
+target_link_libraries(test_cli PRIVATE arvo_test_main arvo_data arvo_eval doctest::doctest)
 target_compile_definitions(test_cli PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AUTORVO_CLI="$<TARGET_FILE:autorvo>")
 add_dependencies(test_cli autorvo)

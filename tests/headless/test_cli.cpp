@@ -12,8 +12,8 @@
 #include <sstream>
 #include <string>
 
-#include "engine/io.hpp"
-#include "engine/trajectory_csv.hpp"
+#include "engine/core/io.hpp"
+#include "engine/data/trajectory_csv.hpp"
 
 namespace fs = std::filesystem;
 

@@ -20,7 +20,7 @@
 #include <stb_image.h>
 #endif
 
-#include "engine/gzip.hpp"
+#include "engine/data/gzip.hpp"
 
 namespace fs = std::filesystem;
 

@@ -19,8 +19,11 @@
 #                              # exit code 0 (else FAIL with the tasks' states and logs); sets JOB
 #
 # Processes are told apart by their private folder alone: a process is this run's when its command
-# line names DIR/ (munged, slurmctld, slurmd) or its environment holds SLURM_CONF=DIR/slurm.conf
-# exactly (slurmscriptd, slurmstepd, the tasks).
+# line names DIR/ (munged, slurmctld, slurmd) or its environment holds AUTORVO_TEST_SLURM=DIR
+# exactly, a variable exported just before the daemons start, which slurmscriptd, slurmstepd and the
+# tasks inherit (not SLURM_CONF, which a developer may have exported in the shell that runs ctest).
+# Two tests on different folders (e.g. under ctest -j) therefore never stop each other's daemons,
+# and need no lock.
 
 SLURM_T0=${EPOCHREALTIME/./}
 log() {
@@ -42,20 +45,28 @@ slurm_require() {
   command -v python3 >/dev/null 2>&1 || skip "python3 is not installed"
 }
 
-# PIDs of the processes this run (or an earlier, killed run on the same folder) started.
+# PIDs of the processes this run (or an earlier, killed run on the same folder) started; never
+# this process's own ancestors (the test, ctest, the shell that ran it).
 slurm_ours() {
-  python3 - "$SLURM_DIR/" "SLURM_CONF=$SLURM_CONF_FILE" <<'PY'
+  python3 - "$SLURM_DIR/" "AUTORVO_TEST_SLURM=$SLURM_DIR" <<'PY'
 import os, sys
-folder, conf = (a.encode() for a in sys.argv[1:])
+folder, mark = (a.encode() for a in sys.argv[1:])
+mine, p = {os.getpid()}, os.getppid()
+while p > 1 and p not in mine:
+    mine.add(p)
+    try:
+        p = int(open(f"/proc/{p}/stat").read().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        break
 for p in filter(str.isdigit, os.listdir("/proc")):
-    if int(p) == os.getpid():
+    if int(p) in mine:
         continue
     try:
         cmd = open(f"/proc/{p}/cmdline", "rb").read()
         env = open(f"/proc/{p}/environ", "rb").read().split(b"\0")
     except OSError:  # ended meanwhile, or a kernel thread
         continue
-    if folder in cmd or conf in env:
+    if folder in cmd or mark in env:
         print(p)
 PY
 }
@@ -88,6 +99,7 @@ slurm_init() {
   for v in $(env | sed -n 's/^\(SLURM_[A-Za-z0-9_]*\|SBATCH_[A-Za-z0-9_]*\|SQUEUE_[A-Za-z0-9_]*\|SINFO_[A-Za-z0-9_]*\)=.*/\1/p'); do
     unset "$v"
   done
+  unset AUTORVO_TEST_SLURM
   # Leftovers of an earlier run that was killed before its cleanup (e.g. a CTest timeout).
   mapfile -t stale < <(slurm_ours)
   if [ ${#stale[@]} -gt 0 ]; then
@@ -165,6 +177,7 @@ for s in ss:
 print(*[s.getsockname()[1] for s in ss])')
   [ -n "$SLURMD_PORT" ] || { echo "FAIL: no free ports"; exit 1; }
 
+  export AUTORVO_TEST_SLURM=$S # marks every process started from here on (slurm_ours)
   # The daemons stay in the foreground as children of the test's shell (logging to stderr), so
   # that a CTest timeout, which kills the test's process tree, takes them too.
   mungekey --create --keyfile="$S/key/munge.key"

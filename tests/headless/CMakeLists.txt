@@ -46,10 +46,11 @@ add_test(NAME cli/sweep-through-gnu-parallel
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-parallel)
 set_tests_properties(cli/sweep-through-gnu-parallel PROPERTIES LABELS cli SKIP_RETURN_CODE 77)
 
-# The same rows through a real single-node Slurm the test starts itself (munged, slurmctld, slurmd
-# with everything under sweep-slurm/slurm and free ports, so no lock against other tests; stopped
-# at the end), compared with GNU parallel; skipped (exit 77) unless root with slurm-wlm, munge and
-# parallel installed.
+# The same rows through a real single-node Slurm the test starts itself (tests/headless/
+# private_slurm.sh: munged, slurmctld, slurmd with everything under sweep-slurm/slurm and free
+# ports, its processes told apart by that folder, so no lock against suite/through-slurm or other
+# tests; stopped at the end), compared with GNU parallel; skipped (exit 77) unless root with
+# slurm-wlm, munge and parallel installed.
 add_test(NAME cli/sweep-through-slurm
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_slurm.sh $<TARGET_FILE:autorvo> ${CMAKE_SOURCE_DIR}
           ${CMAKE_SOURCE_DIR}/scenes/head-on.json ${CMAKE_CURRENT_BINARY_DIR}/sweep-slurm)
@@ -72,6 +73,15 @@ add_test(NAME suite/gnu-parallel
           ${CMAKE_CURRENT_BINARY_DIR}/suite-smoke parallel)
 set_tests_properties(suite/smoke PROPERTIES LABELS suite FIXTURES_SETUP suite_smoke)
 set_tests_properties(suite/gnu-parallel PROPERTIES LABELS suite FIXTURES_REQUIRED suite_smoke SKIP_RETURN_CODE 77)
+
+# The suite's Slurm path (scripts/slurm-suite.sh) through a private single-node Slurm, as
+# cli/sweep-through-slurm does (tests/headless/private_slurm.sh, everything under suite-slurm/slurm,
+# so the two run side by side under ctest -j), compared with `suite run --jobs 2` of the same plan;
+# skipped (exit 77) unless root with slurm-wlm and munge.
+add_test(NAME suite/through-slurm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/suite_slurm.sh $<TARGET_FILE:autorvo> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/suite-slurm)
+set_tests_properties(suite/through-slurm PROPERTIES LABELS suite SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # scripts/figures end to end on a fast subset (Fig. 3, Fig. 4, Fig. 7 from a quick bench run when
 # `autorvo bench` exists); --check fails unless each has a non-blank PNG and a CSV.

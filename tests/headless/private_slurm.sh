@@ -1,6 +1,6 @@
 # shellcheck shell=bash
 # A private single-node Slurm for one CTest run, sourced (bash) by the tests that submit through
-# it: sweep_slurm.sh (cli/sweep-through-slurm).
+# it: sweep_slurm.sh (cli/sweep-through-slurm) and suite_slurm.sh (suite/through-slurm).
 #
 # It starts its own munged, slurmctld and slurmd (as root, SlurmUser=root) on free ports, with the
 # key, slurm.conf, state, spool, logs and sockets all under one folder of the test's; SLURM_CONF

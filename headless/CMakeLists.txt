@@ -5,7 +5,13 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_S
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/suite_plot.py SUITE_PLOT_PY)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/suite_plot_script.cpp
   CONTENT "// Generated from headless/suite_plot.py. Do not edit.\nnamespace arvo::cli {\nextern const char* const kSuitePlotScript;\nconst char* const kSuitePlotScript = R\"suite_plot_py(@SUITE_PLOT_PY@)suite_plot_py\";\n}\n" @ONLY)
-add_executable(autorvo ${CLI_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/suite_plot_script.cpp)
+# `evaluate --diagnose`'s plot script, embedded the same way.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/diagnose_plot.py)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/diagnose_plot.py DIAGNOSE_PLOT_PY)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/diagnose_plot_script.cpp
+  CONTENT "// Generated from headless/diagnose_plot.py. Do not edit.\nnamespace arvo::cli {\nextern const char* const kDiagnosePlotScript;\nconst char* const kDiagnosePlotScript = R\"diagnose_plot_py(@DIAGNOSE_PLOT_PY@)diagnose_plot_py\";\n}\n" @ONLY)
+add_executable(autorvo ${CLI_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/suite_plot_script.cpp
+               ${CMAKE_CURRENT_BINARY_DIR}/diagnose_plot_script.cpp)
 target_link_libraries(autorvo PRIVATE arvo_methods arvo_data arvo_eval)
 
 # Off-screen frames: the renderer's gl* calls resolve to libOSMesa. Never add OpenGL::GL or glfw

@@ -199,6 +199,10 @@ void CalibrateCommands::add(CLI::App& app, const std::string& line) {
   cmd->add_option("--out", opt.out, "folder for calibration.md and calibration.json");
   cmd->add_option("--frames", opt.frames, "frames per window when SPEC gives none")->capture_default_str();
   cmd->add_option("--goal-after", opt.goal_after, "paper goal rule (frames)")->capture_default_str();
+  cmd->add_option("--history", opt.history,
+                  "s of observed motion before each agent's first frame that sets its preferred "
+                  "speed and steering (as evaluate); 0 = the paper")
+      ->capture_default_str()->check(CLI::Range(0.0, 60.0));
   cmd->add_option("--seed", opt.seed, "metric seed")->capture_default_str();
   cmd->add_option("--threads", opt.threads, "worker threads; 0 = all cores")->capture_default_str();
   cmd->add_flag("--quiet,-q", opt.quiet, "print nothing but errors");
@@ -251,6 +255,7 @@ int CalibrateCommands::dispatch() const {
   obj.settings.threads = opt.threads;
   obj.settings.localisation = parseLocalisation(opt.localisation);
   obj.settings.goal_after = opt.goal_after;
+  obj.settings.history_seconds = opt.history;
   obj.settings.entropy = !open_loop;
   obj.settings.open_loop = open_loop;
   obj.settings.collisions = false;

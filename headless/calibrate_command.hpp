@@ -36,6 +36,7 @@ struct CalibrateCommands {
     std::string out;                  ///< folder for calibration.{md,json}
     int frames = 50;
     int goal_after = 100;
+    double history = 2.0;             ///< s (evaluate --history)
     std::uint64_t seed = 1;
     int threads = 0;
     bool quiet = false;

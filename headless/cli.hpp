@@ -132,6 +132,7 @@ struct ImportCommands {
     std::int64_t start = 0;
     int frames = 50;
     int goal_after = 100;
+    double history = 2.0;             ///< s (WindowOptions::history_seconds)
     double margin = 5.0;              ///< m
     double goal_tolerance = 1.0;      ///< m
     double min_scale = 0.5;

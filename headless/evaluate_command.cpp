@@ -20,6 +20,8 @@
 #include "engine/eval/metrics.hpp"
 #include "engine/data/param_file.hpp"
 #include "headless/cli.hpp"
+#include "headless/diagnosis_report.hpp"
+#include "headless/plot_script.hpp"
 #include "headless/progress.hpp"
 
 namespace fs = std::filesystem;
@@ -252,6 +254,7 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
   wo.start = window.start;
   wo.frames = window.frames;
   wo.goal_after = s.goal_after;
+  wo.history_seconds = s.history_seconds;
   SceneWindow sw;
   try {
     sw = sceneFromTracks(tracks.tracks, tracks.have_meta ? &tracks.meta : nullptr, wo,
@@ -269,6 +272,8 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
     const auto t0 = std::chrono::steady_clock::now();
     scene.method = method;
     auto factory = [method] { return makeMethod(method); };
+    SimulatorTransitionOptions sim;
+    sim.state_from_history = s.history_seconds > 0.0;
     EntropyOptions eo;
     eo.error_dim = s.error_dim;
     eo.localisation = s.localisation;
@@ -282,7 +287,7 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
       eo.mode = s.mode;
       try {
         const EntropyResult r = evaluateMethodEntropy(tracks.rows, window.start, window.frames, scene,
-                                                      method, factory, eo, s.goal_after);
+                                                      method, factory, eo, s.goal_after, sim);
         ms.has_entropy = true;
         ms.entropy = r.entropy;
         ms.em_iterations = r.iterations;
@@ -296,11 +301,12 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
       eo.mode = EntropyMode::OpenLoop;
       try {
         const EntropyResult r = evaluateMethodEntropy(tracks.rows, window.start, window.frames, scene,
-                                                      method, factory, eo, s.goal_after);
+                                                      method, factory, eo, s.goal_after, sim);
         ms.has_open_loop = true;
         ms.open_loop_entropy = r.entropy;
         ms.ade = r.ade;
         ms.fde = r.fde;
+        if (s.diagnose) ms.diagnosis = diagnoseOpenLoop(tw, r.open_loop_errors);
       } catch (const std::runtime_error& e) {
         ms.error += (ms.error.empty() ? "" : "; ") + std::string("open loop: ") + e.what();
       }
@@ -417,7 +423,8 @@ std::string evaluationJson(const std::vector<WindowResult>& results,
   j["settings"] = {{"mode", entropyModeName(s.mode)},   {"mode_label", entropyModeLabel(s.mode)},
                    {"error_dim", s.error_dim}, {"localisation", localisationName(s.localisation)},          {"ensemble", s.ensemble},
                    {"max_iterations", s.iterations},    {"seed", s.seed},
-                   {"goal_after", s.goal_after},        {"entropy", s.entropy},
+                   {"goal_after", s.goal_after},        {"history_s", s.history_seconds},
+                   {"entropy", s.entropy},
                    {"open_loop", s.open_loop},          {"collisions", s.collisions}};
   nlohmann::ordered_json changed = nlohmann::ordered_json::object();
   const ParamSet defaults = ParamSet::defaults();
@@ -483,6 +490,13 @@ void EvaluateCommands::add(CLI::App& app, const std::string& line) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--goal-after", opt.goal_after, "paper goal rule: position this many frames after the start")
       ->capture_default_str()->check(CLI::Range(1, 1000000));
+  cmd->add_option("--history", opt.history,
+                  "s of each agent's observed motion before its first frame (never after) that sets "
+                  "its preferred speed and steering; 0 = the paper (method defaults, steering 0)")
+      ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  cmd->add_flag("--diagnose", opt.diagnose,
+                "also write diagnosis.{md,csv} (+ plots with matplotlib): each method's open-loop "
+                "error by agent type, speed, interaction and prediction horizon");
   cmd->add_flag("--no-entropy", opt.no_entropy, "skip the EnKS-EM entropy (collisions and open loop only)");
   cmd->add_flag("--quiet,-q", opt.quiet, "print nothing but errors");
 }
@@ -504,7 +518,9 @@ int evaluateRun(const EvaluateCommands::Options& opt, const std::string& command
   s.seed = opt.seed;
   s.threads = opt.threads;
   s.goal_after = opt.goal_after;
+  s.history_seconds = opt.history;
   s.entropy = !opt.no_entropy;
+  s.diagnose = opt.diagnose;
   // Load and check every input before the long computation starts.
   std::vector<LoadedTracks> loaded;
   std::vector<std::vector<WindowRef>> windows;
@@ -541,6 +557,13 @@ int evaluateRun(const EvaluateCommands::Options& opt, const std::string& command
     writeFileAtomic((fs::path(opt.out) / "evaluation.csv").string(), evaluationCsv(results));
     writeFileAtomic((fs::path(opt.out) / "evaluation.json").string(),
                     evaluationJson(results, methods, s, params, command_line));
+    if (s.diagnose) {
+      const fs::path csv = fs::path(opt.out) / "diagnosis.csv";
+      writeFileAtomic(csv.string(), diagnosisCsv(results));
+      writeFileAtomic((fs::path(opt.out) / "diagnosis.md").string(), diagnosisMarkdown(results, methods));
+      const std::string why = runPlotScript(kDiagnosePlotScript, {csv.string(), opt.out});
+      if (!why.empty() && !opt.quiet) std::fprintf(stderr, "evaluate: no diagnosis plots: %s\n", why.c_str());
+    }
   }
   if (!opt.quiet) {
     std::cout << md;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/eval/entropy.hpp"
+#include "engine/eval/open_loop_diagnosis.hpp"
 #include "engine/core/params.hpp"
 #include "engine/data/tracks.hpp"
 
@@ -61,8 +62,12 @@ struct EvalSettings {
   std::uint64_t seed = 1;
   int threads = 0;           ///< 0 = all cores; results do not depend on it
   int goal_after = 100;      ///< frames (paper's goal rule)
+  /// s of observed motion before each agent's first frame that sets its preferred speed and
+  /// steering (WindowOptions::history_seconds); 0 = the paper (method defaults, steering 0).
+  double history_seconds = 2.0;
   bool entropy = true;       ///< the EnKS-EM entropy (the expensive part)
   bool open_loop = true;     ///< open-loop mode B: ADE/FDE and H_B
+  bool diagnose = false;     ///< label every open-loop error (open_loop_diagnosis.hpp)
   bool collisions = true;    ///< free run of the window scene with the contact check
 };
 
@@ -85,6 +90,8 @@ struct MethodScore {
   int scene_agents = 0;            ///< agents of the free run (present at the window start)
   double seconds = 0.0;            ///< wall time of this method on this window
   std::string error;               ///< why a metric failed ("" = none); the report goes on
+  /// evaluate --diagnose: the open-loop error by type, speed, interaction and horizon.
+  std::vector<DiagnosisCell> diagnosis;
 };
 
 struct WindowResult {
@@ -141,7 +148,9 @@ struct EvaluateCommands {
     std::uint64_t seed = 1;
     int threads = 0;
     int goal_after = 100;
+    double history = 2.0;
     bool no_entropy = false;
+    bool diagnose = false;
     bool quiet = false;
     bool progress = false;  ///< the progress line on a terminal even when quiet (sweep rows)
   } opt;

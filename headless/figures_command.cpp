@@ -704,6 +704,7 @@ void figTrajectories(Context& cx, const json& fig, const std::string& ptr, const
       wo.start = static_cast<std::int64_t>(num(m, r, rp, "start"));
       wo.frames = static_cast<int>(num(m, r, rp, "frames", 50));
       wo.goal_after = static_cast<int>(num(m, r, rp, "goal_after", 100));
+      wo.history_seconds = num(m, r, rp, "history", 2.0);
       wo.name = id + "-" + dataset;
       const SceneWindow win = sceneFromTracks(tracks.tracks, &tracks.meta, wo, builtinTypes(), src);
       fs::create_directories(cx.out);

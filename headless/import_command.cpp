@@ -84,6 +84,7 @@ int windowRun(const ImportCommands::Window& o) {
   w.start = o.start;
   w.frames = o.frames;
   w.goal_after = o.goal_after;
+  w.history_seconds = o.history;
   w.margin = o.margin;
   w.goal_tolerance = o.goal_tolerance;
   w.min_scale = o.min_scale;
@@ -160,6 +161,11 @@ void ImportCommands::add(CLI::App& app) {
                          "goal = position this many frames after the start, or where the agent disappears first")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
+  window_cmd->add_option("--history", window.history,
+                         "s of each agent's observed motion before its first frame (never after) that "
+                         "sets its preferred speed and steering; 0 = the paper (method defaults)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 60.0));
   window_cmd->add_option("--out", window.out, "output scene JSON")->required();
   window_cmd->add_option("--meta", window.meta, "tracks sidecar (default: <tracks>.meta.json if present)");
   window_cmd->add_option("--margin", window.margin, "bounds margin around the data extent (m)")

@@ -1,9 +1,6 @@
 // `autorvo suite report DIR`: every row's metrics.json and row.json aggregated per family x
 // method/variant (engine/eval/suite.hpp) into report.md, report.csv, rows.csv, report.json and one
 // matplotlib plot per family (headless/suite_plot.py, embedded). Column definitions: docs/suite.md.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,10 +15,10 @@
 #include "engine/eval/suite.hpp"
 #include "headless/cli.hpp"
 #include "headless/csv_table.hpp"
+#include "headless/plot_script.hpp"
 #include "headless/suite_command.hpp"
 #include "headless/suite_folder.hpp"
 
-extern char** environ;
 
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
@@ -201,21 +198,7 @@ std::string mdTable(const std::vector<const suite::GroupStats*>& groups, bool na
 
 /// Runs the embedded plot script; returns "" or why there are no plots.
 std::string makePlots(const std::string& report_json, const std::string& out_dir) {
-  const char* env = std::getenv("PYTHON");
-  const std::string python = env && *env ? env : "/usr/bin/python3";
-  std::vector<std::string> args{python, "-c", kSuitePlotScript, report_json, out_dir};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
-    return "cannot run " + python + " (set $PYTHON to a python3 with matplotlib)";
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 4)
-    return python + " has no matplotlib (Debian: apt-get install python3-matplotlib; or set $PYTHON)";
-  return python + " failed while plotting (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+  return runPlotScript(kSuitePlotScript, {report_json, out_dir});
 }
 
 }  // namespace

@@ -357,6 +357,44 @@ std::string formatShort(double v) {
 
 }  // namespace
 
+MotionHistory motionHistory(const Track& t, std::size_t i, double seconds, double fps,
+                            const AgentType& type) {
+  // Positions only, and only samples up to i: the speed and heading columns may come from
+  // centred differences that see a few frames ahead.
+  MotionHistory h;
+  if (!(seconds > 0.0) || !(fps > 0.0) || i >= t.samples.size()) return h;
+  const std::int64_t now = t.samples[i].frame;
+  const auto span = static_cast<std::int64_t>(std::lround(seconds * fps));
+  std::size_t first = i;
+  double path = 0.0;
+  while (first > 0 && t.samples[first - 1].frame >= now - span) {
+    path += norm(t.samples[first].position - t.samples[first - 1].position);
+    --first;
+  }
+  const double elapsed = static_cast<double>(now - t.samples[first].frame) / fps;
+  if (elapsed > 0.0 && path / elapsed >= kHistoryMovingSpeed)
+    h.preferred_speed = std::min(path / elapsed, type.v_max);
+  if (type.motion != MotionModel::Car || !(type.wheelbase > 0.0)) return h;
+  // Yaw rate: direction of the last half of the steering span against the half before it.
+  const auto half = std::max<std::int64_t>(1, std::lround(0.5 * kSteerYawSeconds * fps));
+  auto at = [&](std::int64_t frame) -> const TrackSample* {
+    for (std::size_t j = i + 1; j-- > first;)
+      if (t.samples[j].frame == frame) return &t.samples[j];
+    return nullptr;
+  };
+  const TrackSample* s0 = at(now - 2 * half);
+  const TrackSample* s1 = at(now - half);
+  const TrackSample& s2 = t.samples[i];
+  if (s0 == nullptr || s1 == nullptr) return h;
+  const double dt = static_cast<double>(half) / fps;
+  const Vec2 d1 = s1->position - s0->position, d2 = s2.position - s1->position;
+  const double v = norm(d2) / dt;
+  if (norm(d1) / dt < kSteerMinSpeed || v < kSteerMinSpeed) return h;
+  const double yaw_rate = wrapAngle(angleOf(d2) - angleOf(d1)) / dt;
+  h.steer = std::clamp(std::atan(type.wheelbase * yaw_rate / v), -type.phi_max, type.phi_max);
+  return h;
+}
+
 SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* meta,
                             const WindowOptions& o, const std::vector<AgentType>& base_types,
                             const std::string& tracks_file) {
@@ -439,6 +477,11 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
     a.data_speed = speed;
     a.def.speed = std::clamp(speed, 0.0, c.type.v_max);
     a.speed_clamped = a.def.speed != speed;
+    if (o.history_seconds > 0.0) {
+      const MotionHistory h = motionHistory(t, i, o.history_seconds, w.fps, c.type);
+      a.def.preferred_speed = h.preferred_speed;
+      a.def.steer = h.steer;
+    }
     // The paper's goal: the position goal_after frames after the window start, or where the agent
     // disappears if that comes first. An agent entering after that frame gets goal_after frames
     // from its own first frame.

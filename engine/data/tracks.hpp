@@ -107,9 +107,29 @@ struct WindowOptions {
   /// Recompute heading and speed with smoothed finite differences instead of the CSV columns.
   bool velocity_from_positions = false;
   double smooth_seconds = 0.2;   ///< half window of those differences (s)
+  /// s of each agent's observed motion up to its first frame (never after it) that sets its
+  /// state beyond pose and speed: preferred speed = mean observed speed (when >= 0.2 m/s) and,
+  /// for vehicles, steering from the yaw rate of the last 0.4 s. 0 = the paper: preferred speed
+  /// left to the method's rule (v_max / 2 for AutoRVO), steering 0. docs/validation.md.
+  double history_seconds = 2.0;
   std::string method = "autorvo";
   std::string name;              ///< scene name; "" = "<clip or tracks>-f<start>"
 };
+
+/// State from an agent's observed positions up to sample i, never after it
+/// (WindowOptions::history_seconds).
+struct MotionHistory {
+  /// m/s: path length / time over the last `seconds`; 0 (the method's default) below 0.2 m/s.
+  double preferred_speed = 0.0;
+  /// rad, vehicles: atan(L yaw_rate / v), the yaw rate from the direction of travel in the last
+  /// 0.2 s against the 0.2 s before; |steer| <= phi_max; 0 below 1 m/s or without those samples.
+  double steer = 0.0;
+};
+constexpr double kHistoryMovingSpeed = 0.2;  ///< m/s: slower on average counts as standing
+constexpr double kSteerYawSeconds = 0.4;     ///< s of travel that gives the yaw rate
+constexpr double kSteerMinSpeed = 1.0;       ///< m/s: slower vehicles keep steering 0 (heading noise)
+MotionHistory motionHistory(const Track& t, std::size_t i, double seconds, double fps,
+                            const AgentType& type);
 
 /// One agent of a window (in the scene, entering later, or dropped).
 struct WindowAgent {

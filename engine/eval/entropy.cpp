@@ -856,6 +856,7 @@ EntropyResult runOpenLoop(const TrackWindow& w, const TransitionModel& f, const 
         ++agent_pairs[a];
         err_sum += e.norm();
         ++count;
+        r.open_loop_errors.push_back({static_cast<int>(a), k, e.norm()});
         if (k == w.last[a]) final_err[a] = e.norm();
       }
     }

@@ -148,6 +148,13 @@ struct SmoothedMoment {
   double cov[16];         ///< row-major 4x4
 };
 
+/// One open-loop displacement error: agent (window index) at frame k (data units).
+struct OpenLoopError {
+  int agent = 0;
+  int k = 0;
+  double error = 0.0;
+};
+
 struct EntropyResult {
   EntropyMode mode = EntropyMode::Joint;
   std::string mode_label;
@@ -170,6 +177,8 @@ struct EntropyResult {
   std::size_t agents = 0;
   int frames = 0;
   double ade = 0.0, fde = 0.0;  ///< open-loop only: mean / final displacement error (data units)
+  /// Open-loop only: every error that ADE averages, in frame order (evaluate --diagnose).
+  std::vector<OpenLoopError> open_loop_errors;
   double seconds = 0.0;       ///< wall time (informational only)
   std::vector<SmoothedMoment> moments;  ///< keep_moments only
 };

@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "engine/data/tracks.hpp"
+
 namespace arvo {
 
 namespace {
@@ -64,8 +66,12 @@ SimulatorTransition::SimulatorTransition(const TrackWindow& window, const Scene&
       def.goal = it->goal;
       def.goal_tolerance = it->goal_tolerance;
       def.preferred_speed = it->preferred_speed;
+      def.steer = sh->options.state_from_history ? it->steer : 0.0;
     } else {
       def.goal = window.at(window.last[a], a).p;
+      const double entry_speed = std::abs(window.at(window.first[a], a).speed);
+      if (sh->options.state_from_history && entry_speed >= kHistoryMovingSpeed)
+        def.preferred_speed = entry_speed;
     }
     if (!sh->options.goals.empty()) def.goal = sh->options.goals[a];
   }
@@ -121,7 +127,8 @@ void SimulatorTransition::initAux(std::size_t agent, int k, const double* mean,
   const AgentDef& def = sh.defs[agent];
   aux[kAuxTheta] = theta;
   aux[kAuxSpeed] = v;
-  aux[kAuxPhi] = 0.0;
+  // A scene agent starts with the steering its observed motion gives (sceneFromTracks).
+  aux[kAuxPhi] = k == 0 ? sh.defs[agent].steer : 0.0;
   aux[kAuxThrottle] = 0.0;
   aux[kAuxSteer] = 0.0;
   aux[kAuxHeadingCmd] = theta;

@@ -34,6 +34,11 @@ struct SimulatorTransitionOptions {
   /// m/s: an entering agent whose mean speed is below this takes the data heading instead of
   /// its velocity direction (finite-difference directions of slow agents are noise).
   double heading_from_velocity_above = 0.5;
+  /// Agents take the state their observed motion gives up to their first frame (never later):
+  /// scene agents their scene's preferred speed and steering (sceneFromTracks'
+  /// history_seconds), agents entering later their observed entry speed as preferred speed.
+  /// false: every steering starts at 0 and entering agents keep the method's preferred speed.
+  bool state_from_history = true;
 };
 
 /// Per-agent memory layout (doubles) of SimulatorTransition.

@@ -8,9 +8,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "../scratch_dirs.hpp"
 
@@ -125,6 +127,61 @@ TEST_CASE("evaluate: auto:N spaces windows over the clip and --no-entropy skips 
   CHECK(j["windows"][1]["start"] == 129 + (325 - 129) / 2);
   CHECK_FALSE(j["windows"][0]["methods"]["orca"].contains("entropy"));
   CHECK(j["windows"][0]["methods"]["orca"].contains("open_loop"));
+}
+
+TEST_CASE("evaluate --diagnose: the open-loop error by type, speed, interaction and horizon") {
+  if (!haveData()) return;
+  const fs::path out = scratch("diagnose");
+  const Result r = cli("evaluate " + citrTracks() + " --windows auto:2 --method autorvo,cv --no-entropy "
+                       "--diagnose --threads 1 --quiet --out " + out.string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const std::string md = readText(out / "diagnosis.md");
+  for (const char* part : {"## type", "| pedestrian |", "| golf_cart |", "## speed", "## interaction",
+                           "| free |", "## horizon", "| <0.5 |", "autorvo - cv", "## Where AutoRVO loses to cv"})
+    CHECK_MESSAGE(md.find(part) != std::string::npos, part);
+  // The CSV's samples of one group add up, per window and method, to the agent-frames ADE averages.
+  std::istringstream csv(readText(out / "diagnosis.csv"));
+  std::string line;
+  std::getline(csv, line);
+  CHECK(line == "scenario,clip,start,frames,method,group,label,samples,mean_error_m");
+  std::map<std::string, long> per_group;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::string cell;
+    std::istringstream ls(line);
+    while (std::getline(ls, cell, ',')) f.push_back(cell);
+    REQUIRE(f.size() == 9);
+    if (f[4] == "autorvo" && f[2] == std::to_string(129)) per_group[f[5]] += std::stol(f[7]);
+  }
+  CHECK(rows > 8);
+  REQUIRE(per_group.size() == 4);
+  CHECK(per_group["type"] == per_group["speed"]);
+  CHECK(per_group["type"] == per_group["interaction"]);
+  CHECK(per_group["type"] == per_group["horizon"]);
+  CHECK(per_group["type"] > 0);
+}
+
+TEST_CASE("evaluate --history: 0 leaves preferred speed and steering to the method (the paper)") {
+  if (!haveData()) return;
+  const fs::path out = scratch("history");
+  const Result with = cli("scene-from-tracks " + citrTracks() + " --start 200 --frames 20 --out " +
+                          (out / "h2.json").string());
+  REQUIRE_MESSAGE(with.rc == 0, with.err);
+  const Result paper = cli("scene-from-tracks " + citrTracks() + " --start 200 --frames 20 --history 0 --out " +
+                           (out / "h0.json").string());
+  REQUIRE_MESSAGE(paper.rc == 0, paper.err);
+  const auto h2 = nlohmann::json::parse(readText(out / "h2.json"));
+  const auto h0 = nlohmann::json::parse(readText(out / "h0.json"));
+  REQUIRE(h2["agents"].size() == h0["agents"].size());
+  int with_speed = 0;
+  for (std::size_t i = 0; i < h0["agents"].size(); ++i) {
+    CHECK(h0["agents"][i].value("preferred_speed", 0.0) == 0.0);
+    if (h2["agents"][i].value("preferred_speed", 0.0) > 0.0) ++with_speed;
+    CHECK(h2["agents"][i]["position"] == h0["agents"][i]["position"]);
+  }
+  CHECK(with_speed > 0);
 }
 
 TEST_CASE("evaluate: bad input exits 3 naming the file, the option or the pointer") {

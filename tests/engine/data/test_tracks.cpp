@@ -34,6 +34,12 @@ struct WindowFixture {
   }
 };
 
+AgentType builtinType(const std::string& name) {
+  for (const AgentType& t : builtinTypes())
+    if (t.name == name) return t;
+  throw std::logic_error("no built-in type " + name);
+}
+
 WindowOptions windowOptions() {
   WindowOptions o;
   o.start = 0;
@@ -386,4 +392,83 @@ TEST_CASE("windowSidecarJson: where the real data are, and every agent's goal ru
   for (const auto& a : j["agents"])
     if (a["id"] == 2) saw_disappears = a["goal_rule"] == "disappears" && a["goal_frame"] == 8;
   CHECK(saw_disappears);
+}
+
+TEST_CASE("motionHistory: preferred speed from the path before the frame, steering from the yaw rate") {
+  const double fps = 10.0;
+  const AgentType walker = builtinType("pedestrian");
+  // A walker at 1.2 m/s for 3 s: the last 2 s give 1.2 m/s.
+  std::vector<std::pair<std::int64_t, Vec2>> walk;
+  for (int f = 0; f <= 30; ++f) walk.push_back({f, {1.2 * f / fps, 0.0}});
+  const Track t = makeTrack(1, "pedestrian", walk, fps);
+  CHECK(motionHistory(t, 30, 2.0, fps, walker).preferred_speed == doctest::Approx(1.2));
+  CHECK(motionHistory(t, 30, 2.0, fps, walker).steer == 0.0);  // walkers have no steering
+  CHECK(motionHistory(t, 30, 0.0, fps, walker).preferred_speed == 0.0);  // off: the paper
+  // At its first sample there is no history: the method's default.
+  CHECK(motionHistory(t, 0, 2.0, fps, walker).preferred_speed == 0.0);
+  // Standing (jitter of a few mm) leaves the preferred speed to the method.
+  std::vector<std::pair<std::int64_t, Vec2>> stand;
+  for (int f = 0; f <= 30; ++f) stand.push_back({f, {0.003 * (f % 2), 0.0}});
+  CHECK(motionHistory(makeTrack(2, "pedestrian", stand, fps), 30, 2.0, fps, walker).preferred_speed == 0.0);
+
+  // A car on a circle of radius R at v: yaw rate v / R, steering atan(L / R).
+  const AgentType car = builtinType("car");
+  const double v = 5.0, R = 20.0;
+  std::vector<std::pair<std::int64_t, Vec2>> arc;
+  for (int f = 0; f <= 30; ++f) {
+    const double a = v * f / fps / R;
+    arc.push_back({f, {R * std::sin(a), R * (1.0 - std::cos(a))}});
+  }
+  const MotionHistory h = motionHistory(makeTrack(3, "car", arc, fps), 30, 2.0, fps, car);
+  CHECK(h.preferred_speed == doctest::Approx(v).epsilon(0.01));
+  CHECK(h.steer == doctest::Approx(std::atan(car.wheelbase / R)).epsilon(0.02));
+}
+
+TEST_CASE("sceneFromTracks: the state from history never looks past the window start") {
+  const double fps = 10.0;
+  std::vector<std::pair<std::int64_t, Vec2>> walk, drive;
+  for (int f = 0; f <= 60; ++f) {
+    walk.push_back({f, {1.1 * f / fps, 0.0}});
+    const double a = 5.0 * f / fps / 25.0;
+    drive.push_back({f, {25.0 * std::sin(a), 30.0 + 25.0 * (1.0 - std::cos(a))}});
+  }
+  std::vector<Track> tracks = {makeTrack(1, "pedestrian", walk, fps), makeTrack(2, "car", drive, fps)};
+  for (Track& t : tracks)
+    for (std::size_t i = 0; i < t.samples.size(); ++i)
+      t.samples[i].speed = i > 0 ? norm(t.samples[i].position - t.samples[i - 1].position) * fps : 0.0;
+  WindowOptions o;
+  o.start = 30;
+  o.frames = 10;
+  o.goal_after = 20;
+  o.fps = fps;
+  const SceneWindow before = sceneFromTracks(tracks, nullptr, o, builtinTypes(), "t.csv");
+  REQUIRE(before.scene.agents.size() == 2);
+  CHECK(before.scene.agents[0].preferred_speed == doctest::Approx(1.1));
+  CHECK(before.scene.agents[1].preferred_speed == doctest::Approx(5.0).epsilon(0.01));
+  CHECK(before.scene.agents[1].steer > 0.05);
+
+  // Everything after the start changes (faster, turning the other way): the initial state does not.
+  for (Track& t : tracks)
+    for (TrackSample& s : t.samples)
+      if (s.frame > o.start) {
+        s.position = s.position + Vec2{0.5 * static_cast<double>(s.frame - o.start), -0.3 * static_cast<double>(s.frame - o.start)};
+        s.speed *= 3.0;
+        s.heading += 1.0;
+      }
+  const SceneWindow after = sceneFromTracks(tracks, nullptr, o, builtinTypes(), "t.csv");
+  REQUIRE(after.scene.agents.size() == 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const AgentDef &b = before.scene.agents[i], &a = after.scene.agents[i];
+    CAPTURE(i);
+    CHECK(a.position == b.position);
+    CHECK(a.heading == b.heading);
+    CHECK(a.speed == b.speed);
+    CHECK(a.preferred_speed == b.preferred_speed);
+    CHECK(a.steer == b.steer);
+    CHECK_FALSE(a.goal == b.goal);  // the paper's goal rule does look ahead (documented)
+  }
+  o.history_seconds = 0.0;
+  const SceneWindow paper = sceneFromTracks(tracks, nullptr, o, builtinTypes(), "t.csv");
+  CHECK(paper.scene.agents[0].preferred_speed == 0.0);
+  CHECK(paper.scene.agents[1].steer == 0.0);
 }

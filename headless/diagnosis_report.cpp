@@ -1,0 +1,106 @@
+#include "headless/diagnosis_report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <utility>
+
+namespace arvo::cli {
+
+namespace {
+
+std::string fmt3(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", x);
+  return b;
+}
+
+struct Pooled {
+  long samples = 0;
+  double sum = 0.0;
+  double mean() const { return samples > 0 ? sum / static_cast<double>(samples) : 0.0; }
+};
+
+}  // namespace
+
+std::string diagnosisCsv(const std::vector<WindowResult>& results) {
+  std::ostringstream out;
+  out << "scenario,clip,start,frames,method,group,label,samples,mean_error_m\n";
+  for (const WindowResult& r : results)
+    for (const MethodScore& m : r.methods)
+      for (const DiagnosisCell& c : m.diagnosis)
+        out << '"' << r.scenario << "\"," << r.clip << ',' << r.window.start << ','
+            << r.window.frames << ',' << m.method << ',' << c.group << ',' << c.label << ','
+            << c.samples << ',' << fmt3(c.mean()) << '\n';
+  return out.str();
+}
+
+std::string diagnosisMarkdown(const std::vector<WindowResult>& results,
+                              const std::vector<std::string>& methods) {
+  // (group, label) -> method -> pooled; groups and labels in first-seen order.
+  std::vector<std::string> groups;
+  std::map<std::string, std::vector<std::string>> labels;
+  std::map<std::pair<std::string, std::string>, std::map<std::string, Pooled>> cells;
+  for (const WindowResult& r : results)
+    for (const MethodScore& m : r.methods)
+      for (const DiagnosisCell& c : m.diagnosis) {
+        if (std::find(groups.begin(), groups.end(), c.group) == groups.end()) groups.push_back(c.group);
+        auto& ls = labels[c.group];
+        if (std::find(ls.begin(), ls.end(), c.label) == ls.end()) ls.push_back(c.label);
+        Pooled& p = cells[{c.group, c.label}][m.method];
+        p.samples += c.samples;
+        p.sum += c.error_sum;
+      }
+  for (auto& [g, ls] : labels)
+    std::stable_sort(ls.begin(), ls.end(), [&g = g](const std::string& x, const std::string& y) {
+      return diagnosisLabelRank(g, x) < diagnosisLabelRank(g, y);
+    });
+  std::ostringstream md;
+  md << "# Open-loop error by situation\n\n"
+     << "Mean displacement error (m) of each method's open-loop prediction, pooled over "
+     << results.size() << " window(s): every frame of every agent from its first frame in the "
+     << "window, labelled from the data alone (engine/eval/open_loop_diagnosis.hpp). `samples` "
+     << "counts agent-frames (the same for every method).\n";
+  const bool compare = std::find(methods.begin(), methods.end(), "autorvo") != methods.end() &&
+                       std::find(methods.begin(), methods.end(), "cv") != methods.end();
+  std::vector<std::string> losses;
+  for (const std::string& g : groups) {
+    md << "\n## " << g << "\n\n| " << g << " | samples |";
+    for (const std::string& m : methods) md << ' ' << m << " |";
+    if (compare) md << " autorvo - cv |";
+    md << "\n|---|---|";
+    for (std::size_t i = 0; i < methods.size() + (compare ? 1 : 0); ++i) md << "---|";
+    md << '\n';
+    for (const std::string& l : labels[g]) {
+      const auto& by = cells[{g, l}];
+      long samples = 0;
+      for (const auto& [method, p] : by) samples = std::max(samples, p.samples);
+      md << "| " << l << " | " << samples << " |";
+      for (const std::string& m : methods) {
+        const auto it = by.find(m);
+        md << ' ' << (it != by.end() ? fmt3(it->second.mean()) : std::string("–")) << " |";
+      }
+      if (compare) {
+        const auto a = by.find("autorvo"), c = by.find("cv");
+        if (a != by.end() && c != by.end()) {
+          const double d = a->second.mean() - c->second.mean();
+          md << ' ' << (d >= 0 ? "+" : "") << fmt3(d) << " |";
+          if (d > 0) losses.push_back(g + " = " + l + " (+" + fmt3(d) + " m, " +
+                                      std::to_string(samples) + " samples)");
+        } else {
+          md << " – |";
+        }
+      }
+      md << '\n';
+    }
+  }
+  if (compare) {
+    md << "\n## Where AutoRVO loses to cv\n\n";
+    if (losses.empty()) md << "Nowhere: AutoRVO's mean error is at or below cv's in every group.\n";
+    for (const std::string& l : losses) md << "- " << l << '\n';
+  }
+  return md.str();
+}
+
+}  // namespace arvo::cli

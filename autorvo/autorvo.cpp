@@ -202,6 +202,10 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
               "minimum look-ahead in wheelbases (cars, tricycles)")
       .real("autorvo.lookahead_min_bicycle", &P::lookahead_min_bicycle, 0.1, 20, "m",
               "minimum look-ahead of bicycles (type_code 2)")
+      .integer("autorvo.refine", &P::refine, 0, 8,
+               "continuous choice: this many halvings of a local search about the best sample "
+               "(its 8 neighbours at half the grid spacing, then a quarter, ...), each candidate "
+               "through the same filter and the same normalised cost (0: the grid's best)")
       .real("autorvo.turn_label_threshold", &P::turn_label_threshold, 0, 1, "rad",
               "|phi°| above this labels the step Left / Right");
   return fields;
@@ -304,6 +308,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   s.filter = filterCandidates(d, s.pref, s.box);                      // 7. filter (+ 8's terms)
   s.choice = s.filter.feasible_count > 0 ? chooseByCost(d)            // 8. argmin of F
                                          : safestCandidate(d, s.box); //    or the fallback
+  refineChoice(d, s.pref, s.box, s.filter, s.choice);                 //    continuous choice
   unwindWheels(d, s.pref, s.box, s.choice);
   // Seam: s.choice, what the controls drive to.
   Decision out = decisionFor(d, s.pref, s.back, s.choice);            // 9. controls, label

@@ -180,6 +180,9 @@ struct AutoRvoParams {
   double lookahead_min_wheelbases = 2.0;  ///< l_min = this * L (cars, tricycles)
   double lookahead_min_bicycle = 1.5;     ///< m, l_min of bicycles (type_code 2)
   double turn_label_threshold = 0.05;     ///< rad, |phi°| above it labels Left/Right
+  /// Continuous choice: halvings of a local search about the best sample, among candidates that
+  /// pass the same filter (0 = off: the grid's best, the paper).
+  int refine = 0;
 
   /// Reads every "autorvo.*" value from `params` (missing entries keep their defaults).
   static AutoRvoParams from(const ParamSet* params);

@@ -32,8 +32,17 @@ void costTerms(const Decider& d, const Preferred& pref, Candidate& c) {
   c.f[4] = f5_off ? 0.0 : norm(c.pos_tau - pref.target) + pref.path_remaining;  // path to goal
 }
 
-int cheapestCandidate(std::vector<Candidate>& cands, const AutoRvoParams& p) {
+namespace {
+
+// Step 8's normalisation: per term the minimum and the spread over the feasible candidates.
+struct Normalisation {
   double lo[5], spread[5];
+};
+
+Normalisation normalisationOf(const std::vector<Candidate>& cands, const AutoRvoParams& p) {
+  Normalisation n;
+  double* lo = n.lo;
+  double* spread = n.spread;
   for (int t = 0; t < 5; ++t) {
     double mn = kInf, mx = -kInf;
     for (const Candidate& c : cands) {
@@ -44,18 +53,30 @@ int cheapestCandidate(std::vector<Candidate>& cands, const AutoRvoParams& p) {
     lo[t] = p.normalize ? mn : 0.0;
     spread[t] = p.normalize ? std::max(mx - mn, std::max(p.normalize_floor, 1e-12)) : 1.0;
   }
+  return n;
+}
+
+double weighedCost(Candidate& c, const Normalisation& n, const AutoRvoParams& p) {
   const double w[5] = {p.a, p.b, p.c, p.d, p.e};
+  double F = 0.0;
+  for (int t = 0; t < 5; ++t) {
+    c.f_norm[t] = (c.f[t] - n.lo[t]) / n.spread[t];
+    F += w[t] * c.f_norm[t];
+  }
+  c.cost = F;
+  return F;
+}
+
+}  // namespace
+
+int cheapestCandidate(std::vector<Candidate>& cands, const AutoRvoParams& p) {
+  const Normalisation n = normalisationOf(cands, p);
   double best = kInf;
   int chosen = -1;
   for (std::size_t k = 0; k < cands.size(); ++k) {
     Candidate& c = cands[k];
     if (!c.feasible) continue;
-    double F = 0.0;
-    for (int t = 0; t < 5; ++t) {
-      c.f_norm[t] = (c.f[t] - lo[t]) / spread[t];
-      F += w[t] * c.f_norm[t];
-    }
-    c.cost = F;
+    const double F = weighedCost(c, n, p);
     if (F < best) {  // strict: the lowest index wins ties
       best = F;
       chosen = static_cast<int>(k);
@@ -69,6 +90,55 @@ Choice chooseByCost(Decider& d) {
   choice.chosen = cheapestCandidate(d.S.cands, d.p);
   choice.pick = d.S.cands[static_cast<std::size_t>(choice.chosen)];
   return choice;
+}
+
+// [choice, beyond the paper] Continuous choice: the grid quantises the chosen (v, phi) to its
+// spacing, which the validation metric sees every frame as velocity noise. Each halving tries
+// the 8 neighbours of the current pick at the halved spacing inside the windows; a candidate
+// must pass the same filter pass (rollout and the speed limit of every grid column its
+// steering lies between, the more conservative) and is scored against the sampled set's
+// normalisation, so a refined pick is never worse by the sampled cost and never unfiltered.
+void refineChoice(Decider& d, const Preferred& pref, const SamplingBox& box,
+                  const FilterOutcome& filter, Choice& choice) {
+  const AutoRvoParams& p = d.p;
+  Scratch& S = d.S;
+  if (p.refine <= 0 || choice.fallback || choice.chosen < 0 || !(choice.pick.v > 1e-9) ||
+      filter.stepped_back)
+    return;
+  const Normalisation norm_of_samples = normalisationOf(S.cands, p);
+  const int nv = std::max(1, box.nv), nc = std::max(1, box.nc);
+  double dv = nv > 1 ? (box.speed.hi - box.speed.lo) / (nv - 1) : 0.0;
+  double ds = nc > 1 ? (box.steer.hi - box.steer.lo) / (nc - 1) : 0.0;
+  if (!(dv > 0.0) && !(ds > 0.0)) return;
+  Candidate best = choice.pick;
+  // The speed limit between grid columns: the lowest of the columns within one spacing.
+  auto limitNear = [&](double steer, double spacing) {
+    double lim = S.column_limit[static_cast<std::size_t>(best.column)];
+    for (int col = 0; col < nc && nc > 1; ++col)
+      if (std::abs(gridValue(box.steer, col, nc) - steer) <= spacing + 1e-12)
+        lim = std::min(lim, S.column_limit[static_cast<std::size_t>(col)]);
+    return lim;
+  };
+  for (int it = 0; it < p.refine; ++it) {
+    dv *= 0.5;
+    ds *= 0.5;
+    const Candidate centre = best;
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b) {
+        if (a == 0 && b == 0) continue;
+        Candidate c = centre;
+        c.v = std::clamp(centre.v + a * dv, std::max(0.0, box.speed.lo), box.speed.hi);
+        c.steer = std::clamp(centre.steer + b * ds, box.steer.lo, box.steer.hi);
+        if (c.v == centre.v && c.steer == centre.steer) continue;
+        if (c.v > limitNear(c.steer, 2.0 * ds) + 1e-9 && c.v > box.speed.lo + 1e-12) continue;
+        if (!filterCandidate(d, box, c)) continue;
+        costTerms(d, pref, c);
+        if (weighedCost(c, norm_of_samples, p) < best.cost - 1e-12) best = c;
+      }
+  }
+  if (best.v == choice.pick.v && best.steer == choice.pick.steer) return;
+  choice.pick = best;
+  choice.refined = true;
 }
 
 // [choice, beyond the paper] Unwinding the wheels: standing still, a vehicle keeps its steering

@@ -470,6 +470,7 @@ struct Choice {
   int chosen = -1;          ///< index into S.cands
   bool fallback = false;    ///< level 4: nothing passed, the safest sample
   Candidate pick;           ///< what the controls drive to (stand_unwind may turn its steer)
+  bool refined = false;     ///< refineChoice moved the pick off the grid
   double unwind_steer = kNaN;  ///< stand_unwind's steering target (NaN: not applied)
 };
 /// Level 4 (fallback): the safest candidate, neighbours assumed braking.
@@ -485,6 +486,13 @@ void costTerms(const Decider& d, const Preferred& pref, Candidate& c);
 int cheapestCandidate(std::vector<Candidate>& cands, const AutoRvoParams& p);
 /// Step 8's choice among the feasible candidates.
 Choice chooseByCost(Decider& d);
+/// Rule refine: a local search about the chosen sample (grid spacing halved autorvo.refine
+/// times) among candidates that pass the last filter pass, scored with the sampled set's
+/// normalisation; the pick moves only to a strictly cheaper feasible candidate.
+/// Not from a standing pick (starting to move is the filter's choice) nor after a step back
+/// (its pass has its own turn guard).
+void refineChoice(Decider& d, const Preferred& pref, const SamplingBox& box,
+                  const FilterOutcome& filter, Choice& choice);
 /// Rule stand_unwind: a stopped vehicle turns its wheels, standing, towards the steering nearest
 /// phi° whose slow forward arc passes the last filter pass.
 void unwindWheels(Decider& d, const Preferred& pref, const SamplingBox& box, Choice& choice);

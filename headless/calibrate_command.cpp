@@ -70,6 +70,7 @@ struct Objective {
   ParamSet base;
   EvalSettings settings;
   bool open_loop = false;
+  bool ade = false;  ///< objective = open-loop ADE (m) instead of H_B
   bool quiet = false;
   ProgressLine* progress = nullptr;  ///< windows of the evaluation under way (on a terminal)
   int evals = 0;
@@ -94,7 +95,7 @@ struct Objective {
                        done++, static_cast<long>(train->windows.size()));
       const WindowResult r = evaluateWindow(train->tracks[idx], w, {method}, p, settings);
       const MethodScore& m = r.methods.front();
-      const double h = open_loop ? (m.has_open_loop ? m.open_loop_entropy : NAN)
+      const double h = open_loop ? (m.has_open_loop ? (ade ? m.ade : m.open_loop_entropy) : NAN)
                                  : (m.has_entropy ? m.entropy : NAN);
       if (per_window) per_window->push_back(h);
       sum += std::isfinite(h) ? h : 1e6;
@@ -173,9 +174,11 @@ void CalibrateCommands::add(CLI::App& app, const std::string& line) {
   cmd->add_option("--test", opt.test, "TRACKS.csv@SPEC (repeatable; held-out data welcome)")->required();
   cmd->add_option("--method", opt.method, "method whose parameters are tuned")->capture_default_str();
   cmd->add_option("--keys", opt.keys, "comma list of Real parameters to tune (log space)")->capture_default_str();
-  cmd->add_flag("--extras", opt.extras, "also tune autorvo.kappa, autorvo.sigma, autorvo.pref_speed_factor");
-  cmd->add_option("--objective", opt.objective, "joint (EnKS-EM entropy) or open-loop (mode B H_B)")
-      ->capture_default_str()->check(CLI::IsMember({"joint", "open-loop"}));
+  cmd->add_flag("--extras", opt.extras,
+                "also tune autorvo.kappa, autorvo.reaction_time, autorvo.sigma, autorvo.pref_speed_factor");
+  cmd->add_option("--objective", opt.objective,
+                  "joint (EnKS-EM entropy), open-loop (mode B H_B) or ade (mode B mean displacement error, m)")
+      ->capture_default_str()->check(CLI::IsMember({"joint", "open-loop", "ade"}));
   cmd->add_option("--localisation", opt.localisation, "EnKS localisation: gaspari-cohn, per-agent, none")
       ->capture_default_str()->check(CLI::IsMember({"gaspari-cohn", "per-agent", "none"}));
   cmd->add_option("--ensemble", opt.ensemble, "objective's ensemble size")->capture_default_str()->check(CLI::Range(2, 100000));
@@ -218,7 +221,8 @@ int CalibrateCommands::dispatch() const {
     while (std::getline(ss, k, ','))
       if (!k.empty()) keys.push_back(k);
     if (opt.extras)
-      for (const char* k2 : {"autorvo.kappa", "autorvo.sigma", "autorvo.pref_speed_factor"})
+      for (const char* k2 : {"autorvo.kappa", "autorvo.reaction_time", "autorvo.sigma",
+                             "autorvo.pref_speed_factor"})
         if (std::find(keys.begin(), keys.end(), k2) == keys.end()) keys.push_back(k2);
     std::vector<InputError> errors;
     for (const std::string& key : keys) {
@@ -239,13 +243,14 @@ int CalibrateCommands::dispatch() const {
   const WindowSet train = loadWindowSet(opt.train, "--train", opt.frames, true);
   const WindowSet test = loadWindowSet(opt.test, "--test", opt.frames, false);
 
-  const bool open_loop = opt.objective == "open-loop";
+  const bool open_loop = opt.objective == "open-loop" || opt.objective == "ade";
   Objective obj;
   obj.train = &train;
   obj.method = method;
   obj.keys = keys;
   obj.base = base;
   obj.open_loop = open_loop;
+  obj.ade = opt.objective == "ade";
   obj.quiet = opt.quiet;
   ProgressLine progress(opt.quiet);
   obj.progress = &progress;
@@ -304,7 +309,8 @@ int CalibrateCommands::dispatch() const {
 
   std::ostringstream md;
   md << "## Calibration of " << method << "\n\n"
-     << "Objective: mean " << (open_loop ? "open-loop mode B entropy H_B" : "joint EnKS-EM entropy")
+     << "Objective: mean "
+     << (obj.ade ? "open-loop mode B ADE (m)" : open_loop ? "open-loop mode B entropy H_B" : "joint EnKS-EM entropy")
      << " over " << train.windows.size() << " train windows (ensemble " << opt.ensemble
      << ", at most " << opt.iterations << " EM iterations), NLopt " << opt.algorithm << " in ln(value), "
      << obj.evals << " evaluations, " << f3(tune_s) << " s. Report: joint entropy with ensemble "
@@ -331,7 +337,7 @@ int CalibrateCommands::dispatch() const {
   j["version"] = 1;
   j["command"] = command_line;
   j["method"] = method;
-  j["objective"] = open_loop ? "open-loop" : "joint";
+  j["objective"] = opt.objective;
   j["algorithm"] = opt.algorithm;
   j["evaluations"] = obj.evals;
   j["nlopt_result"] = static_cast<int>(rc);
@@ -364,7 +370,7 @@ int CalibrateCommands::dispatch() const {
   j["trace"] = obj.trace;
 
   if (!opt.params_out.empty()) {
-    const std::string comment = "autorvo calibrate (" + std::string(open_loop ? "open-loop" : "joint") +
+    const std::string comment = "autorvo calibrate (" + opt.objective +
                                 " objective, " + std::to_string(obj.evals) + " evaluations): " + command_line;
     writeFileAtomic(opt.params_out, paramFileJson(calibrated, keys, comment));
   }

@@ -20,7 +20,7 @@ struct CalibrateCommands {
     std::string method = "autorvo";
     std::string keys = "autorvo.a,autorvo.b,autorvo.c,autorvo.d,autorvo.e";
     bool extras = false;              ///< also autorvo.kappa, autorvo.sigma, autorvo.pref_speed_factor
-    std::string objective = "joint";  ///< joint | open-loop (H_B)
+    std::string objective = "joint";  ///< joint | open-loop (H_B) | ade (open-loop ADE, m)
     std::string localisation = "gaspari-cohn";
     int ensemble = 20;                ///< objective's ensemble (small: the machine is shared)
     int iterations = 5;               ///< objective's EM cap

@@ -8,6 +8,7 @@
 #include <memory>
 #include <new>
 #include <optional>
+#include <random>
 #include <string>
 
 #include "autorvo/autorvo.hpp"
@@ -504,6 +505,61 @@ TEST_CASE("step 8: cost terms of a candidate, normalisation, argmin with ties to
   CHECK(c.f[4] > 0.0);
 }
 
+TEST_CASE("step 8 rule refine: the refined pick passes the filter and costs less than the grid's best") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-12.0, 12.0), ang(-kPi, kPi), u01(0.0, 1.0);
+  const char* types[] = {"car", "bicycle", "tricycle", "pedestrian"};
+  int decisions = 0, refined = 0;
+  for (int scene = 0; scene < 12; ++scene) {
+    Situation s;
+    s.set("autorvo.refine", 4);
+    for (int k = 0; k < 14; ++k) {
+      const std::string type = types[k % 4];
+      const double speed = u01(rng) * (type == "pedestrian" ? 1.4 : 4.0);
+      const Vec2 c{pos(rng) * 1.5, pos(rng) * 1.5};
+      // Keep the random starts apart: a start inside a contact is not this test's case.
+      bool clear = true;
+      for (const Agent& a : s.world.agents())
+        clear = clear && norm(footprintCentreOf(s.world.types()[static_cast<std::size_t>(a.type_index)], a.state) - c) > 6.0;
+      if (!clear) continue;
+      s.add(type, c, ang(rng), speed, {pos(rng) * 3.0, pos(rng) * 3.0});
+    }
+    for (std::size_t i = 0; i < s.world.agents().size(); ++i) {
+      Decider& d = s.begin(i);
+      FanView fan = fanAndPreferredDirection(d);
+      const SteeringPreference steer = preferredSteering(d, fan);
+      const SpeedBounds bounds = speedBounds(d, steer);
+      const KappaOutcome kappa = kappaPrediction(d, fan);
+      Preferred pref = preferredVelocity(d, fan, steer, bounds, kappa);
+      backOut(d, pref);
+      const SamplingBox box = sampleCandidates(d, pref);
+      prepareFilter(d, box);
+      const FilterOutcome filter = filterCandidates(d, pref, box);
+      if (filter.feasible_count == 0) continue;
+      Choice choice = chooseByCost(d);
+      const Candidate grid_best = choice.pick;
+      refineChoice(d, pref, box, filter, choice);
+      ++decisions;
+      if (!choice.refined) {
+        CHECK(choice.pick.v == grid_best.v);
+        CHECK(choice.pick.steer == grid_best.steer);
+        continue;
+      }
+      ++refined;
+      CHECK(choice.pick.cost < grid_best.cost);
+      CHECK(choice.pick.v >= box.speed.lo - 1e-12);
+      CHECK(choice.pick.v <= box.speed.hi + 1e-12);
+      CHECK(choice.pick.steer >= box.steer.lo - 1e-12);
+      CHECK(choice.pick.steer <= box.steer.hi + 1e-12);
+      Candidate again = choice.pick;
+      CHECK(filterCandidate(d, box, again));  // feasible under the filter that chose it
+    }
+  }
+  MESSAGE(decisions << " decisions, " << refined << " refined");
+  CHECK(decisions > 50);
+  CHECK(refined > decisions / 4);
+}
+
 TEST_CASE("the steps in order give decide()'s decision") {
   Situation s;
   const std::size_t car = s.add("car", {0, 0}, 0.0, 4.0, {60, 5});
@@ -523,6 +579,7 @@ TEST_CASE("the steps in order give decide()'s decision") {
   st.filter = filterCandidates(d, st.pref, st.box);
   REQUIRE(st.filter.feasible_count > 0);
   st.choice = chooseByCost(d);
+  refineChoice(d, st.pref, st.box, st.filter, st.choice);
   unwindWheels(d, st.pref, st.box, st.choice);
   const Decision by_steps = decisionFor(d, st.pref, st.back, st.choice);
 

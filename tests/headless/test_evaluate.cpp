@@ -274,6 +274,41 @@ TEST_CASE("calibrate: improves the train objective and writes a parameter file r
   CHECK_MESSAGE(run.rc == 0, run.err);
 }
 
+TEST_CASE("calibrate --objective ade --extras: the new keys round-trip through --params") {
+  if (!haveData()) return;
+  const fs::path d = scratch("cal-ade");
+  const std::string t = citrTracks();
+  const Result r = cli("calibrate --train " + t + "@150:10 --test " + t + "@250:10 --objective ade --extras "
+                       "--keys autorvo.a --max-evals 4 --ensemble 3 --iterations 1 --threads 1 "
+                       "--params-out " + (d / "cal.json").string() + " --out " + (d / "out").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto j = nlohmann::json::parse(readText(d / "out" / "calibration.json"));
+  CHECK(j["objective"] == "ade");
+  // The ADE objective is the train windows' open-loop ADE at the start point.
+  CHECK(j["objective_default"].get<double>() == doctest::Approx(j["train"][0]["ade_default"].get<double>()));
+  CHECK(readText(d / "out" / "calibration.md").find("open-loop mode B ADE") != std::string::npos);
+  const auto p = nlohmann::json::parse(readText(d / "cal.json"));
+  for (const char* k : {"autorvo.a", "autorvo.kappa", "autorvo.reaction_time", "autorvo.sigma",
+                        "autorvo.pref_speed_factor"})
+    CHECK_MESSAGE(p.contains(k), k);
+  // evaluate reads the file back; each key moved off its default (0.9 x the calibrated value)
+  // is listed at the file's value (the text form reads back exactly).
+  nlohmann::json moved = p;
+  for (auto it = moved.begin(); it != moved.end(); ++it)
+    if (it.key()[0] != '$') it.value() = 0.9 * it.value().get<double>();
+  { std::ofstream(d / "moved.json") << moved.dump(2); }
+  const Result ev = cli("evaluate " + t + " --windows 250:10 --method autorvo --no-entropy --threads 1 --quiet "
+                        "--params " + (d / "moved.json").string() + " --out " + (d / "ev").string());
+  REQUIRE_MESSAGE(ev.rc == 0, ev.err);
+  const auto e = nlohmann::json::parse(readText(d / "ev" / "evaluation.json"));
+  for (auto it = moved.begin(); it != moved.end(); ++it) {
+    if (it.key()[0] == '$') continue;
+    CAPTURE(it.key());
+    REQUIRE(e["params_changed"].contains(it.key()));
+    CHECK(std::stod(e["params_changed"][it.key()].get<std::string>()) == it.value().get<double>());
+  }
+}
+
 namespace {
 
 /// Runs the CLI with stdout and stderr on a pseudo-terminal (util-linux `script`); returns what

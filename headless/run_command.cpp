@@ -8,14 +8,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "engine/core/build_info.hpp"
 #include "autorvo/registry.hpp"
 #include "autorvo/safety_shield.hpp"
-#include "engine/core/contact_check.hpp"
-#include "engine/data/gzip.hpp"
 #include "engine/core/io.hpp"
-#include "engine/eval/metrics.hpp"
-#include "engine/data/trajectory_csv.hpp"
+#include "engine/data/run_folder.hpp"
+#include "engine/eval/run_recorder.hpp"
 #include "headless/cli.hpp"
 #include "headless/frames.hpp"
 
@@ -28,28 +25,6 @@ namespace {
 std::string defaultOutDir(const Scene& scene) {
   const std::string stem = fs::path(scene.path).stem().string();
   return (fs::path("out") / (stem + "-" + scene.method)).string();
-}
-
-nlohmann::json resolvedParams(const ParamSet& params) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const ParamSpec& s : ParamTable::instance().all()) {
-    switch (s.kind) {
-      case ParamKind::Real: j[s.name] = params.get(s.name); break;
-      case ParamKind::Int: j[s.name] = params.getInt(s.name); break;
-      case ParamKind::Bool: j[s.name] = params.getBool(s.name); break;
-      case ParamKind::Choice: j[s.name] = params.getChoice(s.name); break;
-    }
-  }
-  return j;
-}
-
-bool allFinite(const World& world) {
-  for (const Agent& a : world.agents()) {
-    const AgentState& s = a.state;
-    if (!isFinite(s.p) || !std::isfinite(s.theta) || !std::isfinite(s.v) || !std::isfinite(s.phi))
-      return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -76,16 +51,8 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
                       : static_cast<std::int64_t>(std::llround(scene.duration / scene.dt));
   const std::string out_dir = opt.out_dir.empty() ? defaultOutDir(scene) : opt.out_dir;
 
-  ContactChecker checker(world.obstacles());
-  ContactReport report;
-  std::vector<std::int64_t> ids;
-  for (const Agent& a : world.agents()) ids.push_back(a.id);
-
-  MetricsRecorder metrics(world.params());
-  metrics.begin(world);
-
-  std::string csv = trajectoryCsvHeader(true) + "\n";
-  if (opt.write_trajectories) appendTrajectoryRows(world, 0, true, csv);
+  // Contact check, metrics and trajectory rows of every step (shared with the editor's export).
+  RunRecorder recorder(world, opt.write_trajectories);
   // Frames only when asked for: a run without --frames/--video never creates a GL context.
   std::unique_ptr<RunFrames> frames;
   if (opt.frames.enabled()) {
@@ -98,15 +65,8 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   bool finite = true;
   for (std::int64_t k = 1; k <= steps; ++k) {
     world.step();
-    if (ids.size() != world.agents().size()) {  // world.remove_at_goal took some out
-      ids.clear();
-      for (const Agent& a : world.agents()) ids.push_back(a.id);
-    }
-    checker.check(world.shapes(), report, &ids, 0.0);
-    metrics.afterStep(world, report);
-    if (opt.write_trajectories && (k % opt.record_every == 0 || k == steps))
-      appendTrajectoryRows(world, k, true, csv);
-    if (!allFinite(world)) {
+    recorder.afterStep(world, k, k % opt.record_every == 0 || k == steps);
+    if (!allStatesFinite(world)) {
       finite = false;
       break;
     }
@@ -123,42 +83,31 @@ int runCommand(const RunOptions& opt, const std::string& command_line) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
-  nlohmann::json m = metrics.result();
-  m["wall_s"] = wall_s;
-  // Decisions the method's safety shield replaced by braking (AutoRVO; 0 for the baselines).
-  m["safety_brakes"] = world.safetyBrakes();
-  m["start_outside_guarantee"] = unsafe_start;
+  const nlohmann::json m = recorder.metricsJson(world, wall_s, unsafe_start);
 
-  nlohmann::json run{
-      {"seed", scene.seed},
-      {"scene", scene.path},
-      {"scene_sha256", sha256Hex(scene_text)},
-      {"scene_name", scene.name},
-      {"method", scene.method},
-      {"params", resolvedParams(scene.params)},
-      {"dt", scene.dt},
-      {"control_interval", scene.control_interval},
-      {"steps", world.stepCount()},
-      {"duration", world.time()},
-      {"threads", opt.scene.threads},
-      {"record_every", opt.record_every},
-      {"version", buildVersion()},
-      {"build_type", buildType()},
-      {"command", command_line},
-      {"assets", opt.scene.assets_dir.empty() ? "built-in" : opt.scene.assets_dir},
-  };
+  RunMetadata meta;
+  meta.scene = scene.path;
+  meta.scene_sha256 = sha256Hex(scene_text);
+  meta.scene_name = scene.name;
+  meta.seed = scene.seed;
+  meta.method = scene.method;
+  meta.params = scene.params;
+  meta.dt = scene.dt;
+  meta.control_interval = scene.control_interval;
+  meta.steps = world.stepCount();
+  meta.duration = world.time();
+  meta.threads = opt.scene.threads;
+  meta.record_every = opt.record_every;
+  meta.command = command_line;
+  meta.assets = opt.scene.assets_dir.empty() ? "built-in" : opt.scene.assets_dir;
 
-  fs::create_directories(out_dir);
-  if (opt.write_trajectories) {
-    const fs::path plain = fs::path(out_dir) / "trajectories.csv";
-    const fs::path gz = fs::path(out_dir) / "trajectories.csv.gz";
-    writeFileAtomic((opt.compress ? gz : plain).string(), opt.compress ? gzipCompress(csv) : csv);
-    // Readers take the plain file when both exist: a previous run's other form must not remain.
-    std::error_code ec;
-    fs::remove(opt.compress ? plain : gz, ec);
-  }
-  writeFileAtomic((fs::path(out_dir) / "run.json").string(), run.dump(2) + "\n");
-  writeFileAtomic((fs::path(out_dir) / "metrics.json").string(), m.dump(2) + "\n");
+  RunFolder folder;
+  folder.write_trajectories = opt.write_trajectories;
+  folder.trajectories_csv = recorder.trajectoriesCsv();
+  folder.compress = opt.compress;
+  folder.run = runJson(meta);
+  folder.metrics = m;
+  writeRunFolder(out_dir, folder);
 
   if (!opt.quiet) {
     // With world.remove_at_goal the world ends with fewer agents than the scene had: the scene's

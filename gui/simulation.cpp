@@ -41,6 +41,7 @@ void Simulation::load(const Scene& scene) {
 
 void Simulation::reset(const Scene& scene) {
   scene_ = scene;
+  run_seed_ = seed_;
   Scene s = scene;
   s.seed = seed_;
   s.params = params_;
@@ -62,28 +63,39 @@ void Simulation::reset(const Scene& scene) {
   record();
 }
 
+RunReplay::RunReplay(const Scene& scene, std::uint64_t seed, const std::vector<RunChange>& changes,
+                     int threads)
+    : changes_(&changes) {
+  Scene s = scene;
+  s.seed = seed;
+  s.params = changes.front().params;
+  world_ = std::make_unique<World>(makeWorld(s, threads));  // throws std::invalid_argument
+  std::unique_ptr<Method> m = makeMethod(changes.front().method);
+  if (!m) throw std::invalid_argument("unknown method '" + changes.front().method + "'");
+  world_->setMethod(std::move(m));
+}
+
+void RunReplay::applyDue() {
+  const std::vector<RunChange>& c = *changes_;
+  while (next_ < c.size() && c[next_].step <= world_->stepCount()) {
+    world_->setParams(c[next_].params);
+    world_->setMethod(makeMethod(c[next_].method));
+    ++next_;
+  }
+}
+
+void RunReplay::step() {
+  applyDue();
+  world_->step();
+}
+
 void Simulation::replayTo(std::uint64_t target) {
   // Deterministic world: rebuild and step again with the same method/parameter changes.
-  Scene s = scene_;
-  s.seed = seed_;
-  s.params = changes_.front().params;
-  auto w = std::make_unique<World>(makeWorld(s));
-  w->setMethod(makeMethod(changes_.front().method));
-  std::size_t next = 1;
-  while (w->stepCount() < target) {
-    while (next < changes_.size() && changes_[next].step <= w->stepCount()) {
-      w->setParams(changes_[next].params);
-      w->setMethod(makeMethod(changes_[next].method));
-      ++next;
-    }
-    w->step();
-  }
-  while (next < changes_.size() && changes_[next].step <= w->stepCount()) {
-    w->setParams(changes_[next].params);
-    w->setMethod(makeMethod(changes_[next].method));
-    ++next;
-  }
-  world_ = std::move(w);
+  RunReplay replay(scene_, run_seed_, changes_);
+  while (replay.world().stepCount() < target) replay.step();
+  replay.applyDue();
+  const std::size_t next = replay.applied();
+  world_ = replay.release();
   // The changes after the target are undone by the replay: keep the live values of the target.
   changes_.erase(changes_.begin() + static_cast<std::ptrdiff_t>(next), changes_.end());
   method_ = changes_.back().method;
@@ -191,19 +203,34 @@ bool Simulation::inspect(AgentId id, Inspection& out) const {
   return false;
 }
 
-std::string Simulation::cliCommand(const std::string& scene_path, const std::string& binary) const {
+std::string runCommandLine(const std::string& binary, const std::string& scene_path,
+                           const std::string& method, std::uint64_t seed, std::uint64_t steps,
+                           const ParamSet& params, const ParamSet& scene_params) {
   std::ostringstream os;
   os << binary << " run " << shellQuote(scene_path.empty() ? "SCENE.json" : scene_path)
-     << " --method " << method_ << " --seed " << seed_;
-  const std::uint64_t steps = world_ ? world_->stepCount() : 0;
+     << " --method " << method << " --seed " << seed;
   if (steps > 0) os << " --steps " << steps;
   for (const ParamSpec& spec : ParamTable::instance().all()) {
-    const double live = params_.get(spec.name);
-    const auto it = scene_.params.values().find(spec.name);
-    if (it != scene_.params.values().end() && it->second == live) continue;
-    os << " --set " << shellQuote(spec.name + "=" + params_.toString(spec.name));
+    const double live = params.get(spec.name);
+    const auto it = scene_params.values().find(spec.name);
+    if (it != scene_params.values().end() && it->second == live) continue;
+    os << " --set " << shellQuote(spec.name + "=" + params.toString(spec.name));
   }
   return os.str();
+}
+
+std::string Simulation::cliCommand(const std::string& scene_path, const std::string& binary) const {
+  const std::uint64_t steps = world_ ? world_->stepCount() : 0;
+  return runCommandLine(binary, scene_path, method_, seed_, steps, params_, scene_.params);
+}
+
+RunHistory Simulation::history() const {
+  RunHistory h;
+  h.scene = scene_;
+  h.seed = run_seed_;
+  h.changes = changes_;
+  h.steps = world_ ? world_->stepCount() : 0;
+  return h;
 }
 
 }  // namespace arvo::gui

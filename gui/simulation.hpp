@@ -14,6 +14,53 @@
 
 namespace arvo::gui {
 
+/// A method or parameter change of a run, in effect from `step` on (a run's first one: step 0).
+struct RunChange {
+  std::uint64_t step = 0;
+  std::string method;
+  ParamSet params;
+};
+
+/// Everything that reproduces an editor run exactly: the scene as simulated, the seed, the method
+/// and parameter changes by step and the steps run. A copy, so File > Export run can replay it
+/// on another thread while the editor goes on.
+struct RunHistory {
+  Scene scene;
+  std::uint64_t seed = 1;
+  std::vector<RunChange> changes;  ///< never empty; changes.front().step == 0
+  std::uint64_t steps = 0;
+};
+
+/// A world rebuilt from a scene, a seed and the changes of a run, stepped with the changes applied
+/// at their steps: the replay after a scrub and the export. Deterministic (docs/architecture.md:
+/// results do not depend on agent order or thread count), so it goes through the states the
+/// run went through.
+class RunReplay {
+ public:
+  /// `changes` must outlive the replay. Throws std::invalid_argument when the world cannot be built.
+  RunReplay(const Scene& scene, std::uint64_t seed, const std::vector<RunChange>& changes,
+            int threads = 1);
+  World& world() { return *world_; }
+  /// Applies the changes due at the world's current step (method, parameters).
+  void applyDue();
+  /// applyDue(), then one World::step().
+  void step();
+  /// Changes applied so far (the first one, at construction, included).
+  std::size_t applied() const { return next_; }
+  std::unique_ptr<World> release() { return std::move(world_); }
+
+ private:
+  const std::vector<RunChange>* changes_;
+  std::unique_ptr<World> world_;
+  std::size_t next_ = 1;
+};
+
+/// `binary run SCENE --method M --seed S [--steps N] [--set k=v]...`, with a --set for every
+/// parameter whose value differs from scene_params (the scene file's own); steps 0: none given.
+std::string runCommandLine(const std::string& binary, const std::string& scene_path,
+                           const std::string& method, std::uint64_t seed, std::uint64_t steps,
+                           const ParamSet& params, const ParamSet& scene_params);
+
 /// One recorded state of the timeline.
 struct Frame {
   std::uint64_t step = 0;
@@ -56,6 +103,8 @@ class Simulation {
   bool setMethod(const std::string& name);
   std::uint64_t seed() const { return seed_; }
   void setSeed(std::uint64_t seed) { seed_ = seed; }  ///< applies at the next reset
+  /// The seed the world was built with (seed() may have changed since, for the next reset).
+  std::uint64_t runSeed() const { return run_seed_; }
   const ParamSet& params() const { return params_; }
   /// Sets one live parameter (range-checked); used from the next control step on. Returns the
   /// error message or "".
@@ -84,6 +133,10 @@ class Simulation {
   /// from the scene's own (duration: the steps run so far when > 0, else the scene's).
   std::string cliCommand(const std::string& scene_path, const std::string& binary = "autorvo") const;
 
+  /// The run so far, from step 0 to the world's step (the live end, also while the timeline is
+  /// scrubbed back): what File > Export run replays (gui/run_export.hpp).
+  RunHistory history() const;
+
  private:
   void record();
   void updateStats(double step_ms);
@@ -92,6 +145,7 @@ class Simulation {
   Scene scene_;
   std::string method_ = "autorvo";
   std::uint64_t seed_ = 1;
+  std::uint64_t run_seed_ = 1;  ///< seed_ at the last reset: the world's
   ParamSet params_;
   std::unique_ptr<World> world_;
   std::unique_ptr<Method> inspector_;
@@ -101,12 +155,7 @@ class Simulation {
   int limit_ = 20000;
   int record_stride_ = 1;
   /// Parameter and method changes by step, so a replay after a scrub matches what was shown.
-  struct Change {
-    std::uint64_t step;
-    std::string method;
-    ParamSet params;
-  };
-  std::vector<Change> changes_;
+  std::vector<RunChange> changes_;
   Stats stats_;
   std::vector<std::pair<AgentId, AgentId>> seen_pairs_;
 };

@@ -14,6 +14,7 @@ add_library(arvo_gui_model STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/editor_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/generator_form.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/monkey_check.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/run_export.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/simulation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene_view.cpp)
 target_link_libraries(arvo_gui_model PUBLIC arvo_inspection_overlay arvo_methods arvo_data arvo_eval)

@@ -1,6 +1,11 @@
 file(GLOB GUI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(FILTER GUI_TESTS EXCLUDE REGEX "/test_gui_e2e\\.cpp$")
 arvo_unit_test_executable(test_gui gui FILES ${GUI_TESTS} LIBS arvo_gui_model)
+# test_run_export.cpp compares File > Export run with `autorvo run` of the same steps.
+if(TARGET autorvo)
+  target_compile_definitions(test_gui PRIVATE AUTORVO_CLI="$<TARGET_FILE:autorvo>")
+  add_dependencies(test_gui autorvo)
+endif()
 
 if(TARGET autorvo-gui)
   add_executable(test_gui_e2e ${CMAKE_CURRENT_SOURCE_DIR}/test_gui_e2e.cpp)

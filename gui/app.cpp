@@ -12,12 +12,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <deque>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -29,6 +31,7 @@
 #include "gui/editor_model.hpp"
 #include "gui/generator_form.hpp"
 #include "gui/monkey_check.hpp"
+#include "gui/run_export.hpp"
 #include "gui/scene_view.hpp"
 #include "gui/simulation.hpp"
 
@@ -86,6 +89,17 @@ struct App {
   bool quit_after_save = false;
   std::string status;
   double status_time = 0.0;
+  // File > Export run (gui/run_export.hpp): replayed and written on a worker thread, so a long
+  // run does not freeze the window; the result comes back as a status note (errors also in the
+  // dialog, opened again). The atomics are declared before the future: it is destroyed first.
+  bool open_export_popup = false;
+  std::string export_dir;          // the dialog's folder
+  std::string export_default;      // the default it was last set to (followed until edited)
+  bool export_compress = false;
+  std::string export_error;        // why the last export failed
+  std::atomic<std::uint64_t> export_done{0}, export_total{0};
+  std::atomic<bool> export_cancel{false};
+  std::future<RunExportResult> export_job;
   bool screenshot_requested = false;
   std::string screenshot_path;
   int screenshot_counter = 0;
@@ -813,7 +827,9 @@ struct App {
   void menuBar() {
     if (!ImGui::BeginMainMenuBar()) return;
     menu_h = ImGui::GetWindowSize().y;
-    if (ImGui::BeginMenu("File")) {
+    const bool file_menu = ImGui::BeginMenu("File");
+    rect("menu:file");
+    if (file_menu) {
       if (ImGui::MenuItem("New", "Ctrl+N")) guarded(Pending::New);
       if (ImGui::MenuItem("New from generator...")) open_generator_popup = true;
       if (ImGui::IsItemHovered())
@@ -831,6 +847,16 @@ struct App {
       ImGui::Separator();
       if (ImGui::MenuItem("Screenshot", "F12")) requestScreenshot();
       if (ImGui::MenuItem("Copy CLI command")) copyCli();
+      if (export_job.valid()) {
+        if (ImGui::MenuItem("Cancel export")) export_cancel = true;
+      } else {
+        if (ImGui::MenuItem("Export run...", nullptr, false, sim.world().stepCount() > 0))
+          openExportDialog();
+        rect("menu:export-run");
+        if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+          ImGui::SetTooltip("the run simulated so far, as autorvo run writes it: trajectories.csv "
+                            "(or .csv.gz), run.json, metrics.json; run or step first");
+      }
       ImGui::Separator();
       if (ImGui::MenuItem("Quit", "Ctrl+Q")) guarded(Pending::Quit);
       ImGui::EndMenu();
@@ -870,7 +896,12 @@ struct App {
     rect("button:quit");
     ImGui::TextDisabled("%s%s", editor.path().empty() ? "(unsaved scene)" : editor.path().c_str(),
                         editor.dirty() ? " *" : "");
-    if (!status.empty() && glfwGetTime() - status_time < 6.0) {
+    if (export_job.valid()) {
+      ImGui::SameLine();
+      ImGui::TextColored(ImVec4(0.1f, 0.3f, 0.6f, 1.f), "exporting the run: step %llu of %llu",
+                         static_cast<unsigned long long>(export_done.load()),
+                         static_cast<unsigned long long>(export_total.load()));
+    } else if (!status.empty() && glfwGetTime() - status_time < 6.0) {
       ImGui::SameLine();
       ImGui::TextColored(ImVec4(0.1f, 0.45f, 0.1f, 1.f), "%s", status.substr(0, status.find('\n')).c_str());
     }
@@ -881,6 +912,47 @@ struct App {
     const std::string cmd = sim.cliCommand(editor.path());
     ImGui::SetClipboardText(cmd.c_str());
     note("copied: " + cmd + (editor.dirty() ? "  (save the scene first: it has unsaved edits)" : ""));
+  }
+
+  // ---- File > Export run ----
+  void openExportDialog() {
+    const std::string def = defaultExportDir(editor.scene(), sim.method());
+    if (export_dir.empty() || export_dir == export_default) export_dir = def;
+    export_default = def;
+    export_error.clear();
+    open_export_popup = true;
+  }
+  void startExport() {
+    RunExportOptions o;
+    o.dir = export_dir;
+    o.compress = export_compress;
+    export_cancel = false;
+    export_done = 0;
+    export_total = sim.world().stepCount();
+    export_error.clear();
+    export_job = std::async(std::launch::async, [this, h = sim.history(), o]() {
+      return exportRun(h, o, [this](std::uint64_t done, std::uint64_t total) {
+        export_done = done;
+        export_total = total;
+        return !export_cancel.load();
+      });
+    });
+  }
+  /// Every frame: takes the finished export's result.
+  void pollExport() {
+    if (!export_job.valid() ||
+        export_job.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+      return;
+    const RunExportResult r = export_job.get();
+    note(r.message);
+    if (!r.ok && !r.cancelled) {
+      export_error = r.message;
+      open_export_popup = true;  // back to the dialog, which shows what went wrong
+    }
+  }
+  void finishExport() {
+    export_cancel = true;
+    if (export_job.valid()) export_job.wait();
   }
 
   void leftPanel() {
@@ -1629,7 +1701,10 @@ struct App {
     }
     if (open_saveas_popup) ImGui::OpenPopup("Save scene as");
     if (open_generator_popup) ImGui::OpenPopup("New from generator");
+    if (open_export_popup) ImGui::OpenPopup("Export run");
     open_unsaved_popup = open_open_popup = open_saveas_popup = open_generator_popup = false;
+    open_export_popup = false;
+    exportDialog();
     generatorDialog();
 
     if (ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
@@ -1707,6 +1782,49 @@ struct App {
     }
   }
 
+  void exportDialog() {
+    if (!ImGui::BeginPopupModal("Export run", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+    ImGui::Text("The run from t = 0 to %.2f s (%llu steps, seed %llu)", sim.world().time(),
+                static_cast<unsigned long long>(sim.world().stepCount()),
+                static_cast<unsigned long long>(sim.runSeed()));
+    ImGui::TextDisabled("written as autorvo run writes it: trajectories, run.json, metrics.json");
+    if (const std::size_t n = sim.liveChanges())
+      ImGui::TextColored(ImVec4(0.7f, 0.4f, 0.f, 1.f),
+                         "%zu method/parameter changes during the run: listed in run.json "
+                         "(live_changes);\nautorvo run replays it only up to the first",
+                         n);
+    if (editor.path().empty() || editor.dirty())
+      ImGui::TextColored(ImVec4(0.7f, 0.4f, 0.f, 1.f),
+                         "the scene has unsaved edits or no file: a copy goes to "
+                         "FOLDER/scene.json and run.json names it");
+    ImGui::SetNextItemWidth(420);
+    const bool enter = ImGui::InputText("folder", &export_dir, ImGuiInputTextFlags_EnterReturnsTrue);
+    rect("popup:export-folder");
+    ImGui::Checkbox("Compress (gzip)", &export_compress);
+    rect("popup:export-compress");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("trajectories.csv.gz (zlib) instead of trajectories.csv, as autorvo run "
+                        "--compress; render, scene-from-run and every trajectory reader take either");
+    std::error_code ec;
+    if (fs::exists(fs::path(export_dir) / "run.json", ec))
+      ImGui::TextColored(ImVec4(0.7f, 0.4f, 0.f, 1.f), "the folder holds a run: its files are replaced");
+    if (!export_error.empty()) {
+      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 520.f);
+      ImGui::TextColored(ImVec4(0.8f, 0.1f, 0.1f, 1.f), "%s", export_error.c_str());
+      ImGui::PopTextWrapPos();
+    }
+    if ((ImGui::Button("Export") || enter) && !export_job.valid()) {
+      ImGui::CloseCurrentPopup();
+      startExport();
+    }
+    rect("popup:export");
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+    rect("popup:export-cancel");
+    modal_open = true;
+    ImGui::EndPopup();
+  }
+
   void timelineHint() {
     ImDrawList* dl = ImGui::GetBackgroundDrawList();
     char b[160];
@@ -1731,6 +1849,7 @@ struct App {
     ImGui::NewFrame();
     layout.clear();
 
+    pollExport();
     shortcuts();
     menuBar();
     leftPanel();
@@ -1885,6 +2004,8 @@ int runApp(const AppOptions& opt) {
     }
     while (rc == 0 && !a.frame()) {
     }
+    // An export still replaying is cancelled (nothing written); one already writing finishes.
+    a.finishExport();
     if (a.monkey_failed) rc = 1;
     a.renderer.shutdown();
   }

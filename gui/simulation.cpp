@@ -233,4 +233,9 @@ RunHistory Simulation::history() const {
   return h;
 }
 
+std::size_t Simulation::liveChanges() const {
+  return static_cast<std::size_t>(std::count_if(changes_.begin(), changes_.end(),
+                                                [](const RunChange& c) { return c.step > 0; }));
+}
+
 }  // namespace arvo::gui

@@ -136,6 +136,8 @@ class Simulation {
   /// The run so far, from step 0 to the world's step (the live end, also while the timeline is
   /// scrubbed back): what File > Export run replays (gui/run_export.hpp).
   RunHistory history() const;
+  /// Method and parameter changes made after step 0 of the run (autorvo run cannot replay them).
+  std::size_t liveChanges() const;
 
  private:
   void record();

@@ -273,6 +273,89 @@ TEST_CASE("gui end to end: place an agent, drag its goal, set weight a, run, sav
   fs::remove_all(s.dir);
 }
 
+// File > Export run in the real window: the menu item, the dialog's folder field and its
+// Compress (gzip) checkbox, the export on its worker thread, then an unwritable folder: the error
+// comes back in the dialog and the app goes on.
+TEST_CASE("gui end to end: File > Export run writes the run folder, an unwritable one an error") {
+  for (const char* tool : {"Xvfb", "xdotool"})
+    if (!onPath(tool)) {
+      MESSAGE("skipped: " << tool << " is not installed (apt-get install xvfb xdotool)");
+      return;
+    }
+  Session s;
+  s.dir = fs::temp_directory_path() / ("autorvo-gui-e2e-export-" + std::to_string(::getpid()));
+  fs::remove_all(s.dir);
+  fs::create_directories(s.dir);
+  if (!s.startX()) {
+    MESSAGE("skipped: Xvfb did not start: " << readAll(s.dir / "xvfb.log"));
+    return;
+  }
+  const fs::path scene = s.dir / "scene.json";
+  fs::copy_file(std::string(AUTORVO_SOURCE_DIR) + "/scenes/head-on.json", scene);
+  // In its own directory, as a user's export would go to out/ there by default.
+  s.gui = Session::spawn("sh -c 'cd " + s.dir.string() + " && exec " + s.env() +
+                         std::string(AUTORVO_GUI) + " " + scene.string() +
+                         " --size 1280x800 --steps 45 --layout " + (s.dir / "layout.json").string() +
+                         " >gui.log 2>&1'");
+  s.refresh(2);
+  REQUIRE(s.layout["step"] == 45);
+  auto exportTo = [&](const fs::path& folder, bool compress) {
+    s.click(s.widget("menu:file"));
+    s.click(s.widget("menu:export-run"));
+    s.click(s.widget("popup:export-folder"));
+    // Select all, each key held across frames (ImGui 1.86 misses a press and release in one).
+    s.xdo("keydown ctrl");
+    s.xdo("keydown a");
+    s.xdo("keyup a");
+    s.xdo("keyup ctrl");
+    s.xdo("type " + folder.string());
+    s.refresh();
+    if (compress) s.click(s.widget("popup:export-compress"));
+    s.click(s.widget("popup:export"));
+  };
+  const fs::path run = s.dir / "exported";
+  exportTo(run, true);
+  for (int i = 0; i < 200 && !fs::exists(run / "metrics.json"); ++i) sleepMs(50);
+  REQUIRE_MESSAGE(fs::exists(run / "metrics.json"), readAll(s.dir / "gui.log"));
+  CHECK(fs::exists(run / "trajectories.csv.gz"));
+  CHECK_FALSE(fs::exists(run / "trajectories.csv"));
+  const Json rj = Json::parse(readAll(run / "run.json"));
+  CHECK(rj["scene"] == scene.string());
+  CHECK(rj["steps"] == 45);
+  CHECK(rj["method"] == "autorvo");
+  const Json mj = Json::parse(readAll(run / "metrics.json"));
+  CHECK(mj["agents"] == 2);
+  CHECK(mj["steps"] == 45);
+
+  // Under a regular file: no folder can be made there. The dialog comes back with the reason.
+  const fs::path blocked = s.dir / "scene.json" / "run";
+  exportTo(blocked, false);
+  for (int i = 0; i < 100 && readAll(s.dir / "gui.log").find("cannot create the run folder") ==
+                                 std::string::npos;
+       ++i)
+    s.refresh(2);
+  CHECK(readAll(s.dir / "gui.log").find("cannot create the run folder '" + blocked.string()) !=
+        std::string::npos);
+  s.refresh();
+  CHECK(s.layout["widgets"].contains("popup:export"));  // the dialog is open again
+  s.click(s.widget("popup:export-cancel"));
+  CHECK_FALSE(s.layout["widgets"].contains("popup:export"));
+  const auto q = s.widget("button:quit");
+  s.xdo("mousemove " + std::to_string(q[0]) + " " + std::to_string(q[1]));
+  s.xdo("click 1");
+  int status = 0;
+  bool exited = false;
+  for (int i = 0; i < 200 && !exited; ++i) {
+    exited = ::waitpid(s.gui, &status, WNOHANG) == s.gui;
+    if (!exited) sleepMs(50);
+  }
+  REQUIRE_MESSAGE(exited, "autorvo-gui did not quit: " << readAll(s.dir / "gui.log"));
+  s.gui = -1;
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  fs::remove_all(s.dir);
+}
+
 // The window monkey (issue 21): autorvo-gui --monkey feeds random input to ImGui's IO (clicks on
 // widgets and anywhere, drags of agents, handles, sliders and fields, Ctrl+click typing of
 // values such as nan and 1e300, menus, shortcuts, the wheel) and checks after every action that

@@ -926,6 +926,7 @@ struct App {
     RunExportOptions o;
     o.dir = export_dir;
     o.compress = export_compress;
+    o.scene_file = editor.path();  // saved since the run started: the file may hold it now
     export_cancel = false;
     export_done = 0;
     export_total = sim.world().stepCount();

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <system_error>
 #include <thread>
+#include <vector>
 
 #include "autorvo/registry.hpp"
 #include "autorvo/safety_shield.hpp"
@@ -20,16 +21,22 @@ namespace arvo::gui {
 
 namespace {
 
-/// The scene's own file when it parses to exactly the simulated scene, with its bytes; else "".
-std::string ownSceneFile(const Scene& scene, std::string& text) {
-  if (scene.path.empty()) return "";
+/// `path` when that file parses to exactly the simulated scene (its bytes in `text`); else "".
+std::string ownSceneFile(const std::string& path, const Scene& scene, std::string& text) {
+  if (path.empty()) return "";
   try {
-    text = readFile(scene.path);
-    const Scene on_disk = parseScene(text, scene.path, builtinTypes());
-    if (sceneToJson(on_disk) == sceneToJson(scene)) return scene.path;
+    text = readFile(path);
+    const Scene on_disk = parseScene(text, path, builtinTypes());
+    if (sceneToJson(on_disk) == sceneToJson(scene)) return path;
   } catch (const std::exception&) {
   }
   return "";
+}
+
+/// Removes the (empty) folders of `made`, innermost first: those an export created.
+void removeMade(const std::vector<fs::path>& made) {
+  std::error_code ec;
+  for (const fs::path& p : made) fs::remove(p, ec);  // an empty folder only
 }
 
 /// The first problem the loader finds in a scene text, or "".
@@ -85,11 +92,19 @@ RunExportResult exportRun(const RunHistory& h, const RunExportOptions& o,
   }
   // The folder first: a path that cannot be a folder fails at once, before the replay.
   std::error_code ec;
-  const bool existed = fs::is_directory(o.dir, ec);
+  std::vector<fs::path> made;  // the folders this export creates, innermost first
+  for (fs::path p = fs::absolute(o.dir, ec).lexically_normal(); !ec && p.has_relative_path();
+       p = p.parent_path()) {
+    std::error_code missing;
+    if (fs::symlink_status(p, missing).type() != fs::file_type::not_found) break;  // a link too
+    if (!p.filename().empty()) made.push_back(p);
+  }
+  ec.clear();
   fs::create_directories(o.dir, ec);
   if (ec || !fs::is_directory(o.dir)) {
     r.message = "cannot create the run folder '" + o.dir + "': " +
                 (ec ? ec.message() : std::string("not a directory"));
+    removeMade(made);
     return r;
   }
 
@@ -117,7 +132,7 @@ RunExportResult exportRun(const RunHistory& h, const RunExportOptions& o,
         r.cancelled = true;
         r.message = "export cancelled at step " + std::to_string(k) + " of " +
                     std::to_string(h.steps) + "; nothing written";
-        if (!existed) fs::remove(o.dir, ec);  // only if empty: it was made for this export
+        removeMade(made);
         return r;
       }
     }
@@ -126,7 +141,7 @@ RunExportResult exportRun(const RunHistory& h, const RunExportOptions& o,
 
     RunFolder folder;
     std::string scene_text;
-    r.scene = ownSceneFile(h.scene, scene_text);
+    r.scene = ownSceneFile(o.scene_file.empty() ? h.scene.path : o.scene_file, h.scene, scene_text);
     if (r.scene.empty()) {
       folder.scene_json = sceneToJson(h.scene);
       scene_text = folder.scene_json;

@@ -16,6 +16,10 @@ namespace arvo::gui {
 
 struct RunExportOptions {
   std::string dir;                 ///< the run folder (created with its parents)
+  /// The scene's file as the editor knows it now ("" = history.scene.path): a scene saved after
+  /// the run started has its file only here. Named in run.json only if it holds exactly the
+  /// simulated scene.
+  std::string scene_file;
   bool compress = false;           ///< trajectories.csv.gz (gzip) instead of trajectories.csv
   std::string binary = "autorvo";  ///< the program named in run.json's command line
   int threads = 0;                 ///< decide-phase threads of the replay; 0: all cores
@@ -39,12 +43,13 @@ using RunExportProgress = std::function<bool(std::uint64_t, std::uint64_t)>;
 std::string defaultExportDir(const Scene& scene, const std::string& method);
 
 /// Writes the run of `history` (steps 0..history.steps) into options.dir. run.json names the
-/// scene's file (history.scene.path) when that file holds exactly the simulated scene; otherwise
+/// scene's file (options.scene_file) when that file holds exactly the simulated scene; otherwise
 /// (unsaved or edited since) the scene goes to DIR/scene.json and run.json names that. Its method
 /// and params are those of step 0; changes made while the run went on are listed under
 /// "live_changes" (autorvo run cannot replay them). Never throws: a folder that cannot be
 /// created or a file that cannot be written gives ok = false and the message; no file is ever
-/// half-written (each is written atomically), and nothing at all when the folder cannot be made.
+/// half-written (each is written atomically), and nothing at all when the folder cannot be made
+/// or the export is cancelled (folders it created are removed again).
 RunExportResult exportRun(const RunHistory& history, const RunExportOptions& options,
                           const RunExportProgress& progress = {});
 

@@ -182,6 +182,25 @@ TEST_CASE("export: unsaved edits go to DIR/scene.json, live changes to run.json'
   // With the changes replayed at their steps the rows are still the states shown.
   checkRowsAreTheTimeline(sim, loadTrajectoryCsv((d / "run" / "trajectories.csv").string()));
 
+  // Saved after the run started: the simulated scene has no path, the editor's file holds it.
+  const fs::path saved = d / "saved.json";
+  ed.save(saved.string());
+  REQUIRE(sim.history().scene.path != saved.string());
+  o.dir = (d / "saved").string();
+  o.scene_file = saved.string();
+  const RunExportResult sv = exportRun(sim.history(), o);
+  REQUIRE(sv.ok);
+  CHECK_FALSE(sv.scene_copied);
+  CHECK(sv.scene == saved.string());
+  CHECK(readJson(d / "saved" / "run.json")["scene_sha256"] == sha256Hex(readFile(saved.string())));
+  // A file that no longer holds the simulated scene is not named: the copy is.
+  ed.moveSelected({0.0, 0.5});
+  ed.save(saved.string());
+  const RunExportResult edited = exportRun(sim.history(), o);
+  REQUIRE(edited.ok);
+  CHECK(edited.scene_copied);
+  o.scene_file.clear();
+
   // A parameter changed at t = 0, before the first step, is the run's setting, not a change.
   Simulation s0;
   s0.load(ed.scene());
@@ -233,13 +252,18 @@ TEST_CASE("export: a folder that cannot be written gives a message and leaves no
 
   // No folder given, and a cancelled export: nothing written, no folder made.
   CHECK_FALSE(exportRun(sim.history(), RunExportOptions{}).ok);
-  o.dir = (d / "cancelled").string();
+  o.dir = (d / "cancelled" / "deep" / "run").string();
   sim.run(50);
   const RunExportResult c =
       exportRun(sim.history(), o, [](std::uint64_t done, std::uint64_t) { return done < 30; });
   CHECK(c.cancelled);
   CHECK_FALSE(c.ok);
-  CHECK_FALSE(fs::exists(d / "cancelled"));
+  CHECK_FALSE(fs::exists(d / "cancelled"));  // the folders it made are gone again
+  // Cancelled into a folder that was there: the folder and what it holds stay.
+  o.dir = (d / "blocked").string();
+  CHECK(exportRun(sim.history(), o, [](std::uint64_t, std::uint64_t) { return false; }).cancelled);
+  CHECK(names(d / "blocked") ==
+        std::vector<std::string>{"metrics.json", "run.json", "trajectories.csv"});
 }
 
 TEST_CASE("export: the default folder is the one autorvo run picks, out/STEM-METHOD") {

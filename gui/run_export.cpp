@@ -165,7 +165,8 @@ RunExportResult exportRun(const RunHistory& h, const RunExportOptions& o,
     meta.record_every = 1;
     meta.command = runCommandLine(o.binary, r.scene, start.method, h.seed, h.steps, start.params,
                                   h.scene.params) +
-                   " --out " + o.dir + (o.compress ? " --compress" : "");
+                   (h.steps == 0 ? " --steps 0" : "") + " --out " + o.dir +
+                   (o.compress ? " --compress" : "");
     folder.trajectories_csv = recorder.trajectoriesCsv();
     folder.compress = o.compress;
     folder.run = runJson(meta);

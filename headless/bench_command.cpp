@@ -198,8 +198,10 @@ Json runOrca(const BenchCommands::Options& o) {
   const std::vector<int> agents = o.quick ? std::vector<int>{100, 400} : o.orca_agents;
   const int steps = o.quick ? 50 : o.orca_steps;
   if (!o.quiet)
-    std::printf("ORCA per agent-step, cross scenario (RVO2 Circle parameters), %d steps, 1 thread "
-                "(thread CPU time; wall time in the last column)\n", steps);
+    std::printf("ORCA per agent-step, cross scenario (RVO2 Circle's radius, range, neighbours and "
+                "horizons; preferred speed 2 m/s), %d steps, 1 thread (thread CPU time; wall time "
+                "in the last column; the RVO2 marks are fixed figures from peers-performance.md: "
+                "RVO2 itself side by side is scripts/rvo2_side_by_side)\n", steps);
   Json out = Json::array();
   for (int n : agents) {
     const Scene scene = bench::orcaCrossScene(n, 1);
@@ -316,6 +318,15 @@ int benchRun(const BenchCommands::Options& o) {
     if (t < 1) throw UsageError("--threads: expected positive thread counts");
   if (!o.csv.empty() && !suites.count("fig7"))
     throw UsageError("--csv writes the Fig. 7 table: add --suite fig7");
+  if (!o.orca_scenes.empty()) {
+    std::filesystem::create_directories(o.orca_scenes);
+    for (int n : o.orca_agents) {
+      const std::string path = o.orca_scenes + "/orca-cross-" + std::to_string(n) + ".json";
+      writeFileAtomic(path, sceneToJson(bench::orcaCrossScene(n, 1)));
+      if (!o.quiet) std::printf("wrote %s\n", path.c_str());
+    }
+    return kOk;
+  }
 
   Json root;
   root["machine"] = Json{{"cpu", cpuModel()},
@@ -378,6 +389,9 @@ void BenchCommands::add(CLI::App& app) {
       ->delimiter(',')->capture_default_str();
   cmd->add_option("--orca-steps", opt.orca_steps, "orca: timed steps")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--orca-scenes", opt.orca_scenes,
+                  "write the cross scenes (orca-cross-N.json per --orca-agents) to this folder and "
+                  "exit: the starts and goals RVO2 runs in scripts/rvo2_side_by_side");
   cmd->add_flag("--quick", opt.quick, "small sizes and few repeats (a smoke run, not a measurement)");
   cmd->add_flag("--quiet,-q", opt.quiet, "print nothing but errors");
 }

@@ -25,6 +25,8 @@ struct BenchCommands {
     int warmup = 1;                              ///< steps: untimed control steps first
     std::vector<int> orca_agents{100, 1000, 10000};  ///< orca: cross sizes
     int orca_steps = 500;                        ///< orca: timed steps (RVO2's run length)
+    /// Writes orca-cross-N.json per --orca-agents here and exits (scripts/rvo2_side_by_side).
+    std::string orca_scenes;
     bool quick = false;                          ///< small sizes, few repeats (smoke test)
     bool quiet = false;
   } opt;

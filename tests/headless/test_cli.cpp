@@ -122,6 +122,24 @@ TEST_CASE("run: --set changes the resolved parameters and --steps the length") {
   fs::remove_all(out);
 }
 
+TEST_CASE("bench --orca-scenes: the cross scenes RVO2 runs side by side, valid and as timed") {
+  const fs::path out = tempDir("orca-scenes");
+  const CliResult r = runCli("bench --orca-scenes " + out.string() + " --orca-agents 10,40 --quiet");
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  for (int n : {10, 40}) {
+    const fs::path f = out / ("orca-cross-" + std::to_string(n) + ".json");
+    REQUIRE(fs::exists(f));
+    const auto j = nlohmann::json::parse(slurp(f));
+    CHECK(j["agents"].size() == static_cast<std::size_t>(n));
+    CHECK(j["dt"].get<double>() == 0.25);
+    CHECK(j["types"].contains("rvo_disk"));
+    // The file is a scene `validate` accepts and `run` runs with ORCA.
+    CHECK_MESSAGE(runCli("validate " + f.string()).rc == 0, f.string());
+    CHECK(runCli("run " + f.string() + " --method orca --steps 4 --quiet --out " + (out / "run").string()).rc == 0);
+  }
+  fs::remove_all(out);
+}
+
 TEST_CASE("run: invalid input exits 3, names the problem and writes nothing") {
   const fs::path out = tempDir("bad");
   fs::remove_all(out);

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <initializer_list>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -155,6 +156,24 @@ struct Session {
   }
 };
 
+// A fresh folder for the case (temp/autorvo-NAME-PID) and an X server on it; false, with the
+// reason as a message, when the case is skipped (a tool missing, or Xvfb would not start).
+bool startSession(Session& s, const std::string& name, std::initializer_list<const char*> tools) {
+  for (const char* tool : tools)
+    if (!onPath(tool)) {
+      MESSAGE("skipped: " << tool << " is not installed (apt-get install xvfb xdotool)");
+      return false;
+    }
+  s.dir = fs::temp_directory_path() / ("autorvo-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(s.dir);
+  fs::create_directories(s.dir);
+  if (!s.startX()) {
+    MESSAGE("skipped: Xvfb did not start: " << readAll(s.dir / "xvfb.log"));
+    return false;
+  }
+  return true;
+}
+
 std::array<int, 3> rgbAt(const unsigned char* img, int w, int x, int y) {
   const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 3;
   return {img[i], img[i + 1], img[i + 2]};
@@ -163,19 +182,8 @@ std::array<int, 3> rgbAt(const unsigned char* img, int w, int x, int y) {
 }  // namespace
 
 TEST_CASE("gui end to end: place an agent, drag its goal, set weight a, run, save, screenshot") {
-  for (const char* tool : {"Xvfb", "xdotool"})
-    if (!onPath(tool)) {
-      MESSAGE("skipped: " << tool << " is not installed (apt-get install xvfb xdotool)");
-      return;
-    }
   Session s;
-  s.dir = fs::temp_directory_path() / ("autorvo-gui-e2e-" + std::to_string(::getpid()));
-  fs::remove_all(s.dir);
-  fs::create_directories(s.dir);
-  if (!s.startX()) {
-    MESSAGE("skipped: Xvfb did not start: " << readAll(s.dir / "xvfb.log"));
-    return;
-  }
+  if (!startSession(s, "gui-e2e", {"Xvfb", "xdotool"})) return;
   const fs::path scene = s.dir / "scene.json";
   fs::copy_file(std::string(AUTORVO_SOURCE_DIR) + "/scenes/head-on.json", scene);
   const fs::path shot = s.dir / "shot.png";
@@ -277,19 +285,8 @@ TEST_CASE("gui end to end: place an agent, drag its goal, set weight a, run, sav
 // Compress (gzip) checkbox, the export on its worker thread, then an unwritable folder: the error
 // comes back in the dialog and the app goes on.
 TEST_CASE("gui end to end: File > Export run writes the run folder, an unwritable one an error") {
-  for (const char* tool : {"Xvfb", "xdotool"})
-    if (!onPath(tool)) {
-      MESSAGE("skipped: " << tool << " is not installed (apt-get install xvfb xdotool)");
-      return;
-    }
   Session s;
-  s.dir = fs::temp_directory_path() / ("autorvo-gui-e2e-export-" + std::to_string(::getpid()));
-  fs::remove_all(s.dir);
-  fs::create_directories(s.dir);
-  if (!s.startX()) {
-    MESSAGE("skipped: Xvfb did not start: " << readAll(s.dir / "xvfb.log"));
-    return;
-  }
+  if (!startSession(s, "gui-e2e-export", {"Xvfb", "xdotool"})) return;
   const fs::path scene = s.dir / "scene.json";
   fs::copy_file(std::string(AUTORVO_SOURCE_DIR) + "/scenes/head-on.json", scene);
   // In its own directory, as a user's export would go to out/ there by default.
@@ -364,10 +361,6 @@ TEST_CASE("gui end to end: File > Export run writes the run folder, an unwritabl
 // model monkey (test_gui_monkey.cpp) only mirrors. AUTORVO_GUI_MONKEY_ACTIONS (default 200) and
 // AUTORVO_GUI_MONKEY_SEED (default 1) choose the run.
 TEST_CASE("gui monkey: random input in the real window keeps undo-all and save/load identities") {
-  if (!onPath("Xvfb")) {
-    MESSAGE("skipped: Xvfb is not installed (apt-get install xvfb)");
-    return;
-  }
   auto env = [](const char* name, long long fallback) {
     const char* v = std::getenv(name);
     return v && *v ? std::atoll(v) : fallback;
@@ -375,16 +368,11 @@ TEST_CASE("gui monkey: random input in the real window keeps undo-all and save/l
   const long long actions = env("AUTORVO_GUI_MONKEY_ACTIONS", 200), seed = env("AUTORVO_GUI_MONKEY_SEED", 1);
   MESSAGE("window monkey: seed " << seed << ", " << actions << " actions");
   Session s;
-  s.dir = fs::temp_directory_path() / ("autorvo-gui-monkey-e2e-" + std::to_string(::getpid()));
-  fs::remove_all(s.dir);
+  if (!startSession(s, "gui-monkey-e2e", {"Xvfb"})) return;
   fs::create_directories(s.dir / "scenes");  // File > Open lists scenes/ (relative to the cwd)
   for (const char* name : {"head-on.json", "bottleneck.json", "intersection.json"})
     fs::copy_file(std::string(AUTORVO_SOURCE_DIR) + "/scenes/" + name, s.dir / "scenes" / name);
   fs::copy_file(s.dir / "scenes" / "bottleneck.json", s.dir / "scene.json");
-  if (!s.startX()) {
-    MESSAGE("skipped: Xvfb did not start: " << readAll(s.dir / "xvfb.log"));
-    return;
-  }
   // The monkey may Save As "untitled.json" or take screenshots: run it in its own directory.
   s.gui = Session::spawn("sh -c 'cd " + s.dir.string() + " && exec " + s.env() + std::string(AUTORVO_GUI) +
                          " scene.json --size 1280x800 --steps-per-frame 1 --monkey " +

@@ -432,22 +432,121 @@ std::vector<ParamSpec> orcaParamSpecs() { return orcaFields().specs(); }
 
 namespace {
 
-// ORCA's neighbour search, built once per step in prepare(): the same result as
-// findNeighbours() (autorvo/neighbours.hpp: K nearest by bounding-circle gap, ties by id, then
-// obstacles) but with a grid sized to the query and exact hypot gaps only where they can decide
-// the outcome. Candidates are screened by a sqrt distance (within eps of hypot); only those near
-// the range limit or among the K nearest get the exact gap. RVO2's per agent-step figure needs
-// this: the generic search spends most of an ORCA step in hypot (docs/performance.md).
+// ORCA's neighbours: the K agents nearest by bounding-circle gap (the centre distance as
+// sqrt of its square, minus both radii; ties by id) within the range, nearest first, then the
+// obstacles in range. RVO2 ranks by squared centre distance; with radii that differ the gap
+// is the generalisation. Kept sorted while they are found (RVO2's insertAgentNeighbor), and the
+// search range shrinks to the K-th gap, so most candidates cost one squared distance.
+class NearestAgents {
+ public:
+  void reset(int k_max, double range) {
+    limit_ = k_max > 0 ? static_cast<std::size_t>(k_max) : std::numeric_limits<std::size_t>::max();
+    range_ = range;
+    cut_ = range;
+    count_ = 0;
+  }
+  // No entry with a larger gap can enter.
+  double cut() const { return cut_; }
+  // Centre distance beyond which an agent of radius r_self + r_other cannot enter, with a
+  // slack that leaves every case rounding could decide to the exact test in offer().
+  double outerDistance(double combined) const {
+    const double lim = cut_ + combined;
+    return lim + 4e-9 * (1.0 + std::abs(lim));
+  }
+  void offer(int j, AgentId id, double gap) {
+    if (gap > range_) return;
+    const Entry entry{gap, id, j};
+    std::size_t k = count_;
+    if (count_ < limit_) {
+      if (count_ == found_.size()) found_.push_back(entry);
+      ++count_;
+    } else {
+      if (!nearer(entry, found_[count_ - 1])) return;
+      --k;
+    }
+    for (; k > 0 && nearer(entry, found_[k - 1]); --k) found_[k] = found_[k - 1];
+    found_[k] = entry;
+    if (count_ == limit_) cut_ = found_[count_ - 1].gap;
+  }
+  void appendTo(std::vector<Neighbour>& out) const {
+    for (std::size_t k = 0; k < count_; ++k)
+      out.push_back({Neighbour::Kind::Agent, found_[k].index, found_[k].gap});
+  }
+
+ private:
+  struct Entry {
+    double gap;
+    AgentId id;
+    int index;
+  };
+  static bool nearer(const Entry& a, const Entry& b) {
+    return a.gap != b.gap ? a.gap < b.gap : a.id < b.id;
+  }
+  std::size_t limit_ = 0;  // K, or no limit (k_max < 0; 0 is the caller's: no agents)
+  std::size_t count_ = 0;
+  double range_ = 0.0, cut_ = 0.0;
+  std::vector<Entry> found_;  // [0, count_) sorted nearest first; capacity kept between calls
+};
+
+// Bounding circle of agent j as the spatial index sees it (falls back to the placed shape).
+Circle boundOf(const Snapshot& snap, std::size_t j) {
+  if (snap.index != nullptr && j < snap.index->items().size()) return snap.index->items()[j];
+  if (snap.shapes != nullptr && j < snap.shapes->size()) return (*snap.shapes)[j].bound;
+  return Circle{};
+}
+
+inline void offerAgent(const Circle& self, const Circle& other, int j, AgentId id,
+                       NearestAgents& nearest) {
+  const Vec2 d = other.c - self.c;
+  const double d2 = d.x * d.x + d.y * d.y;
+  const double outer = nearest.outerDistance(self.r + other.r);
+  if (outer < 0.0 || d2 > outer * outer) return;
+  nearest.offer(j, id, std::sqrt(d2) - self.r - other.r);
+}
+
+void appendObstacles(const Snapshot& snap, const Circle& self, double obstacle_range,
+                     std::vector<Neighbour>& out) {
+  if (snap.obstacles == nullptr || obstacle_range < 0.0) return;
+  const std::vector<Polygon>& polys = *snap.obstacles;
+  for (std::size_t k = 0; k < polys.size(); ++k) {
+    if (polys[k].vertices.empty()) continue;
+    const double gap = polygonSignedDistance(polys[k], self.c) - self.r;
+    if (gap <= obstacle_range) out.push_back({Neighbour::Kind::Obstacle, static_cast<int>(k), gap});
+  }
+}
+
+// The same neighbours without a prepared grid (a snapshot prepare() did not see, e.g. the
+// inspector's): the candidates from the world's spatial index, or every agent.
+void orcaNeighboursUnprepared(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
+                              double obstacle_range, NearestAgents& nearest,
+                              std::vector<Neighbour>& out) {
+  out.clear();
+  if (snap.agents == nullptr || i >= snap.agents->size()) return;
+  const std::vector<Agent>& agents = *snap.agents;
+  const Circle self = boundOf(snap, i);
+  if (k_max != 0 && agent_range >= 0.0) {
+    nearest.reset(k_max, agent_range);
+    thread_local std::vector<int> candidates;
+    candidates.clear();
+    if (snap.index != nullptr && snap.index->items().size() == agents.size())
+      snap.index->query(self.c, agent_range + self.r + 1e-6 * (1.0 + agent_range + self.r), candidates);
+    else
+      for (std::size_t j = 0; j < agents.size(); ++j) candidates.push_back(static_cast<int>(j));
+    for (int j : candidates)
+      if (j >= 0 && static_cast<std::size_t>(j) != i && static_cast<std::size_t>(j) < agents.size())
+        offerAgent(self, boundOf(snap, static_cast<std::size_t>(j)), j,
+                   agents[static_cast<std::size_t>(j)].id, nearest);
+    nearest.appendTo(out);
+  }
+  appendObstacles(snap, self, obstacle_range, out);
+}
+
+// The prepared search: a uniform grid over the snapshot's bounding circles, cells sized to the
+// agents' spacing, scanned in rings round the agent's own cell until no farther ring can hold
+// an agent nearer than the K-th found (RVO2's kd-tree shrinks its range the same way).
 class NeighbourGrid {
  public:
-  struct Entry {
-    int index;
-    double gap;
-    bool exact;
-  };
-
-  // Returns false (grid unusable: the caller uses findNeighbours) for non-finite bounds or a
-  // grid that would not fit its cell budget.
+  // Returns false (grid unusable: the caller takes the unprepared path) for non-finite bounds.
   bool build(const Snapshot& snap, double agent_range) {
     ok_ = false;
     agents_ = snap.agents;
@@ -455,27 +554,32 @@ class NeighbourGrid {
     time_ = snap.time;
     if (snap.agents == nullptr || !(agent_range >= 0.0) || !std::isfinite(agent_range)) return false;
     const std::size_t n = snap.agents->size();
+    if (n == 0) return false;
     bounds_.resize(n);
-    use_index_ = snap.index != nullptr && snap.index->items().size() == n;
     max_r_ = 0.0;
     Vec2 lo{kInf, kInf}, hi{-kInf, -kInf};
     for (std::size_t j = 0; j < n; ++j) {
-      Circle b;
-      if (snap.index != nullptr && j < snap.index->items().size())
-        b = snap.index->items()[j];
-      else if (snap.shapes != nullptr && j < snap.shapes->size())
-        b = (*snap.shapes)[j].bound;
+      const Circle b = boundOf(snap, j);
       if (!isFinite(b.c) || !std::isfinite(b.r) || b.r < 0.0) return false;
       bounds_[j] = b;
       max_r_ = std::max(max_r_, b.r);
       lo = {std::min(lo.x, b.c.x), std::min(lo.y, b.c.y)};
       hi = {std::max(hi.x, b.c.x), std::max(hi.y, b.c.y)};
     }
-    if (n == 0) return false;
-    cell_ = std::max(0.5 * (agent_range + 2.0 * max_r_), 1e-3);
+    // About kAgentsPerCell agents per cell at the mean spacing; never wider than half the
+    // query reach (more cells than that gain nothing) and within the cell budget.
+    const double area = (hi.x - lo.x) * (hi.y - lo.y);
+    const double spacing = std::sqrt(area / static_cast<double>(n));
+    cell_ = std::min(kCellPerSpacing * spacing, 0.5 * (agent_range + 2.0 * max_r_));
+    cell_ = std::max(cell_, 1e-3);
     const double budget = 4.0 * static_cast<double>(n) + 1024.0;
-    const double cx = std::floor((hi.x - lo.x) / cell_) + 1.0, cy = std::floor((hi.y - lo.y) / cell_) + 1.0;
-    if (!(cx * cy <= budget)) return false;
+    double cx = 0.0, cy = 0.0;
+    for (;;) {
+      cx = std::floor((hi.x - lo.x) / cell_) + 1.0;
+      cy = std::floor((hi.y - lo.y) / cell_) + 1.0;
+      if (cx * cy <= budget) break;
+      cell_ *= 2.0;
+    }
     nx_ = static_cast<int>(cx);
     ny_ = static_cast<int>(cy);
     origin_ = lo;
@@ -488,7 +592,8 @@ class NeighbourGrid {
     for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
     items_.resize(n);
     fill_.assign(start_.begin(), start_.end() - 1);
-    for (std::size_t j = 0; j < n; ++j) items_[static_cast<std::size_t>(fill_[cell_of_[j]]++)] = static_cast<int>(j);
+    for (std::size_t j = 0; j < n; ++j)
+      items_[static_cast<std::size_t>(fill_[cell_of_[j]]++)] = {bounds_[j], (*snap.agents)[j].id, static_cast<int>(j)};
     ok_ = true;
     return true;
   }
@@ -498,131 +603,57 @@ class NeighbourGrid {
            snap.agents->size() == bounds_.size();
   }
 
-  // findNeighbours(snap, i, agent_range, k_max, obstacle_range, out) for a snapshot validFor().
+  // orcaNeighboursUnprepared(snap, i, ...) for a snapshot validFor().
   void find(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
-            double obstacle_range, std::vector<Entry>& pool, std::vector<double>& nearest,
-            std::vector<Neighbour>& out) const {
+            double obstacle_range, NearestAgents& nearest, std::vector<Neighbour>& out) const {
     out.clear();
-    const std::vector<Agent>& agents = *snap.agents;
     const Circle self = bounds_[i];
     if (k_max != 0 && agent_range >= 0.0) {
-      pool.clear();
-      nearest.clear();
-      const double query_r = agent_range + self.r;  // findNeighbours' index query radius
-      const double reach = query_r + max_r_;
-      // The final cut (below) keeps entries within cutMargin of the K-th smallest screened gap.
-      // The K-th smallest among the entries seen so far can only fall, and x + cutMargin(x)
-      // grows with x, so an entry beyond the running value plus its margin would be cut anyway:
-      // it is dropped at once (RVO2's kd-tree shrinks its range the same way).
-      const auto cutMargin = [&](double kth) {
-        return 2e-9 * (1.0 + std::abs(kth) + self.r + max_r_ + agent_range);
-      };
-      double drop_beyond = kInf;  // screened gap beyond which an entry cannot matter
-      const auto keep = [&](int j, double gap, bool exact) {
-        if (gap > drop_beyond) return;
-        pool.push_back({j, gap, exact});
-        if (k_max <= 0) return;
-        if (nearest.size() < static_cast<std::size_t>(k_max)) {
-          nearest.push_back(gap);
-          std::push_heap(nearest.begin(), nearest.end());
-        } else if (gap < nearest.front()) {
-          std::pop_heap(nearest.begin(), nearest.end());
-          nearest.back() = gap;
-          std::push_heap(nearest.begin(), nearest.end());
-        }
-        if (nearest.size() == static_cast<std::size_t>(k_max))
-          drop_beyond = nearest.front() + cutMargin(nearest.front());
-      };
-      const int x0 = coord(self.c.x - reach, origin_.x, nx_), x1 = coord(self.c.x + reach, origin_.x, nx_);
-      const int y0 = coord(self.c.y - reach, origin_.y, ny_), y1 = coord(self.c.y + reach, origin_.y, ny_);
+      nearest.reset(k_max, agent_range);
       const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
-      const int rings = std::max({xc - x0, x1 - xc, yc - y0, y1 - yc});
-      // Cells in rings round the agent's own, so the K nearest are found early.
+      const int rings = std::max({xc, nx_ - 1 - xc, yc, ny_ - 1 - yc});
+      const double slack = 1e-6 * (1.0 + agent_range + self.r + max_r_);
       for (int ring = 0; ring <= rings; ++ring) {
-        for (int y = std::max(y0, yc - ring); y <= std::min(y1, yc + ring); ++y) {
+        // Every centre in this ring lies at least (ring - 1) cells from the agent's.
+        const double reach = nearest.cut() + self.r + max_r_ + slack;
+        if (reach < 0.0 || (ring - 1) * cell_ > reach) break;
+        for (int y = std::max(0, yc - ring); y <= std::min(ny_ - 1, yc + ring); ++y) {
           const bool edge_row = y == yc - ring || y == yc + ring;
           const int step = edge_row ? 1 : 2 * ring;
           for (int x = xc - ring; x <= xc + ring; x += std::max(1, step)) {
-            if (x < x0 || x > x1) continue;
-            // An interior cell (the clamped border cells hold everything beyond) wholly farther
-            // than the current cut holds nothing that can matter.
-            if (drop_beyond < kInf && x > 0 && x < nx_ - 1 && y > 0 && y < ny_ - 1) {
+            if (x < 0 || x >= nx_) continue;
+            if (ring > 1) {
+              // A cell wholly beyond the current reach holds nothing that can enter.
               const double bx = origin_.x + cell_ * x, by = origin_.y + cell_ * y;
               const double dx = std::max({bx - self.c.x, self.c.x - (bx + cell_), 0.0});
               const double dy = std::max({by - self.c.y, self.c.y - (by + cell_), 0.0});
-              const double lim = drop_beyond + self.r + max_r_ + 1e-6 * (1.0 + reach);
-              if (lim > 0.0 && dx * dx + dy * dy > lim * lim) continue;
+              const double lim = nearest.cut() + self.r + max_r_ + slack;
+              if (dx * dx + dy * dy > lim * lim) continue;
             }
             const int cell = y * nx_ + x;
             for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
-              const int j = items_[static_cast<std::size_t>(k)];
-              if (static_cast<std::size_t>(j) == i) continue;
-              const Circle& other = bounds_[static_cast<std::size_t>(j)];
-              const Vec2 d = other.c - self.c;
-              const double d2 = d.x * d.x + d.y * d.y;
-              // Clearly beyond the range (no sqrt needed): gap > agent_range whatever the rounding.
-              const double lim = query_r + other.r;
-              const double outer = lim + 4e-9 * (1.0 + lim);
-              if (d2 > outer * outer) continue;
-              // Clearly beyond the running cut.
-              const double cut_lim = drop_beyond + self.r + other.r;
-              const double cut_outer = cut_lim + 4e-9 * (1.0 + cut_lim);
-              if (cut_lim > 0.0 && d2 > cut_outer * cut_outer) continue;
-              const double dist = std::sqrt(d2);
-              const double eps = 1e-9 * (1.0 + dist);  // |sqrt form - hypot| is a few ulp
-              const double approx = dist - self.r - other.r;
-              if (approx > agent_range + eps) continue;
-              if (approx >= agent_range - eps) {
-                // Near the limit: findNeighbours' own predicates, exactly.
-                const double h = norm(d);
-                if (use_index_ && !(h <= query_r + other.r)) continue;
-                const double gap = h - self.r - other.r;
-                if (gap > agent_range) continue;
-                keep(j, gap, true);
-              } else {
-                keep(j, approx, false);
-              }
+              const Item& it = items_[static_cast<std::size_t>(k)];
+              if (static_cast<std::size_t>(it.index) != i) offerAgent(self, it.bound, it.index, it.id, nearest);
             }
           }
         }
       }
-      // Only entries whose screened gap is within 2 eps of the K-th smallest can be among the
-      // K nearest by exact gap; the others never need one.
-      if (k_max > 0 && pool.size() > static_cast<std::size_t>(k_max)) {
-        std::nth_element(pool.begin(), pool.begin() + (k_max - 1), pool.end(),
-                         [](const Entry& a, const Entry& b) { return a.gap < b.gap; });
-        const double kth = pool[static_cast<std::size_t>(k_max - 1)].gap;
-        const double cut = kth + cutMargin(kth);
-        pool.erase(std::remove_if(pool.begin(), pool.end(), [cut](const Entry& e) { return e.gap > cut; }),
-                   pool.end());
-      }
-      for (Entry& e : pool) {
-        if (e.exact) continue;
-        const Circle& other = bounds_[static_cast<std::size_t>(e.index)];
-        e.gap = norm(other.c - self.c) - self.r - other.r;
-      }
-      for (const Entry& e : pool) out.push_back({Neighbour::Kind::Agent, e.index, e.gap});
-      const auto nearer = [&agents](const Neighbour& a, const Neighbour& b) {
-        if (a.gap != b.gap) return a.gap < b.gap;
-        return agents[a.index].id < agents[b.index].id;
-      };
-      if (k_max > 0 && out.size() > static_cast<std::size_t>(k_max)) {
-        std::nth_element(out.begin(), out.begin() + (k_max - 1), out.end(), nearer);
-        out.resize(static_cast<std::size_t>(k_max));
-      }
-      std::sort(out.begin(), out.end(), nearer);
+      nearest.appendTo(out);
     }
-    if (snap.obstacles != nullptr && obstacle_range >= 0.0) {
-      const std::vector<Polygon>& polys = *snap.obstacles;
-      for (std::size_t k = 0; k < polys.size(); ++k) {
-        if (polys[k].vertices.empty()) continue;
-        const double gap = polygonSignedDistance(polys[k], self.c) - self.r;
-        if (gap <= obstacle_range) out.push_back({Neighbour::Kind::Obstacle, static_cast<int>(k), gap});
-      }
-    }
+    appendObstacles(snap, self, obstacle_range, out);
   }
 
  private:
+  // An agent as the scan reads it, stored in cell order.
+  struct Item {
+    Circle bound;
+    AgentId id;
+    int index;
+  };
+
+  // Measured on the cross scenario at 100-10,000 agents (docs/performance.md).
+  static constexpr double kCellPerSpacing = 1.0;
+
   int coord(double v, double origin, int n) const {
     const double f = std::floor((v - origin) / cell_);
     if (!(f > 0.0)) return 0;
@@ -635,12 +666,12 @@ class NeighbourGrid {
   const std::vector<Agent>* agents_ = nullptr;
   std::uint64_t step_ = 0;
   double time_ = 0.0;
-  bool use_index_ = false;
   std::vector<Circle> bounds_;
   double max_r_ = 0.0, cell_ = 1.0;
   Vec2 origin_;
   int nx_ = 0, ny_ = 0;
-  std::vector<int> start_, fill_, items_, cell_of_;
+  std::vector<int> start_, fill_, cell_of_;
+  std::vector<Item> items_;
 };
 
 class OrcaMethod final : public Method {
@@ -696,14 +727,13 @@ class OrcaMethod final : public Method {
     thread_local std::vector<OrcaDisk> disks;
     thread_local std::vector<int> edges;
     thread_local OrcaScratch scratch;
-    thread_local std::vector<NeighbourGrid::Entry> pool;
-    thread_local std::vector<double> nearest;
+    thread_local NearestAgents nearest;
     if (grid_.validFor(snap))
-      grid_.find(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search_range), pool,
+      grid_.find(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search_range),
                  nearest, found);
     else
-      findNeighbours(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search_range),
-                     found);
+      orcaNeighboursUnprepared(snap, i, params_.neighbour_dist, params_.max_neighbours,
+                               std::max(0.0, search_range), nearest, found);
     disks.clear();
     edges.clear();
     for (const Neighbour& n : found) {

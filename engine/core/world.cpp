@@ -155,16 +155,17 @@ void World::decideAll() {
   method_->prepare(snap);
 
   // Each agent's decision depends only on the snapshot, so any split over threads gives the
-  // same results. Per-decision wall time is summed per thread, then over threads in fixed order.
+  // same results. Decision wall time is summed per thread, then over threads in fixed order.
   const int nthreads = std::min<int>(cfg_.threads, static_cast<int>(agents_.size()));
   std::vector<double> micros(nthreads, 0.0);
+  // One clock reading per thread and step, not per decision: two readings cost as much as an
+  // ORCA decision's neighbour search.
   auto work = [&](int t) {
     using clock = std::chrono::steady_clock;
-    for (std::size_t i = t; i < agents_.size(); i += nthreads) {
-      const auto t0 = clock::now();
+    const auto t0 = clock::now();
+    for (std::size_t i = t; i < agents_.size(); i += nthreads)
       decisions_[i] = method_->decide(snap, i, nullptr);
-      micros[t] += std::chrono::duration<double, std::micro>(clock::now() - t0).count();
-    }
+    micros[t] = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
   };
   if (nthreads == 1) {
     work(0);

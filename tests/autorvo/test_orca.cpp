@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "autorvo/orca.hpp"
@@ -497,7 +498,30 @@ TEST_CASE("orca method: cars head-on, footprint and pivot disks") {
                                           << pivot_sep << " m (pivot disks)");
 }
 
-TEST_CASE("orca method: the prepared neighbour grid decides exactly as findNeighbours") {
+namespace {
+
+// Every agent's ORCA decision on the prepared snapshot (the grid) against a snapshot prepare()
+// did not see (the unprepared path: the world's spatial index, the same ranking).
+void checkGridMatchesUnprepared(World& world, int control_steps) {
+  for (int step = 0; step < control_steps; ++step) {
+    for (int s = 0; s < 3; ++s) world.step();  // one control step: the index is current
+    const Snapshot snap = world.snapshot();
+    std::unique_ptr<Method> m = makeOrca();
+    m->prepare(snap);
+    Snapshot other = snap;
+    other.time += 1.0;  // not the prepared snapshot: decide() takes the unprepared path
+    for (std::size_t i = 0; i < world.agents().size(); ++i) {
+      const Decision a = m->decide(snap, i, nullptr);
+      const Decision b = m->decide(other, i, nullptr);
+      CHECK(a.command.velocity.x == b.command.velocity.x);
+      CHECK(a.command.velocity.y == b.command.velocity.y);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("orca method: the prepared neighbour grid decides exactly as the unprepared search") {
   registerAll();
   ParamTable& table = ParamTable::instance();
   if (table.find("orca.time_horizon") == nullptr) table.add(orcaParamSpecs());
@@ -507,33 +531,50 @@ TEST_CASE("orca method: the prepared neighbour grid decides exactly as findNeigh
   disk.shape.circles = {Circle{{0, 0}, 0.5}};
   disk.bounding_radius = 0.5;
   disk.v_max = 2.0;
-  for (int k_max : {3, 10}) {
+  AgentType big = disk;
+  big.name = "big";
+  big.shape.circles = {Circle{{0, 0}, 1.7}};
+  big.bounding_radius = 1.7;
+  for (int k_max : {1, 3, 10, 40}) {
+    CAPTURE(k_max);
     ParamSet params = ParamSet::defaults();
     REQUIRE_FALSE(params.set("orca.max_neighbours", k_max).has_value());
-    World world(WorldConfig{}, {carType(), disk}, params);
-    world.setMethod(makeOrca());
-    // An exact 3 m lattice (many equal gaps: ties broken by id) plus a few cars.
-    for (int k = 0; k < 120; ++k) {
-      AgentDef a;
-      a.type = k % 10 == 0 ? "car" : "disk";
-      a.position = {3.0 * (k % 12) - 16.5 + (k % 10 == 0 ? 0.3 : 0.0), 3.0 * (k / 12) - 13.5};
-      a.goal = {-a.position.x, -a.position.y};
-      a.heading = std::atan2(a.goal.y - a.position.y, a.goal.x - a.position.x);
-      world.addAgent(a);
-    }
-    for (int step = 0; step < 4; ++step) {
-      for (int s = 0; s < 3; ++s) world.step();  // one control step: the index is current
-      const Snapshot snap = world.snapshot();
-      std::unique_ptr<Method> m = makeOrca();
-      m->prepare(snap);
-      Snapshot other = snap;
-      other.time += 1.0;  // not the prepared snapshot: decide() falls back to findNeighbours
-      for (std::size_t i = 0; i < world.agents().size(); ++i) {
-        const Decision a = m->decide(snap, i, nullptr);
-        const Decision b = m->decide(other, i, nullptr);
-        CHECK(a.command.velocity.x == b.command.velocity.x);
-        CHECK(a.command.velocity.y == b.command.velocity.y);
+    SUBCASE("an exact 3 m lattice (many equal gaps: ties broken by id) plus a few cars") {
+      World world(WorldConfig{}, {carType(), disk}, params);
+      world.setMethod(makeOrca());
+      for (int k = 0; k < 120; ++k) {
+        AgentDef a;
+        a.type = k % 10 == 0 ? "car" : "disk";
+        a.position = {3.0 * (k % 12) - 16.5 + (k % 10 == 0 ? 0.3 : 0.0), 3.0 * (k / 12) - 13.5};
+        a.goal = {-a.position.x, -a.position.y};
+        a.heading = std::atan2(a.goal.y - a.position.y, a.goal.x - a.position.x);
+        world.addAgent(a);
       }
+      checkGridMatchesUnprepared(world, 4);
+    }
+    SUBCASE("clusters far apart, mixed radii (cells sized to the mean spacing, rings cut early)") {
+      World world(WorldConfig{}, {carType(), disk, big}, params);
+      world.setMethod(makeOrca());
+      std::mt19937_64 rng{42};
+      const auto uniform = [&rng](double lo, double hi) {
+        return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      };
+      const Vec2 centres[] = {{-400, -300}, {0, 0}, {350, 420}, {-5, 600}};
+      for (int k = 0; k < 160; ++k) {
+        const Vec2 c = centres[k % 4];
+        AgentDef a;
+        a.type = k % 7 == 0 ? "big" : (k % 11 == 0 ? "car" : "disk");
+        a.position = {c.x + uniform(-12.0, 12.0), c.y + uniform(-12.0, 12.0)};
+        bool clear = true;
+        for (const Agent& b : world.agents())
+          clear = clear && norm(b.state.p - a.position) > 4.0;
+        if (!clear) continue;
+        a.goal = {c.x - (a.position.x - c.x), c.y - (a.position.y - c.y)};
+        a.heading = std::atan2(a.goal.y - a.position.y, a.goal.x - a.position.x);
+        world.addAgent(a);
+      }
+      REQUIRE(world.agents().size() > 60);
+      checkGridMatchesUnprepared(world, 3);
     }
   }
 }

@@ -32,13 +32,6 @@ void costTerms(const Decider& d, const Preferred& pref, Candidate& c) {
   c.f[4] = f5_off ? 0.0 : norm(c.pos_tau - pref.target) + pref.path_remaining;  // path to goal
 }
 
-namespace {
-
-// Step 8's normalisation: per term the minimum and the spread over the feasible candidates.
-struct Normalisation {
-  double lo[5], spread[5];
-};
-
 Normalisation normalisationOf(const std::vector<Candidate>& cands, const AutoRvoParams& p) {
   Normalisation n;
   double* lo = n.lo;
@@ -66,8 +59,6 @@ double weighedCost(Candidate& c, const Normalisation& n, const AutoRvoParams& p)
   c.cost = F;
   return F;
 }
-
-}  // namespace
 
 int cheapestCandidate(std::vector<Candidate>& cands, const AutoRvoParams& p) {
   const Normalisation n = normalisationOf(cands, p);

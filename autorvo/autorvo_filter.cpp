@@ -101,34 +101,6 @@ inline bool nearSlotsClear(const Decider& d, std::size_t k, const double* requir
   return true;
 }
 
-// Levels 1-3 over the current S.cands (Level 1: margin plus prediction buffer. Level 2, relaxed:
-// the margin only, so the buffer stays a soft requirement. Level 2b, hold: an agent already
-// inside some margin keeps every separation at least where it is, and the cost still chooses;
-// this lets it slide or back away instead of freezing.)
-int filterLevels(Decider& d, const Preferred& pref, const SamplingBox& box, bool& relaxed_out) {
-  auto pass = [&](bool use_buffer, bool hold) {
-    beginFilterPass(d, use_buffer, hold);
-    int count = 0;
-    for (Candidate& c : d.S.cands) {
-      if (!filterCandidate(d, box, c)) continue;
-      ++count;
-      costTerms(d, pref, c);
-    }
-    return count;
-  };
-  relaxed_out = false;
-  int count = pass(true, false);
-  if (count == 0 && d.p.prediction_buffer > 0.0) {
-    relaxed_out = true;
-    count = pass(false, false);
-  }
-  if (count == 0 && d.p.hold_level) {
-    relaxed_out = true;
-    count = pass(false, true);
-  }
-  return count;
-}
-
 }  // namespace
 
 // Neighbours roll along their current arcs; their shapes at the check times are shared by every
@@ -173,11 +145,23 @@ void beginFilterPass(Decider& d, bool use_buffer, bool hold) {
   findNearSlots(d);
 }
 
-// Rolls candidate c out: tau under its controls (the world's integrator), then maximum braking
-// along the arc reached (or holding it, brake_after_tau off). Returns true when every check
-// keeps separation > required; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
-// the first violation (min_clearance is then partial).
-bool rollout(Decider& d, Candidate& c, bool early_exit, double& f4_sum, const AgentState* from) {
+namespace {
+
+RolloutCarry startRollout(const Decider& d, const Candidate& c, const AgentState* from) {
+  RolloutCarry r;
+  r.required_at = d.S.required.data() + (c.v < 0.0 ? d.nb.nt * d.nb.n_slots : 0);
+  r.s = from != nullptr ? *from : d.s0;
+  r.s_tau = r.s;
+  return r;
+}
+
+// Checks [first, last) of a rollout's order: the n_sub sub-steps up to tau in time order, then
+// the checks after tau (an early-exit pass takes them from the horizon backwards, where a
+// candidate that will collide usually does; any order gives the same verdict). Returns false
+// at the first violation when early_exit (the clearances in r are then partial). f4_sum gains
+// the capped separations at tau.
+bool rolloutChecks(Decider& d, const Candidate& c, RolloutCarry& r, std::size_t first,
+                   std::size_t last, bool early_exit, double& f4_sum) {
   const AutoRvoParams& p = d.p;
   Scratch& S = d.S;
   const AgentType& T = d.T;
@@ -189,38 +173,28 @@ bool rollout(Decider& d, Candidate& c, bool early_exit, double& f4_sum, const Ag
   const int n_sub = d.n_sub;
   const double tau = d.tau, d_cap = ff.d_cap, bound_offset = ff.bound_offset;
   const bool exact_clearance = d.exact_clearance;
-  const Controls u = controlsFor(d, c);
-  const double* required_at = S.required.data() + (c.v < 0.0 ? nt * n_slots : 0);
+  const double* required_at = r.required_at;
   // Only an early-exit pass can skip work: it needs feasibility and f4, not the clearances.
   const bool cull = early_exit && !exact_clearance;
-  AgentState s = from != nullptr ? *from : s0;
-  AgentState s_tau = s;
-  Vec2 centre_tau_bound, heading_tau;
-  double half_turn_per_metre = 0.0;  // |h| per metre of arc after tau
-  double tan_tau = 0.0;              // tan of the steering angle held after tau
-  bool tan_tau_known = false;
-  double min_clear = kInf;
-  double min_clear_obst = kInf;
-  bool ok = true;
-  f4_sum = 0.0;
   const std::size_t n_before = static_cast<std::size_t>(n_sub);
-  for (std::size_t step = 0; step < nt; ++step) {
-    // The checks after tau all start from the pose at tau; an early-exit pass takes the latest
-    // first, where a candidate that will collide usually does (any order gives the same verdict).
+  Controls u;
+  if (first < n_before) u = controlsFor(d, c);
+  for (std::size_t step = first; step < last; ++step) {
     const std::size_t k = step < n_before || !cull ? step : nt - 1 - (step - n_before);
     AgentState st;
     if (k < static_cast<std::size_t>(n_sub)) {
-      s = stepAgent(T, s, u, d.dt_sub);
-      st = s;
-      if (k == k_tau) s_tau = s;
+      r.s = stepAgent(T, r.s, u, d.dt_sub);
+      st = r.s;
+      if (k == k_tau) r.s_tau = r.s;
       // Before tau the pose is known; the body's bounding-circle centre is then within
       // |o| |turn| of p + (its offset at the start).
       if (cull && k != k_tau) {
         const double drift =
-            bound_offset * std::min(2.0, std::abs(wrapAngle(s.theta - s0.theta))) + kCullSlack;
-        if (nearSlotsClear(d, k, required_at, s.p + ff.start_offset, drift)) continue;
+            bound_offset * std::min(2.0, std::abs(wrapAngle(r.s.theta - s0.theta))) + kCullSlack;
+        if (nearSlotsClear(d, k, required_at, r.s.p + ff.start_offset, drift)) continue;
       }
     } else {
+      const AgentState& s_tau = r.s_tau;
       const double dt = S.times[k] - tau;
       double dist;  // signed arc length from the pose at tau (m)
       if (p.brake_after_tau) {
@@ -233,26 +207,26 @@ bool rollout(Decider& d, Candidate& c, bool early_exit, double& f4_sum, const Ag
         dist = s_tau.v * dt;
       }
       if (cull) {
-        const double h = std::abs(dist) * half_turn_per_metre;
+        const double h = std::abs(dist) * r.half_turn_per_metre;
         const double drift =
             std::abs(dist) * (h + h * h / 6.0) + 2.0 * bound_offset * h + kCullSlack;
-        if (nearSlotsClear(d, k, required_at, centre_tau_bound + dist * heading_tau, drift))
+        if (nearSlotsClear(d, k, required_at, r.centre_tau_bound + dist * r.heading_tau, drift))
           continue;
       }
-      if (!tan_tau_known) {
-        tan_tau = std::tan(s_tau.phi);
-        tan_tau_known = true;
+      if (!r.tan_tau_known) {
+        r.tan_tau = std::tan(s_tau.phi);
+        r.tan_tau_known = true;
       }
-      st = p.brake_after_tau ? integrateArcTan(s_tau, T.wheelbase, 1.0, s_tau.phi, tan_tau, dist)
-                             : integrateArcTan(s_tau, T.wheelbase, s_tau.v, s_tau.phi, tan_tau, dt);
+      st = p.brake_after_tau ? integrateArcTan(s_tau, T.wheelbase, 1.0, s_tau.phi, r.tan_tau, dist)
+                             : integrateArcTan(s_tau, T.wheelbase, s_tau.v, s_tau.phi, r.tan_tau, dt);
     }
     placeFast(my_template, poseOf(st), S.me);
     if (k == k_tau && cull) {
-      centre_tau_bound = S.me.bound.c;
-      heading_tau = unitFromAngle(s_tau.theta);
-      tan_tau = std::tan(s_tau.phi);
-      tan_tau_known = true;
-      half_turn_per_metre = 0.5 * std::abs(tan_tau) / T.wheelbase;
+      r.centre_tau_bound = S.me.bound.c;
+      r.heading_tau = unitFromAngle(r.s_tau.theta);
+      r.tan_tau = std::tan(r.s_tau.phi);
+      r.tan_tau_known = true;
+      r.half_turn_per_metre = 0.5 * std::abs(r.tan_tau) / T.wheelbase;
     }
     // An early-exit pass visits only the slots some candidate can come near, except at tau,
     // where f4 adds d_cap for the others in slot order, as the full loop would.
@@ -294,25 +268,42 @@ bool rollout(Decider& d, Candidate& c, bool early_exit, double& f4_sum, const Ag
                           : fastSeparation(S.me, other, need);
       }
       if (f4_term) f4_sum += std::min(sep, d_cap);
-      min_clear = std::min(min_clear, sep - required);
-      if (sl.obstacle) min_clear_obst = std::min(min_clear_obst, sep - required);
+      r.min_clear = std::min(r.min_clear, sep - required);
+      if (sl.obstacle) r.min_clear_obst = std::min(r.min_clear_obst, sep - required);
       if (sep <= required) {
-        ok = false;
-        if (early_exit) {
-          c.min_clearance = min_clear;
-          c.min_clearance_obstacles = min_clear_obst;
-          return false;
-        }
+        r.ok = false;
+        if (early_exit) return false;
       }
     }
   }
-  c.min_clearance = min_clear;
-  c.min_clearance_obstacles = min_clear_obst;
-  c.pos_tau = footprintCentreOf(T, s_tau);
-  return ok;
+  return true;
 }
 
-bool filterCandidate(Decider& d, const SamplingBox& box, Candidate& c) {
+void storeClearances(const RolloutCarry& r, Candidate& c) {
+  c.min_clearance = r.min_clear;
+  c.min_clearance_obstacles = r.min_clear_obst;
+}
+
+}  // namespace
+
+// Rolls candidate c out: tau under its controls (the world's integrator), then maximum braking
+// along the arc reached (or holding it, brake_after_tau off). Returns true when every check
+// keeps separation > required; fills min_clearance, pos_tau and the f4 sum. early_exit stops at
+// the first violation (min_clearance is then partial).
+bool rollout(Decider& d, Candidate& c, bool early_exit, double& f4_sum, const AgentState* from) {
+  RolloutCarry r = startRollout(d, c, from);
+  f4_sum = 0.0;
+  const bool passed = rolloutChecks(d, c, r, 0, d.nb.nt, early_exit, f4_sum);
+  storeClearances(r, c);
+  if (!passed) return false;
+  c.pos_tau = footprintCentreOf(d.T, r.s_tau);
+  return r.ok;
+}
+
+namespace {
+
+// The speed filter: false (reason SpeedLimit) when c is faster than its column allows.
+bool passesSpeedLimits(const Decider& d, const SamplingBox& box, Candidate& c) {
   const Scratch& S = d.S;
   c.feasible = false;
   c.reason = RejectReason::None;
@@ -329,6 +320,13 @@ bool filterCandidate(Decider& d, const SamplingBox& box, Candidate& c) {
     c.reason = RejectReason::SpeedLimit;
     return false;
   }
+  return true;
+}
+
+}  // namespace
+
+bool filterCandidate(Decider& d, const SamplingBox& box, Candidate& c) {
+  if (!passesSpeedLimits(d, box, c)) return false;
   double f4_sum = 0.0;
   if (!rollout(d, c, true, f4_sum)) {
     c.reason = RejectReason::Collision;
@@ -338,6 +336,141 @@ bool filterCandidate(Decider& d, const SamplingBox& box, Candidate& c) {
   c.capped_sep_tau = f4_sum;
   return true;
 }
+
+namespace {
+
+// Finishes the rollout the lazy pass stopped at tau; true when candidate k is feasible.
+bool finishCandidate(Decider& d, std::size_t k) {
+  Scratch& S = d.S;
+  Candidate& c = S.cands[k];
+  if (!S.pending[k]) return c.feasible;
+  S.pending[k] = 0;
+  RolloutCarry& r = S.carry[k];
+  double f4_after_tau = 0.0;  // f4 is complete at tau
+  const bool passed = rolloutChecks(d, c, r, static_cast<std::size_t>(d.n_sub), d.nb.nt, true,
+                                    f4_after_tau);
+  storeClearances(r, c);
+  if (!passed) {
+    c.reason = RejectReason::Collision;
+    return false;
+  }
+  c.feasible = true;
+  return true;
+}
+
+void finishAllPending(Decider& d) {
+  for (std::size_t k = 0; k < d.S.pending.size(); ++k) finishCandidate(d, k);
+}
+
+// Among the candidates that passed up to tau and are not known to fail (S.order), the one
+// with the smallest key (the largest when `largest`; the lowest index on ties) that is
+// feasible, finishing rollouts until one is; -1 when none is. A linear scan per rollout
+// finished: cheaper than sorting when few are needed, and the rollouts dominate when many are.
+template <class Key>
+int extremeFeasible(Decider& d, bool largest, Key key) {
+  const Scratch& S = d.S;
+  for (;;) {
+    int best = -1;
+    double best_key = 0.0;
+    for (const int k : S.order) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      if (!S.pending[i] && !S.cands[i].feasible) continue;  // known to fail
+      const double v = key(S.cands[i]);
+      if (best < 0 || (largest ? v > best_key : v < best_key)) {
+        best = k;
+        best_key = v;
+      }
+    }
+    if (best < 0 || finishCandidate(d, static_cast<std::size_t>(best))) return best;
+  }
+}
+
+// One filter level over S.cands with every rollout stopped at tau, then finished only where
+// step 8 can tell (autorvo_steps.hpp, filterCandidates). Returns the feasible candidates known.
+int lazyPass(Decider& d, const Preferred& pref, const SamplingBox& box) {
+  Scratch& S = d.S;
+  const AutoRvoParams& p = d.p;
+  const std::size_t n = S.cands.size();
+  const std::size_t n_before = static_cast<std::size_t>(d.n_sub);
+  S.carry.resize(n);
+  S.order.clear();
+  bool finite = true;
+  for (std::size_t k = 0; k < n; ++k) {
+    Candidate& c = S.cands[k];
+    if (!passesSpeedLimits(d, box, c)) continue;
+    RolloutCarry& r = S.carry[k] = startRollout(d, c, nullptr);
+    double f4_sum = 0.0;
+    if (!rolloutChecks(d, c, r, 0, n_before, true, f4_sum)) {
+      storeClearances(r, c);
+      c.reason = RejectReason::Collision;
+      continue;
+    }
+    c.capped_sep_tau = f4_sum;
+    c.pos_tau = footprintCentreOf(d.T, r.s_tau);
+    costTerms(d, pref, c);
+    for (double f : c.f) finite = finite && std::isfinite(f);
+    S.pending[k] = 1;
+    S.order.push_back(static_cast<int>(k));
+  }
+  const auto countFeasible = [&S] {
+    int count = 0;
+    for (const Candidate& c : S.cands) count += c.feasible ? 1 : 0;
+    return count;
+  };
+  // Orders over non-finite terms are not orders: decide as the full pass.
+  if (!finite) {
+    finishAllPending(d);
+    return countFeasible();
+  }
+  // The normalisation's minimum and maximum of each weighted term over the feasible set.
+  const double w[5] = {p.a, p.b, p.c, p.d, p.e};
+  for (int t = 0; t < 5 && p.normalize; ++t) {
+    if (w[t] == 0.0) continue;  // its normalised value is multiplied by 0 whatever it is
+    const auto term = [t](const Candidate& c) { return c.f[t]; };
+    if (extremeFeasible(d, false, term) < 0) return 0;  // every rollout finished: none passes
+    extremeFeasible(d, true, term);
+  }
+  // The argmin of F, lowest index on ties (as cheapestCandidate).
+  const Normalisation norm = normalisationOf(S.cands, p);
+  for (const int k : S.order) weighedCost(S.cands[static_cast<std::size_t>(k)], norm, p);
+  extremeFeasible(d, false, [](const Candidate& c) { return c.cost; });
+  return countFeasible();
+}
+
+// Levels 1-3 over the current S.cands (Level 1: margin plus prediction buffer. Level 2, relaxed:
+// the margin only, so the buffer stays a soft requirement. Level 2b, hold: an agent already
+// inside some margin keeps every separation at least where it is, and the cost still chooses;
+// this lets it slide or back away instead of freezing.)
+int filterLevels(Decider& d, const Preferred& pref, const SamplingBox& box, bool& relaxed_out) {
+  Scratch& S = d.S;
+  // An inspection shows every candidate's verdict: it rolls all of them out in full.
+  const bool lazy = !d.exact_clearance;
+  auto pass = [&](bool use_buffer, bool hold) {
+    beginFilterPass(d, use_buffer, hold);
+    S.pending.assign(S.cands.size(), 0);
+    if (lazy) return lazyPass(d, pref, box);
+    int count = 0;
+    for (Candidate& c : S.cands) {
+      if (!filterCandidate(d, box, c)) continue;
+      ++count;
+      costTerms(d, pref, c);
+    }
+    return count;
+  };
+  relaxed_out = false;
+  int count = pass(true, false);
+  if (count == 0 && d.p.prediction_buffer > 0.0) {
+    relaxed_out = true;
+    count = pass(false, false);
+  }
+  if (count == 0 && d.p.hold_level) {
+    relaxed_out = true;
+    count = pass(false, true);
+  }
+  return count;
+}
+
+}  // namespace
 
 FilterOutcome filterCandidates(Decider& d, const Preferred& pref, const SamplingBox& box) {
   FilterOutcome out;
@@ -357,6 +490,7 @@ bool stepBack(Decider& d, const Preferred& pref, const SamplingBox& box, FilterO
   if (!d.ped || !p.ped_step_back || pref.waited || d.at_goal || !(pref.v > 0.0) ||
       !(box.speed.hi > 0.0))
     return false;
+  finishAllPending(d);  // which moving samples pass, all of them
   for (const Candidate& c : S.cands)
     if (c.feasible && c.v > 1e-9) return false;  // a moving sample passed
   const int nv = box.nv, nc = box.nc;

@@ -117,6 +117,20 @@ struct Candidate {
   double cost = kNaN;
 };
 
+/// A rollout stopped after the checks up to tau (the first n_sub of its check order), to be
+/// finished later: what the checks after tau read from the part before.
+struct RolloutCarry {
+  const double* required_at = nullptr;  ///< the pass's requirements for the candidate's direction
+  AgentState s;                         ///< state at the last integrated sub-step
+  AgentState s_tau;                     ///< state at t = tau
+  Vec2 centre_tau_bound, heading_tau;   ///< bounding-circle centre and heading at tau (culling)
+  double half_turn_per_metre = 0.0;     ///< |h| per metre of arc after tau
+  double tan_tau = 0.0;                 ///< tan of the steering angle held after tau
+  bool tan_tau_known = false;
+  double min_clear = kInf, min_clear_obst = kInf;
+  bool ok = true;
+};
+
 struct Scratch {
   std::vector<Neighbour> found;
   std::vector<Slot> slots;
@@ -133,6 +147,9 @@ struct Scratch {
   std::vector<double> column_limit; // v_max per steering column
   std::vector<double> column_back_limit; // largest backward speed |v| per steering column
   std::vector<Candidate> cands;
+  std::vector<RolloutCarry> carry;     // per candidate: its rollout up to tau (lazy pass)
+  std::vector<char> pending;           // per candidate: passed up to tau, the rest not yet checked
+  std::vector<int> order;              // candidate indices, sorted by a term or the cost
   std::vector<Candidate> kept_cands;   // the walker's step back keeps the first set here
   std::vector<double> kept_limit;      // and its column limits
   std::vector<PlacedShape> obstacle_edges;    // used only without prepare()
@@ -456,7 +473,13 @@ void beginFilterPass(Decider& d, bool use_buffer, bool hold);
 /// Speed filter and rollout of one candidate against the current pass's requirements; sets
 /// feasible, reason, v_limit, min_clearance, pos_tau, capped_sep_tau.
 bool filterCandidate(Decider& d, const SamplingBox& box, Candidate& c);
-/// Levels 1-3 over S.cands, the feasible ones scored with step 8's terms.
+/// Levels 1-3 over S.cands, the feasible ones scored with step 8's terms. Outside an
+/// inspection a level rolls every candidate out only up to tau (where f4 and pos_tau are known)
+/// and finishes the rollouts that can decide step 8: from each end of every term's order up to
+/// the first feasible candidate (the normalisation's minimum and maximum), then in the order of
+/// the cost up to the first feasible one (the argmin). Candidates left unfinished are marked
+/// infeasible; the choice, the normalisation and whether any candidate passes are those of the
+/// full pass (test: "the filter's shortcuts decide exactly as the full rollout").
 FilterOutcome filterCandidates(Decider& d, const Preferred& pref, const SamplingBox& box);
 /// Rule ped_step_back: no moving sample passed, a walker samples the whole circle.
 bool stepBack(Decider& d, const Preferred& pref, const SamplingBox& box, FilterOutcome& out);
@@ -479,6 +502,13 @@ Choice safestCandidate(Decider& d, const SamplingBox& box);
 // ---------------------------------------------------------------------------------------------
 // Step 8: cost (autorvo_choice.cpp).
 
+/// Step 8's normalisation: per term the minimum and the spread over the feasible candidates.
+struct Normalisation {
+  double lo[5], spread[5];
+};
+Normalisation normalisationOf(const std::vector<Candidate>& cands, const AutoRvoParams& p);
+/// F of c under n; writes c.f_norm and c.cost.
+double weighedCost(Candidate& c, const Normalisation& n, const AutoRvoParams& p);
 /// f1..f5 of a candidate that passed the filter (f4 from its rollout's capped separations).
 void costTerms(const Decider& d, const Preferred& pref, Candidate& c);
 /// Normalises the feasible candidates' terms, weighs them and returns the argmin (lowest

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "autorvo/registry.hpp"
 #include "autorvo/speed_bounds.hpp"
 #include "engine/core/scene.hpp"
+#include "engine/data/scene_generator.hpp"
 
 using namespace arvo;
 
@@ -684,6 +687,91 @@ TEST_CASE("the filter's shortcuts decide exactly as the full rollout on dense co
     }
   }
   CHECK(decisions > 500);
+  CHECK(differing == 0);
+}
+
+namespace {
+
+// Random autorvo.* settings as the parameter fuzz draws them (a range end, the default or a
+// value inside), for `keys` random keys, on top of `params`.
+ParamSet randomAutoRvoSettings(ParamSet params, std::mt19937_64& rng, int keys) {
+  std::vector<const ParamSpec*> specs;
+  for (const ParamSpec& s : ParamTable::instance().all())
+    if (s.name.rfind("autorvo.", 0) == 0) specs.push_back(&s);
+  const auto unit = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  for (int k = 0; k < keys; ++k) {
+    const ParamSpec& s = *specs[rng() % specs.size()];
+    const double pick = unit();
+    double v = s.default_value;
+    switch (s.kind) {
+      case ParamKind::Bool: v = pick < 0.5 ? 0.0 : 1.0; break;
+      case ParamKind::Choice: v = static_cast<double>(rng() % s.choices.size()); break;
+      case ParamKind::Int:
+        v = pick < 0.3 ? s.min : pick < 0.6 ? s.max : std::round(s.min + unit() * (s.max - s.min));
+        break;
+      default:
+        v = pick < 0.3 ? s.min : pick < 0.6 ? s.max : pick < 0.7 ? s.default_value
+                                                    : s.min + unit() * (s.max - s.min);
+    }
+    const std::optional<std::string> err = params.set(s.name, v);
+    REQUIRE_MESSAGE(!err.has_value(), s.name << " = " << v << ": " << err.value_or(""));
+  }
+  return params;
+}
+
+}  // namespace
+
+TEST_CASE("the lazy filter pass decides exactly as the full pass on the suite's families at random settings") {
+  // Outside an inspection a filter level rolls every candidate out only up to tau and finishes
+  // the rollouts step 8 can need (autorvo_steps.hpp, filterCandidates); an inspection rolls
+  // every candidate out in full. Every decision must be bit-identical: generated scenes of
+  // every family at development seeds, the defaults and random settings (range ends included:
+  // zero weights, normalisation off, the step back, the hold level). AUTORVO_PROPERTY_DECISIONS
+  // raises the count (docs/performance.md reports a run of 100,000).
+  registerAll();
+  const char* env = std::getenv("AUTORVO_PROPERTY_DECISIONS");
+  const long wanted = env != nullptr ? std::atol(env) : 3000;
+  std::mt19937_64 rng{20261225};
+  long decisions = 0, differing = 0, lazy_used = 0;
+  for (int round = 0; decisions < wanted; ++round) {
+    for (const GeneratorFamily& family : generatorFamilies()) {
+      GeneratorRequest req;
+      req.family = family.name;
+      req.seed = static_cast<std::uint64_t>(1 + round % 50);
+      req.density = round % 2 == 0 ? 3.0 : 6.0;
+      const GeneratedScene g = generateScene(req);
+      World w = makeWorld(g.scene, 1);
+      if (round > 0) w.setParams(randomAutoRvoSettings(w.params(), rng, 6));
+      w.setMethod(makeMethod("autorvo"));
+      const int warm = 15 + static_cast<int>(rng() % 60);
+      for (int instant = 0; instant < 3; ++instant) {
+        for (int s = 0; s < (instant == 0 ? warm : 15); ++s) w.step();
+        std::unique_ptr<Method> m = makeMethod("autorvo");
+        const Snapshot snap = w.snapshot();
+        m->prepare(snap);
+        for (std::size_t i = 0; i < w.agents().size(); ++i) {
+          Inspection ins;
+          const Decision full = m->decide(snap, i, &ins);
+          const Decision fast = m->decide(snap, i, nullptr);
+          ++decisions;
+          lazy_used += ins.feasible_count > 1 ? 1 : 0;
+          const bool same = full.controls.u_t == fast.controls.u_t &&
+                            full.controls.u_phi == fast.controls.u_phi &&
+                            full.controls.heading == fast.controls.heading &&
+                            full.controls.reverse == fast.controls.reverse &&
+                            full.behaviour == fast.behaviour;
+          if (!same)
+            MESSAGE(family.name << " seed " << req.seed << " round " << round << " agent " << i
+                                << ": fallback " << ins.fallback << ", relaxed " << ins.relaxed
+                                << ", feasible " << ins.feasible_count);
+          differing += same ? 0 : 1;
+        }
+      }
+    }
+  }
+  MESSAGE(decisions << " decisions compared, " << lazy_used << " with more than one feasible candidate");
+  CHECK(decisions >= wanted);
+  CHECK(lazy_used > decisions / 4);
   CHECK(differing == 0);
 }
 

@@ -468,10 +468,9 @@ class NearestAgents {
     found_[k] = entry;
     if (count_ == limit_) cut_ = found_[count_ - 1].gap;
   }
-  void appendTo(std::vector<Neighbour>& out) const {
-    for (std::size_t k = 0; k < count_; ++k)
-      out.push_back({Neighbour::Kind::Agent, found_[k].index, found_[k].gap});
-  }
+  std::size_t size() const { return count_; }
+  /// snap.agents index of the k-th nearest.
+  int index(std::size_t k) const { return found_[k].index; }
 
  private:
   struct Entry {
@@ -515,30 +514,24 @@ void appendObstacles(const Snapshot& snap, const Circle& self, double obstacle_r
   }
 }
 
-// The same neighbours without a prepared grid (a snapshot prepare() did not see, e.g. the
+// The same agents without a prepared grid (a snapshot prepare() did not see, e.g. the
 // inspector's): the candidates from the world's spatial index, or every agent.
-void orcaNeighboursUnprepared(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
-                              double obstacle_range, NearestAgents& nearest,
-                              std::vector<Neighbour>& out) {
-  out.clear();
-  if (snap.agents == nullptr || i >= snap.agents->size()) return;
+void orcaAgentsUnprepared(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
+                          NearestAgents& nearest) {
+  nearest.reset(k_max, agent_range);
+  if (snap.agents == nullptr || i >= snap.agents->size() || k_max == 0 || agent_range < 0.0) return;
   const std::vector<Agent>& agents = *snap.agents;
   const Circle self = boundOf(snap, i);
-  if (k_max != 0 && agent_range >= 0.0) {
-    nearest.reset(k_max, agent_range);
-    thread_local std::vector<int> candidates;
-    candidates.clear();
-    if (snap.index != nullptr && snap.index->items().size() == agents.size())
-      snap.index->query(self.c, agent_range + self.r + 1e-6 * (1.0 + agent_range + self.r), candidates);
-    else
-      for (std::size_t j = 0; j < agents.size(); ++j) candidates.push_back(static_cast<int>(j));
-    for (int j : candidates)
-      if (j >= 0 && static_cast<std::size_t>(j) != i && static_cast<std::size_t>(j) < agents.size())
-        offerAgent(self, boundOf(snap, static_cast<std::size_t>(j)), j,
-                   agents[static_cast<std::size_t>(j)].id, nearest);
-    nearest.appendTo(out);
-  }
-  appendObstacles(snap, self, obstacle_range, out);
+  thread_local std::vector<int> candidates;
+  candidates.clear();
+  if (snap.index != nullptr && snap.index->items().size() == agents.size())
+    snap.index->query(self.c, agent_range + self.r + 1e-6 * (1.0 + agent_range + self.r), candidates);
+  else
+    for (std::size_t j = 0; j < agents.size(); ++j) candidates.push_back(static_cast<int>(j));
+  for (int j : candidates)
+    if (j >= 0 && static_cast<std::size_t>(j) != i && static_cast<std::size_t>(j) < agents.size())
+      offerAgent(self, boundOf(snap, static_cast<std::size_t>(j)), j,
+                 agents[static_cast<std::size_t>(j)].id, nearest);
 }
 
 // The prepared search: a uniform grid over the snapshot's bounding circles, cells sized to the
@@ -603,13 +596,11 @@ class NeighbourGrid {
            snap.agents->size() == bounds_.size();
   }
 
-  // orcaNeighboursUnprepared(snap, i, ...) for a snapshot validFor().
-  void find(const Snapshot& snap, std::size_t i, double agent_range, int k_max,
-            double obstacle_range, NearestAgents& nearest, std::vector<Neighbour>& out) const {
-    out.clear();
+  // orcaAgentsUnprepared(snap, i, ...) for a snapshot validFor().
+  void findAgents(std::size_t i, double agent_range, int k_max, NearestAgents& nearest) const {
+    nearest.reset(k_max, agent_range);
     const Circle self = bounds_[i];
     if (k_max != 0 && agent_range >= 0.0) {
-      nearest.reset(k_max, agent_range);
       const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
       const int rings = std::max({xc, nx_ - 1 - xc, yc, ny_ - 1 - yc});
       const double slack = 1e-6 * (1.0 + agent_range + self.r + max_r_);
@@ -638,9 +629,7 @@ class NeighbourGrid {
           }
         }
       }
-      nearest.appendTo(out);
     }
-    appendObstacles(snap, self, obstacle_range, out);
   }
 
  private:
@@ -729,21 +718,19 @@ class OrcaMethod final : public Method {
     thread_local OrcaScratch scratch;
     thread_local NearestAgents nearest;
     if (grid_.validFor(snap))
-      grid_.find(snap, i, params_.neighbour_dist, params_.max_neighbours, std::max(0.0, search_range),
-                 nearest, found);
+      grid_.findAgents(i, params_.neighbour_dist, params_.max_neighbours, nearest);
     else
-      orcaNeighboursUnprepared(snap, i, params_.neighbour_dist, params_.max_neighbours,
-                               std::max(0.0, search_range), nearest, found);
+      orcaAgentsUnprepared(snap, i, params_.neighbour_dist, params_.max_neighbours, nearest);
     disks.clear();
+    for (std::size_t k = 0; k < nearest.size(); ++k)
+      disks.push_back(diskFor(snap, static_cast<std::size_t>(nearest.index(k))));
+    found.clear();
+    appendObstacles(snap, boundOf(snap, i), std::max(0.0, search_range), found);
     edges.clear();
-    for (const Neighbour& n : found) {
-      if (n.kind == Neighbour::Kind::Agent) {
-        disks.push_back(diskFor(snap, static_cast<std::size_t>(n.index)));
-      } else if (first_vertex_[n.index] >= 0) {
+    for (const Neighbour& n : found)
+      if (first_vertex_[n.index] >= 0)
         collectObstacleEdges(self.position, obstacle_range, vertices_, first_vertex_[n.index],
                              vertex_count_[n.index], edges);
-      }
-    }
     // Edges of all polygons in one nearest-first order (RVO2 sorts obstacle neighbours).
     const Vec2 pos = self.position;
     std::sort(edges.begin(), edges.end(), [&](int ka, int kb) {

@@ -24,6 +24,14 @@ namespace arvo::cli {
 
 namespace {
 
+// Issue 22's targets for one AutoRVO update (Fig. 7, N = 5, M = 100, 1 s horizon).
+constexpr double kFig7TargetUs = 15.0;            // CPU us on an idle machine
+constexpr double kUpdateInOrcaStepsTarget = 5.0;  // ORCA agent-steps at 1,000 agents
+
+}  // namespace
+
+namespace {
+
 using Json = nlohmann::ordered_json;
 using bench::Timing;
 
@@ -124,8 +132,8 @@ Json runFig7(const BenchCommands::Options& o, std::vector<Fig7Row>& rows) {
                 fn.intercept, fn.r2);
     std::printf("  fit vs M (N=5):   %.4f us per sample + %.2f us (R^2 %.3f)\n", fm.slope,
                 fm.intercept, fm.r2);
-    std::printf("  target N=5, M=100, 1 s: <= 10 us (CPU) -> %.2f us (%s)\n", at_target,
-                at_target <= 10.0 ? "met" : "not met");
+    std::printf("  target N=5, M=100, 1 s: <= %.0f us (CPU, idle machine; issue 22) -> %.2f us (%s)\n",
+                kFig7TargetUs, at_target, at_target <= kFig7TargetUs ? "met" : "not met");
   }
   return Json{{"horizon_s", o.horizon},
               {"repeats", repeats},
@@ -134,8 +142,8 @@ Json runFig7(const BenchCommands::Options& o, std::vector<Fig7Row>& rows) {
               {"fit_vs_neighbours", fitJson(fn, "us_per_neighbour")},
               {"fit_vs_samples", fitJson(fm, "us_per_sample")},
               {"update_us_at_N5_M100", at_target},
-              {"target_us", 10.0},
-              {"target_met", at_target <= 10.0}};
+              {"target_us", kFig7TargetUs},
+              {"target_met", at_target <= kFig7TargetUs}};
 }
 
 std::string fig7Csv(const std::vector<Fig7Row>& rows, double horizon) {
@@ -345,6 +353,24 @@ int benchRun(const BenchCommands::Options& o) {
   if (suites.count("fig7")) root["fig7"] = runFig7(o, rows);
   if (suites.count("orca")) root["orca_cross"] = runOrca(o);
   if (suites.count("steps")) root["steps"] = runSteps(o);
+  // Issue 22's yardstick: one Fig. 7 update in ORCA agent-steps of the cross scenario at 1,000
+  // agents, both from this run (the machine's load cancels out of the ratio).
+  if (root.contains("fig7") && root.contains("orca_cross")) {
+    for (const Json& row : root["orca_cross"]) {
+      if (row["agents"].get<int>() != 1000) continue;
+      const double orca_us = row["cpu_us_per_agent_step_mean"].get<double>();
+      const double update_us = root["fig7"]["update_us_at_N5_M100"].get<double>();
+      const double ratio = orca_us > 0.0 ? update_us / orca_us : 0.0;
+      root["fig7_update_in_orca_agent_steps"] =
+          Json{{"ratio", ratio}, {"orca_agents", 1000}, {"target", kUpdateInOrcaStepsTarget},
+               {"target_met", ratio <= kUpdateInOrcaStepsTarget}};
+      if (!o.quiet)
+        std::printf("Fig. 7 update (N=5, M=100) / ORCA agent-step (1,000 agents), this run: %.1f "
+                    "(target <= %.0f: %s)\n",
+                    ratio, kUpdateInOrcaStepsTarget,
+                    ratio <= kUpdateInOrcaStepsTarget ? "met" : "not met");
+    }
+  }
   root["peak_rss_kb"] = bench::peakResidentKb();
 
   const std::string json_path = o.json.empty() ? o.out_dir + "/bench.json" : o.json;

@@ -180,7 +180,10 @@ PlacedShape placeShape(const CtmatShape& shape, const Pose& pose) {
 
 void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out) {
   out.tuples.resize(tupleCount(shape));  // no reallocation once the capacity is there
-  const auto place = [&](const Circle& c) { return Circle{pose.apply(c.c), c.r}; };
+  // pose.apply per circle, with cos and sin taken once (the same operations, so the same bits).
+  const double cos_t = std::cos(pose.theta), sin_t = std::sin(pose.theta);
+  const auto apply = [&](Vec2 b) { return pose.p + Vec2{cos_t * b.x - sin_t * b.y, sin_t * b.x + cos_t * b.y}; };
+  const auto place = [&](const Circle& c) { return Circle{apply(c.c), c.r}; };
   std::size_t next = 0;
   for (const auto& e : shape.edges) {
     assert(e.first >= 0 && e.first < static_cast<int>(shape.circles.size()));
@@ -193,7 +196,7 @@ void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out)
     out.tuples[next++] = {c, c};
   }
   const Circle body_bound = shape.boundingCircle();
-  out.bound = {pose.apply(body_bound.c), body_bound.r};
+  out.bound = {apply(body_bound.c), body_bound.r};
 }
 
 double signedDistanceToTuple(const Tuple& t, Vec2 x) {

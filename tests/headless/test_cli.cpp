@@ -140,6 +140,24 @@ TEST_CASE("bench --orca-scenes: the cross scenes RVO2 runs side by side, valid a
   fs::remove_all(out);
 }
 
+TEST_CASE("bench: one Fig. 7 update in ORCA agent-steps of the same run") {
+  const fs::path out = tempDir("bench-ratio");
+  const CliResult r = runCli("bench --suite fig7,orca --orca-agents 1000 --orca-steps 3 --repeats 1 "
+                             "--inner 1 --out " + out.string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto j = nlohmann::json::parse(slurp(out / "bench.json"));
+  REQUIRE(j.contains("fig7_update_in_orca_agent_steps"));
+  const double update = j["fig7"]["update_us_at_N5_M100"].get<double>();
+  const double orca = j["orca_cross"][0]["cpu_us_per_agent_step_mean"].get<double>();
+  REQUIRE(orca > 0.0);
+  const auto& ratio = j["fig7_update_in_orca_agent_steps"];
+  CHECK(ratio["ratio"].get<double>() == doctest::Approx(update / orca));
+  CHECK(ratio["target"].get<double>() == 5.0);
+  CHECK(ratio["target_met"].get<bool>() == (update / orca <= 5.0));
+  CHECK(r.out.find("ORCA agent-step (1,000 agents), this run") != std::string::npos);
+  fs::remove_all(out);
+}
+
 TEST_CASE("run: invalid input exits 3, names the problem and writes nothing") {
   const fs::path out = tempDir("bad");
   fs::remove_all(out);

@@ -284,6 +284,9 @@ class AutoRvoMethod final : public Method {
   autorvo::Prepared prepared_;
 };
 
+// Ways to make way tried per decision at most (autorvo/liveness.hpp): each costs steps 6-8 again.
+constexpr int kWaysTried = 4;
+
 // One decision, top to bottom (spec 3.6 steps 1-9; autorvo/autorvo_steps.hpp). The scratch
 // buffers are per thread, so decide() is thread-safe and allocates nothing once warm (filling
 // an inspection record does).
@@ -300,14 +303,29 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   s.kappa = kappaPrediction(d, s.fan);                                // 5. wait / speed up
   s.pref = preferredVelocity(d, s.fan, s.steer, s.bounds, s.kappa);
   s.back = backOut(d, s.pref);                                        //    backing out
+  const Preferred before_way = s.pref;
   makeWay(d, live, s.pref);                                           //    liveness
-  // Seam: s.pref, the preferred velocity the sampling is centred on.
-  s.box = sampleCandidates(d, s.pref);                                // 6. T x S, candidates
-  // Seam: d.S.cands, the candidate set.
-  prepareFilter(d, s.box);
-  s.filter = filterCandidates(d, s.pref, s.box);                      // 7. filter (+ 8's terms)
-  s.choice = s.filter.feasible_count > 0 ? chooseByCost(d)            // 8. argmin of F
-                                         : safestCandidate(d, s.box); //    or the fallback
+  // Steps 6-8 for the preferred velocity in s.pref.
+  const auto sampleFilterChoose = [&] {
+    // Seam: s.pref, the preferred velocity the sampling is centred on.
+    s.box = sampleCandidates(d, s.pref);                              // 6. T x S, candidates
+    // Seam: d.S.cands, the candidate set.
+    prepareFilter(d, s.box);
+    s.filter = filterCandidates(d, s.pref, s.box);                    // 7. filter (+ 8's terms)
+    s.choice = s.filter.feasible_count > 0 ? chooseByCost(d)          // 8. argmin of F
+                                           : safestCandidate(d, s.box); //  or the fallback
+  };
+  sampleFilterChoose();
+  // Liveness: a way the filter lets it not take (nothing passes, or it stands) is no way; the
+  // next best is tried, a few at most.
+  for (int rank = 1; rank < kWaysTried && live.making_way &&
+                     (s.choice.fallback || s.choice.pick.v == 0.0);
+       ++rank) {
+    Preferred next = before_way;
+    if (!nextWay(d, live, rank, next)) break;
+    s.pref = next;
+    sampleFilterChoose();
+  }
   refineChoice(d, s.pref, s.box, s.filter, s.choice);                 //    continuous choice
   unwindWheels(d, s.pref, s.box, s.choice);
   // Seam: s.choice, what the controls drive to.

@@ -3,6 +3,7 @@
 // step 2 its progress clock and the agent in its way, after step 5 the making-way velocity.
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "autorvo/autorvo_steps.hpp"
 #include "autorvo/liveness.hpp"
@@ -127,9 +128,17 @@ void livenessProgress(Decider& d, const FanView& v, Liveness& live) {
   }
 }
 
-void makeWay(Decider& d, Liveness& live, Preferred& pref) {
-  if (!live.making_way) return;
-  const AutoRvoParams& p = d.p;
+namespace {
+
+// One way to make way: a heading (walkers) or a steering and direction (vehicles), its room and
+// where it leads.
+struct Way {
+  double score = 0.0, steer = 0.0, dir = 1.0, free = 0.0;
+  Vec2 end;
+};
+
+// Every way that helps (score above 0.05), best first (ties: the order tried).
+std::vector<Way> waysToMake(Decider& d, const Liveness& live) {
   const AgentType& T = d.T;
   const Slot& sl = d.S.slots[static_cast<std::size_t>(live.way_for)];
   const Agent& B = d.agent(sl);
@@ -141,8 +150,8 @@ void makeWay(Decider& d, Liveness& live, Preferred& pref) {
     const double away = norm(end - cb) - norm(d.centre - cb);
     return lat + 0.3 * away;
   };
-  double best_score = 0.05, best_steer = kNaN, best_dir = 1.0, best_free = 0.0;
-  Vec2 best_end = d.centre;
+  std::vector<Way> ways;
+  constexpr double kHelps = 0.05;
   if (d.ped) {
     constexpr int kHeadings = 16;
     for (int j = 0; j < kHeadings; ++j) {
@@ -151,12 +160,7 @@ void makeWay(Decider& d, Liveness& live, Preferred& pref) {
       if (free < liveness::kMinWayRoom) continue;
       const Vec2 end = d.centre + unitFromAngle(h) * std::min(free, kWayLook);
       const double score = gain(end);
-      if (score > best_score) {
-        best_score = score;
-        best_steer = h;
-        best_free = free;
-        best_end = end;
-      }
+      if (score > kHelps) ways.push_back({score, h, 1.0, free, end});
     }
   } else {
     constexpr int kSteers = 5;
@@ -170,44 +174,62 @@ void makeWay(Decider& d, Liveness& live, Preferred& pref) {
         // Keep going the way it already moves (no forward-back dithering).
         const double keep = (dir > 0 ? d.s0.v > 0.05 : d.s0.v < -0.05) ? 0.3 : 0.0;
         const double score = gain(end) + keep;
-        if (score > best_score) {
-          best_score = score;
-          best_steer = phi;
-          best_dir = dir;
-          best_free = free;
-          best_end = end;
-        }
+        if (score > kHelps) ways.push_back({score, phi, static_cast<double>(dir), free, end});
       }
     }
   }
-  if (std::isnan(best_steer)) {  // no room that helps: it says so, the other makes way
-    live.boxed_in = true;
-    live.making_way = false;
-    return;
-  }
-  if (!d.A.reached_goal) live.yielded += d.tau;
-  const double v_room = std::min(T.v_max, forwardBrakingLimit(d, best_free));
+  std::stable_sort(ways.begin(), ways.end(),
+                   [](const Way& x, const Way& y) { return x.score > y.score; });
+  return ways;
+}
+
+void applyWay(Decider& d, const Way& w, Preferred& pref) {
+  const AutoRvoParams& p = d.p;
+  const AgentType& T = d.T;
+  const double v_room = std::min(T.v_max, forwardBrakingLimit(d, w.free));
   pref.waited = false;
   pref.orbiting = false;
   pref.turning_round = false;
   pref.round_from_standing = false;
   pref.arrival_cap = kInf;
-  pref.target = best_end;
+  pref.target = w.end;
   pref.path_remaining = 0.0;
-  pref.goal_rel = wrapAngle(angleOf(best_end - d.centre) - d.s0.theta);
+  pref.goal_rel = wrapAngle(angleOf(w.end - d.centre) - d.s0.theta);
   if (d.ped) {
-    pref.theta = best_steer;
+    pref.theta = w.steer;
     pref.v = std::max(0.3, p.pref_speed_factor) * v_room;
     pref.v_max = v_room;
-    pref.l = best_free;
+    pref.l = w.free;
   } else {
-    pref.phi = best_steer;
-    pref.reversing = best_dir < 0.0;
+    pref.phi = w.steer;
+    pref.reversing = w.dir < 0.0;
     pref.v = pref.reversing ? -std::max(0.3, p.reverse_speed_factor) * T.v_reverse
                             : std::max(0.3, p.pref_speed_factor) * v_room;
-    pref.l = pref.reversing ? arcFreeDistance(d, best_steer, 1.0) : best_free;
+    pref.l = pref.reversing ? arcFreeDistance(d, w.steer, 1.0) : w.free;
     pref.v_max = std::min(T.v_max, forwardBrakingLimit(d, pref.l));
   }
+}
+
+}  // namespace
+
+void makeWay(Decider& d, Liveness& live, Preferred& pref) {
+  if (!live.making_way) return;
+  const std::vector<Way> ways = waysToMake(d, live);
+  if (ways.empty()) {  // no room that helps: it says so, the other makes way
+    live.boxed_in = true;
+    live.making_way = false;
+    return;
+  }
+  if (!d.A.reached_goal) live.yielded += d.tau;
+  applyWay(d, ways.front(), pref);
+}
+
+bool nextWay(Decider& d, const Liveness& live, int rank, Preferred& pref) {
+  if (!live.making_way) return false;
+  const std::vector<Way> ways = waysToMake(d, live);
+  if (rank >= static_cast<int>(ways.size())) return false;
+  applyWay(d, ways[static_cast<std::size_t>(rank)], pref);
+  return true;
 }
 
 void livenessMemory(const Decider& d, const Liveness& live, AgentMemory& m) {

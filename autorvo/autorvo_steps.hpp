@@ -434,6 +434,9 @@ void livenessProgress(Decider& d, const FanView& v, Liveness& live);
 /// At the seam after step 5: a making-way agent's preferred velocity (off the other's line and
 /// away from it, the way with most room; backwards for vehicles that reverse), or boxed_in.
 void makeWay(Decider& d, Liveness& live, Preferred& pref);
+/// The rank-th best way (0 = makeWay's) applied to pref, which holds the preferred velocity
+/// before makeWay; false when there is no such way or the agent does not make way.
+bool nextWay(Decider& d, const Liveness& live, int rank, Preferred& pref);
 /// The liveness fields of the memory the decision returns.
 void livenessMemory(const Decider& d, const Liveness& live, AgentMemory& m);
 

@@ -252,3 +252,39 @@ TEST_CASE("two cars nose to nose in a one-lane corridor with a bay: one makes wa
   CHECK(o.min_obstacle > 0.0);
   CHECK(o.at_goal == 2);
 }
+
+TEST_CASE("a car making way whose best way the filter refuses takes the next one") {
+  // tests/data/liveness/narrow-street-way-refused.json: cars 0 and 9 nose to nose in the
+  // narrow street, car 3 behind car 0. The car making way picked the forward arc that cleared
+  // the other car's corner at full lock; the filter let no moving candidate along it pass, so
+  // it stood for the whole yield_limit, then the other did the same: 1 of 4 at goal in 30 s,
+  // cars 0 and 9 never moved. A way the filter refuses (nothing passes, or the choice stands)
+  // is now no way: the next best is tried in the same decision.
+  ensureParams();
+  const Scene scene = loadScene(std::string(AUTORVO_SOURCE_DIR) +
+                                    "/tests/data/liveness/narrow-street-way-refused.json",
+                                builtinTypes());
+  World w = makeWorld(scene, 1);
+  w.setMethod(makeAutoRvo());
+  std::vector<Vec2> start;
+  for (const Agent& a : w.agents()) start.push_back(a.state.p);
+  double moved_9 = 0.0;
+  int arrived = 0;
+  double min_sep = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 30 * 30; ++k) {
+    w.step();
+    const auto& shapes = w.shapes();
+    for (std::size_t i = 0; i < shapes.size(); ++i)
+      for (std::size_t j = i + 1; j < shapes.size(); ++j)
+        min_sep = std::min(min_sep, shapeSeparation(shapes[i], shapes[j]));
+    for (std::size_t i = 0; i < w.agents().size(); ++i)
+      if (w.agents()[i].id == 9) moved_9 = std::max(moved_9, norm(w.agents()[i].state.p - start[3]));
+  }
+  for (const Agent& a : w.agents()) arrived += a.reached_goal ? 1 : 0;
+  // Sinks (world.remove_at_goal): agents that arrived have left the world.
+  arrived += static_cast<int>(scene.agents.size() - w.agents().size());
+  MESSAGE(arrived << "/4 at goal in 30 s, car 9 moved up to " << moved_9 << " m");
+  CHECK(min_sep > 0.0);
+  CHECK(moved_9 > 2.0);
+  CHECK(arrived >= 3);
+}

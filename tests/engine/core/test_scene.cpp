@@ -632,6 +632,15 @@ TEST_CASE("the scenes shipped in scenes/ load") {
 
 TEST_CASE("docs/scene.schema.json is the generated schema") {
   registerAll();
+  // Other cases of this binary register test-only entries (test.*, fields.*) in the process-wide
+  // table, and the schema lists every entry: compare only in a process without them (ctest runs
+  // every case in its own process, so CI always compares).
+  for (const ParamSpec& spec : ParamTable::instance().all()) {
+    if (spec.name.rfind("test.", 0) == 0 || spec.name.rfind("fields.", 0) == 0) {
+      MESSAGE("skipped: test-only parameters are registered in this process (" << spec.name << ")");
+      return;
+    }
+  }
   const std::string schema = sceneJsonSchema();
   const std::string path = kSourceDir + "/docs/scene.schema.json";
   if (const char* update = std::getenv("AUTORVO_UPDATE_SCHEMA"); update && *update == '1') {

@@ -648,6 +648,17 @@ TEST_CASE("decide is deterministic and matches the world's integration of its co
   CHECK(d3.controls.u_phi == d1.controls.u_phi);
 }
 
+namespace {
+
+// The same controls and label, bit for bit.
+bool sameDecision(const Decision& a, const Decision& b) {
+  return a.controls.u_t == b.controls.u_t && a.controls.u_phi == b.controls.u_phi &&
+         a.controls.heading == b.controls.heading && a.controls.reverse == b.controls.reverse &&
+         a.behaviour == b.behaviour;
+}
+
+}  // namespace
+
 TEST_CASE("the filter's shortcuts decide exactly as the full rollout on dense committed scenes") {
   // Without an inspection record the filter skips checks and exact separations it can prove
   // irrelevant (bounding circles, the post-tau arc bound); with one it computes everything.
@@ -675,11 +686,7 @@ TEST_CASE("the filter's shortcuts decide exactly as the full rollout on dense co
         const Decision full = m->decide(snap, i, &ins);
         const Decision fast = m->decide(snap, i, nullptr);
         ++decisions;
-        differing += !(full.controls.u_t == fast.controls.u_t &&
-                       full.controls.u_phi == fast.controls.u_phi &&
-                       full.controls.heading == fast.controls.heading &&
-                       full.controls.reverse == fast.controls.reverse &&
-                       full.behaviour == fast.behaviour);
+        differing += sameDecision(full, fast) ? 0 : 1;
         if (!(full.controls.u_t == fast.controls.u_t && full.controls.u_phi == fast.controls.u_phi))
           MESSAGE(c.scene << " agent " << i << ": fallback " << ins.fallback << ", relaxed "
                           << ins.relaxed << ", feasible " << ins.feasible_count);
@@ -755,11 +762,7 @@ TEST_CASE("the lazy filter pass decides exactly as the full pass on the suite's 
           const Decision fast = m->decide(snap, i, nullptr);
           ++decisions;
           lazy_used += ins.feasible_count > 1 ? 1 : 0;
-          const bool same = full.controls.u_t == fast.controls.u_t &&
-                            full.controls.u_phi == fast.controls.u_phi &&
-                            full.controls.heading == fast.controls.heading &&
-                            full.controls.reverse == fast.controls.reverse &&
-                            full.behaviour == fast.behaviour;
+          const bool same = sameDecision(full, fast);
           if (!same)
             MESSAGE(family.name << " seed " << req.seed << " round " << round << " agent " << i
                                 << ": fallback " << ins.fallback << ", relaxed " << ins.relaxed

@@ -525,7 +525,8 @@ void orcaAgentsUnprepared(const Snapshot& snap, std::size_t i, double agent_rang
   thread_local std::vector<int> candidates;
   candidates.clear();
   if (snap.index != nullptr && snap.index->items().size() == agents.size())
-    snap.index->query(self.c, agent_range + self.r + 1e-6 * (1.0 + agent_range + self.r), candidates);
+    snap.index->query(self.c, agent_range + self.r + 1e-6 * (1.0 + agent_range + self.r),
+                      candidates);
   else
     for (std::size_t j = 0; j < agents.size(); ++j) candidates.push_back(static_cast<int>(j));
   for (int j : candidates)
@@ -586,7 +587,8 @@ class NeighbourGrid {
     items_.resize(n);
     fill_.assign(start_.begin(), start_.end() - 1);
     for (std::size_t j = 0; j < n; ++j)
-      items_[static_cast<std::size_t>(fill_[cell_of_[j]]++)] = {bounds_[j], (*snap.agents)[j].id, static_cast<int>(j)};
+      items_[static_cast<std::size_t>(fill_[cell_of_[j]]++)] = {bounds_[j], (*snap.agents)[j].id,
+                                                                static_cast<int>(j)};
     ok_ = true;
     return true;
   }
@@ -624,7 +626,8 @@ class NeighbourGrid {
             const int cell = y * nx_ + x;
             for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
               const Item& it = items_[static_cast<std::size_t>(k)];
-              if (static_cast<std::size_t>(it.index) != i) offerAgent(self, it.bound, it.index, it.id, nearest);
+              if (static_cast<std::size_t>(it.index) != i)
+                offerAgent(self, it.bound, it.index, it.id, nearest);
             }
           }
         }

@@ -182,7 +182,9 @@ void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out)
   out.tuples.resize(tupleCount(shape));  // no reallocation once the capacity is there
   // pose.apply per circle, with cos and sin taken once (the same operations, so the same bits).
   const double cos_t = std::cos(pose.theta), sin_t = std::sin(pose.theta);
-  const auto apply = [&](Vec2 b) { return pose.p + Vec2{cos_t * b.x - sin_t * b.y, sin_t * b.x + cos_t * b.y}; };
+  const auto apply = [&](Vec2 b) {
+    return pose.p + Vec2{cos_t * b.x - sin_t * b.y, sin_t * b.x + cos_t * b.y};
+  };
   const auto place = [&](const Circle& c) { return Circle{apply(c.c), c.r}; };
   std::size_t next = 0;
   for (const auto& e : shape.edges) {

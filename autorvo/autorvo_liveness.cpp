@@ -137,8 +137,9 @@ struct Way {
   Vec2 end;
 };
 
-// Every way that helps (score above 0.05), best first (ties: the order tried).
-std::vector<Way> waysToMake(Decider& d, const Liveness& live) {
+// Every way that helps (score above 0.05), best first (ties: the order tried), in a per-thread
+// buffer (decide allocates nothing once warm).
+const std::vector<Way>& waysToMake(Decider& d, const Liveness& live) {
   const AgentType& T = d.T;
   const Slot& sl = d.S.slots[static_cast<std::size_t>(live.way_for)];
   const Agent& B = d.agent(sl);
@@ -150,7 +151,8 @@ std::vector<Way> waysToMake(Decider& d, const Liveness& live) {
     const double away = norm(end - cb) - norm(d.centre - cb);
     return lat + 0.3 * away;
   };
-  std::vector<Way> ways;
+  thread_local std::vector<Way> ways;
+  ways.clear();
   constexpr double kHelps = 0.05;
   if (d.ped) {
     constexpr int kHeadings = 16;
@@ -214,7 +216,7 @@ void applyWay(Decider& d, const Way& w, Preferred& pref) {
 
 void makeWay(Decider& d, Liveness& live, Preferred& pref) {
   if (!live.making_way) return;
-  const std::vector<Way> ways = waysToMake(d, live);
+  const std::vector<Way>& ways = waysToMake(d, live);
   if (ways.empty()) {  // no room that helps: it says so, the other makes way
     live.boxed_in = true;
     live.making_way = false;
@@ -226,7 +228,7 @@ void makeWay(Decider& d, Liveness& live, Preferred& pref) {
 
 bool nextWay(Decider& d, const Liveness& live, int rank, Preferred& pref) {
   if (!live.making_way) return false;
-  const std::vector<Way> ways = waysToMake(d, live);
+  const std::vector<Way>& ways = waysToMake(d, live);
   if (rank >= static_cast<int>(ways.size())) return false;
   applyWay(d, ways[static_cast<std::size_t>(rank)], pref);
   return true;

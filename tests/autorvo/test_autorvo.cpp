@@ -657,6 +657,28 @@ bool sameDecision(const Decision& a, const Decision& b) {
          a.behaviour == b.behaviour;
 }
 
+// One agent decided by a fresh method on the world's snapshot with an inspection record (every
+// candidate rolled out in full) and without (the filter's shortcuts and the lazy pass).
+struct BothWays {
+  std::size_t agent = 0;
+  Inspection ins;
+  bool same = false;
+};
+
+std::vector<BothWays> decideBothWays(const World& w) {
+  std::unique_ptr<Method> m = makeMethod("autorvo");
+  const Snapshot snap = w.snapshot();
+  m->prepare(snap);
+  std::vector<BothWays> out(w.agents().size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].agent = i;
+    const Decision full = m->decide(snap, i, &out[i].ins);
+    const Decision fast = m->decide(snap, i, nullptr);
+    out[i].same = sameDecision(full, fast);
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("the filter's shortcuts decide exactly as the full rollout on dense committed scenes") {
@@ -678,18 +700,12 @@ TEST_CASE("the filter's shortcuts decide exactly as the full rollout on dense co
     w.setMethod(makeMethod("autorvo"));
     for (int k = 0; k < c.samples; ++k) {
       for (int s = 0; s < c.steps_between; ++s) w.step();
-      std::unique_ptr<Method> m = makeMethod("autorvo");
-      const Snapshot snap = w.snapshot();
-      m->prepare(snap);
-      for (std::size_t i = 0; i < w.agents().size(); ++i) {
-        Inspection ins;
-        const Decision full = m->decide(snap, i, &ins);
-        const Decision fast = m->decide(snap, i, nullptr);
+      for (const BothWays& r : decideBothWays(w)) {
         ++decisions;
-        differing += sameDecision(full, fast) ? 0 : 1;
-        if (!(full.controls.u_t == fast.controls.u_t && full.controls.u_phi == fast.controls.u_phi))
-          MESSAGE(c.scene << " agent " << i << ": fallback " << ins.fallback << ", relaxed "
-                          << ins.relaxed << ", feasible " << ins.feasible_count);
+        differing += r.same ? 0 : 1;
+        if (!r.same)
+          MESSAGE(c.scene << " agent " << r.agent << ": fallback " << r.ins.fallback << ", relaxed "
+                          << r.ins.relaxed << ", feasible " << r.ins.feasible_count);
       }
     }
   }
@@ -753,21 +769,14 @@ TEST_CASE("the lazy filter pass decides exactly as the full pass on the suite's 
       const int warm = 15 + static_cast<int>(rng() % 60);
       for (int instant = 0; instant < 3; ++instant) {
         for (int s = 0; s < (instant == 0 ? warm : 15); ++s) w.step();
-        std::unique_ptr<Method> m = makeMethod("autorvo");
-        const Snapshot snap = w.snapshot();
-        m->prepare(snap);
-        for (std::size_t i = 0; i < w.agents().size(); ++i) {
-          Inspection ins;
-          const Decision full = m->decide(snap, i, &ins);
-          const Decision fast = m->decide(snap, i, nullptr);
+        for (const BothWays& r : decideBothWays(w)) {
           ++decisions;
-          lazy_used += ins.feasible_count > 1 ? 1 : 0;
-          const bool same = sameDecision(full, fast);
-          if (!same)
-            MESSAGE(family.name << " seed " << req.seed << " round " << round << " agent " << i
-                                << ": fallback " << ins.fallback << ", relaxed " << ins.relaxed
-                                << ", feasible " << ins.feasible_count);
-          differing += same ? 0 : 1;
+          lazy_used += r.ins.feasible_count > 1 ? 1 : 0;
+          if (!r.same)
+            MESSAGE(family.name << " seed " << req.seed << " round " << round << " agent "
+                                << r.agent << ": fallback " << r.ins.fallback << ", relaxed "
+                                << r.ins.relaxed << ", feasible " << r.ins.feasible_count);
+          differing += r.same ? 0 : 1;
         }
       }
     }

@@ -117,7 +117,6 @@ Decider::Decider(const Prepared& pre, const Snapshot& snap_in, std::size_t index
     templates = &S.templates;
   }
   my_template = &(*templates)[static_cast<std::size_t>(A.type_index)];
-  for (const Circle& c : T.shape.circles) body_reach = std::max(body_reach, norm(c.c) + c.r);
 }
 
 void polygonEdgesInto(const Polygon& poly, PlacedShape& out) {
@@ -299,6 +298,61 @@ double freeDistanceAhead(Decider& d) {
 // farther than s (1 + |kappa| reach), so stepping by clearance / that factor never skips a
 // contact; 2 cm steps at least (backing off if one lands in contact), 1 cm tolerance, and at
 // most 48 steps (then the distance reached, which is conservative).
+//
+// The body turns rigidly about the arc's centre, so its bound circle's distance to a body that
+// stands still has a closed form in s. A body counts only from the first s where the two bound
+// circles come within the tolerance (before it, its separation is larger still): the advance
+// starts there and never steps past the next such entry. An arc nobody comes near costs one
+// placement.
+namespace {
+
+// When a point starting at `from` and turning about `centre` by `rate` rad per metre of s is
+// within `reach` of `target`: the first window [enter, leave] of s (enter = +inf: never within
+// `limit`), repeating every `period` metres (+inf: once).
+NearWindow firstApproach(Vec2 from, Vec2 centre, double rate, Vec2 target, double reach,
+                         double limit) {
+  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  NearWindow w;
+  const double gap = norm(from - target) - reach;
+  const Vec2 u = from - centre, v = target - centre;
+  const double ru = norm(u), rv = norm(v);
+  // Gentle arcs (radius beyond 1 km) would cancel digits below: the point moves |rate| ru per
+  // metre of s, which bounds the approach instead.
+  if (std::abs(rate) < 1e-3) {
+    w.enter = gap <= 0.0 ? 0.0 : gap / std::max(std::abs(rate) * ru, 1e-300);
+    if (w.enter > limit) w.enter = kInf;
+    return w;
+  }
+  if (std::abs(ru - rv) > reach) return w;  // the annulus it sweeps misses the reach disk
+  // |Rot(a) u - v|^2 = ru^2 + rv^2 - 2 ru rv cos(a - between) <= reach^2
+  const double c = (ru * ru + rv * rv - reach * reach) / (2.0 * ru * rv);
+  if (c >= 1.0) return w;
+  if (c <= -1.0) {  // within reach all the way round
+    w.enter = 0.0;
+    return w;
+  }
+  const double half = std::acos(c);  // half-width of the near window (rad)
+  const double between = std::atan2(u.x * v.y - u.y * v.x, u.x * v.x + u.y * v.y);
+  // Turning by a (signed) leaves the angle from u to v at between - a: the window is
+  // |between - a| <= half, entered after turning `ahead` in the direction of motion.
+  const double towards = rate > 0.0 ? between : -between;
+  const double speed = std::abs(rate);
+  w.period = kTwoPi / speed;
+  if (gap <= 0.0 || (towards - half <= 0.0 && towards + half >= 0.0)) {  // in it now
+    w.enter = 0.0;
+    w.leave = std::max(0.0, towards + half) / speed;
+    return w;
+  }
+  double ahead = towards - half;
+  if (ahead < 0.0) ahead += kTwoPi;
+  w.enter = ahead / speed;
+  w.leave = (ahead + 2.0 * half) / speed;
+  if (w.enter > limit) w.enter = w.leave = kInf;
+  return w;
+}
+
+}  // namespace
+
 double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool static_only) {
   if (!static_only && (!d.p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9)) {
     if (direction > 0.0) return freeDistanceAhead(d);
@@ -308,34 +362,67 @@ double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool st
   Scratch& S = d.S;
   const double range = d.nb.range;
   const double tan_phi = std::tan(phi);
-  const double growth = 1.0 + std::abs(tan_phi) / d.T.wheelbase * d.body_reach;
-  double s = 0.0, s_safe = 0.0;
+  // Per metre of s a body circle's centre c moves |kappa| |c - centre| = |(kappa c.x,
+  // kappa c.y - 1)| (body frame, the centre at (0, 1/kappa)); a tuple's separation from a still
+  // body changes no faster than its end circles' centres move (the speed is convex in the point).
+  const double kappa = tan_phi / d.T.wheelbase;
+  double growth = 0.0;
+  for (const Circle& c : d.T.shape.circles)
+    growth = std::max(growth, std::hypot(kappa * c.c.x, kappa * c.c.y - 1.0));
+  constexpr double kTolerance = 0.01;  // m: done when this close
+  // Where each body's bound circle first comes within the tolerance (+1 mm for rounding).
+  placeFast(*d.my_template, poseOf(d.s0), S.probe);
+  const double rate = direction * tan_phi / d.T.wheelbase;  // heading change per metre of s
+  const Vec2 centre = d.s0.p + (d.T.wheelbase / tan_phi) * Vec2{-std::sin(d.s0.theta),
+                                                                 std::cos(d.s0.theta)};
+  S.arc_near.assign(S.slots.size(), NearWindow{});
+  double next_enter = kInf;
+  for (std::size_t n = 0; n < S.slots.size(); ++n) {
+    const Slot& sl = S.slots[n];
+    // static_only: only bodies that will not move (obstacles, agents parked at their goal).
+    if (static_only && !sl.obstacle && !(d.agent(sl).reached_goal && std::abs(sl.state.v) < 0.05))
+      continue;
+    const std::size_t k = static_cast<std::size_t>(sl.index);
+    const FastShape& other = sl.obstacle ? (*d.ofast)[k] : S.future_fast[n * d.nb.stride];
+    // A body in contact now counts by how much closer it gets (kContactRange to spare).
+    const double offset = touching(d, sl) ? kContactRange - sl.sep_now : 0.0;
+    const double reach = S.probe.bound.r + other.bound.r - offset + kTolerance + 1e-3;
+    S.arc_near[n] = firstApproach(S.probe.bound.c, centre, rate, other.bound.c, reach, range);
+    next_enter = std::min(next_enter, S.arc_near[n].enter);
+  }
+  if (next_enter >= range) return range;
+  double s = next_enter, s_safe = next_enter;
   for (int it = 0; it < 48; ++it) {
     const AgentState st = integrateArcTan(d.s0, d.T.wheelbase, direction, phi, tan_phi, s);
     placeFast(*d.my_template, poseOf(st), S.probe);
     double clear = range;
+    next_enter = kInf;
     for (std::size_t n = 0; n < S.slots.size(); ++n) {
-      const Slot& sl = S.slots[n];
-      // static_only: only bodies that will not move (obstacles, agents parked at their goal).
-      if (static_only && !sl.obstacle &&
-          !(d.agent(sl).reached_goal && std::abs(sl.state.v) < 0.05))
+      NearWindow& near = S.arc_near[n];
+      while (s > near.leave) {  // past this window: the next turn's
+        near.enter += near.period;
+        near.leave += near.period;
+      }
+      if (near.enter > s) {
+        next_enter = std::min(next_enter, near.enter);
         continue;
+      }
+      const Slot& sl = S.slots[n];
       const std::size_t k = static_cast<std::size_t>(sl.index);
       const FastShape& other = sl.obstacle ? (*d.ofast)[k] : S.future_fast[n * d.nb.stride];
-      // A body in contact now counts by how much closer it gets (kContactRange to spare).
       const double offset = touching(d, sl) ? kContactRange - sl.sep_now : 0.0;
       if (fastNorm(S.probe.bound.c - other.bound.c) - S.probe.bound.r - other.bound.r +
               offset >= clear)
         continue;
-      // A lower bound beyond 1 m only shortens the step: still conservative.
+      // A lower bound beyond the clearance so far cannot shorten the step: it is not needed.
       clear = std::min(clear, offset + (sl.obstacle ? fastPolygonSeparation(
-                                                          S.probe, other, (*d.snap.obstacles)[k], 1.0)
-                                                    : fastSeparation(S.probe, other, 1.0)));
+                                                          S.probe, other, (*d.snap.obstacles)[k], clear)
+                                                    : fastSeparation(S.probe, other, clear)));
     }
     if (clear <= 0.0) return s_safe;  // a forced minimum step went in: back off
-    if (clear <= 0.01) return s;
+    if (clear <= kTolerance) return s;
     s_safe = s;
-    s += std::max(clear / growth, 0.02);
+    s = std::min(s + std::max(clear / growth, 0.02), next_enter);
     if (s >= range) return range;
   }
   return s;

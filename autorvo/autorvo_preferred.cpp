@@ -122,7 +122,7 @@ SteeringPreference preferredSteering(Decider& d, const FanView& v) {
     sp.orbiting = true;
   }
   turnRound(d, v, sp);
-  if (sp.turning_lock) turnRoundLock(d, sp);
+  if (sp.turning_lock && !sp.orbiting) turnRoundLock(d, v, sp);
   return sp;
 }
 
@@ -165,14 +165,15 @@ void turnRound(const Decider& d, const FanView& v, SteeringPreference& sp) {
   sp.turning_lock = sp.turning_round && std::abs(v.goal_rel) > p.turn_round_angle;
 }
 
-// Turning round, either lock gets there; pure pursuit's side (the sign of the angle) may face a
-// wall. Take the other lock when its arc has more free road by a wheelbase. (Not for a target
-// between the two angles: there the goal's side is the way, and a body on that side is for
-// backing out, reverse_static.)
-void turnRoundLock(Decider& d, SteeringPreference& sp) {
+// Turning round, either lock gets there: the lock on the target's side, or the other when its
+// arc has more free road by a wheelbase. Not pure pursuit of d°: with the target's side of the
+// fan blocked (a wall beside it), d° is a detour straight ahead, and a car followed it away
+// from its target for 20 s (intersection). (Not for a target between the two angles: there
+// the goal's side is the way, and a body on that side is for backing out, reverse_static.)
+void turnRoundLock(Decider& d, const FanView& v, SteeringPreference& sp) {
   const AgentType& T = d.T;
-  const double lock = sp.phi >= 0.0 ? T.phi_max : -T.phi_max;
-  if (arcFreeDistance(d, -lock) > arcFreeDistance(d, lock) + T.wheelbase) sp.phi = -lock;
+  const double lock = v.goal_rel >= 0.0 ? T.phi_max : -T.phi_max;
+  sp.phi = arcFreeDistance(d, -lock) > arcFreeDistance(d, lock) + T.wheelbase ? -lock : lock;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -131,6 +131,12 @@ struct RolloutCarry {
   bool ok = true;
 };
 
+/// Where a body's bound circle is near another's along an arc: the first window [enter, leave]
+/// of arc length s (m; enter = +inf: never), repeating every `period` m (+inf: once).
+struct NearWindow {
+  double enter = kInf, leave = kInf, period = kInf;
+};
+
 struct Scratch {
   std::vector<Neighbour> found;
   std::vector<Slot> slots;
@@ -146,6 +152,7 @@ struct Scratch {
   std::vector<Vec2> centre_tau;     // neighbours' footprint centres at tau
   std::vector<double> column_limit; // v_max per steering column
   std::vector<double> column_back_limit; // largest backward speed |v| per steering column
+  std::vector<NearWindow> arc_near;     // per slot: where the body comes near it along an arc
   std::vector<Candidate> cands;
   std::vector<RolloutCarry> carry;     // per candidate: its rollout up to tau (lazy pass)
   std::vector<char> pending;           // per candidate: passed up to tau, the rest not yet checked
@@ -218,7 +225,6 @@ struct Decider {
   double max_speed;          ///< 0 without prepare(): no approach range
   const std::vector<Roadmap>* roadmaps;
   bool exact_clearance;      ///< an inspection asks for exact clearances
-  double body_reach = 0.0;   ///< farthest body point from the rear axle / centre (m)
   /// The agent holds at its goal (Agent::reached_goal), unless liveness sends it to make way.
   bool at_goal = false;
 
@@ -344,8 +350,9 @@ bool orbitBreaker(const Decider& d, const FanView& v);
 /// Rule turn_round_angle / turn_round_standing_angle: sets turning_round, turning_lock and
 /// round_from_standing.
 void turnRound(const Decider& d, const FanView& v, SteeringPreference& sp);
-/// Rule (turning round): take the other lock when its arc has a wheelbase more free road.
-void turnRoundLock(Decider& d, SteeringPreference& sp);
+/// Rule (turning round): the lock on the target's side, or the other when its arc has a
+/// wheelbase more free road.
+void turnRoundLock(Decider& d, const FanView& v, SteeringPreference& sp);
 
 // ---------------------------------------------------------------------------------------------
 // Step 4: speed bounds and v° (autorvo_preferred.cpp).

@@ -1484,7 +1484,7 @@ TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal bac
 
 TEST_CASE("safety shield: two walkers stepping back face to face in the same instant stay apart") {
   // docs/cases/soak-walkers-turn.json (76 agents cut from the soak scene): walkers 7 and 57 both
-  // step back at t = 1.73 s. Each checks its own turned shape against the other's shape as it
+  // step back at t = 1.73 s (the case cut at 1.7 s: in its next control step). Each checks its own turned shape against the other's shape as it
   // stands; before the safety shield the two turned shapes overlapped by 3.3 cm without
   // ped_turn_guard. The shield checks every pair's joint outcome, so neither the guard nor
   // predict_braking is needed for it.
@@ -1493,7 +1493,8 @@ TEST_CASE("safety shield: two walkers stepping back face to face in the same ins
     for (const bool braking : {false, true}) {
       CAPTURE(guard);
       CAPTURE(braking);
-      Scene scene = loadCase("soak-walkers-turn");
+      // Cut at 1.7 s, so what the vehicles decide before it does not move the instant.
+      Scene scene = loadCase("soak-walkers-turn-at-1.7s");
       REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", 1.0));
       REQUIRE_FALSE(scene.params.set("autorvo.ped_turn_guard", guard ? 1.0 : 0.0));
       REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", braking ? 1.0 : 0.0));

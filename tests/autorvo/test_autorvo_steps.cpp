@@ -272,6 +272,34 @@ TEST_CASE("step 3 rule turn_round: a target behind leaves f5 out, standing from 
   CHECK_FALSE(moving.turning_round);
 }
 
+TEST_CASE("step 3 rule turn_round: a target far behind steers to a lock, not along a detour") {
+  // A car's target 175 degrees behind on its left, a standing car ahead-left across the fan's
+  // left half: d° is a detour ahead-right. Turning round, the steering is a lock (the target's
+  // side here: the other has no wheelbase more free road), not pure pursuit of the detour,
+  // which drove a car away from its target for 20 s on the committed intersection.
+  auto turn = [](double side, SteeringPreference& sp, FanView& v, double& lock) {
+    Situation s;
+    const std::size_t car = s.add("car", {0, 0}, 0.0, 3.0, {-25, side * 1.0});
+    s.add("car", {7, side * 1.6}, 0.0, 0.0, {7, side * 1.6});
+    Decider& d = s.begin(car);
+    v = fanAndPreferredDirection(d);
+    sp = preferredSteering(d, v);
+    lock = d.T.phi_max;
+  };
+  for (double side : {1.0, -1.0}) {
+    SteeringPreference sp;
+    FanView v;
+    double lock = 0.0;
+    turn(side, sp, v, lock);
+    INFO("target side " << side);
+    REQUIRE(side * v.goal_rel > 2.6);
+    REQUIRE(v.pd.detour);
+    CHECK(side * v.d_rel < 0.0);  // the detour is on the other side
+    CHECK(sp.turning_lock);
+    CHECK(sp.phi == doctest::Approx(side * lock));
+  }
+}
+
 TEST_CASE("step 4: v_max2 from the free road to a wall, v_max1 of the turn, v° = v_max / 2") {
   Situation s;
   s.world.addObstacle(squareAt(2.25 + 5.0));  // 5 m beyond the car's front (half length 2.25)
@@ -619,4 +647,76 @@ TEST_CASE("decide() allocates nothing once its per-thread buffers are warm") {
     counting = false;
     CHECK(allocations.load() > 0);
   }
+}
+
+TEST_CASE("free road along an arc: never past the first contact, and within a few cm of it") {
+  // Standing bodies and walls round a vehicle; each arc's free length against a brute-force scan
+  // in 5 mm steps of the placed shapes (the exact separations, not the kernels the advance uses).
+  std::mt19937 rng(2612);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const char* kinds[] = {"car", "tricycle", "bicycle", "pedestrian"};
+  int arcs = 0, stopped_short = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Situation s;
+    const char* ego_kind = kinds[trial % 3];  // vehicles only: walkers use rays
+    const std::size_t ego = s.add(ego_kind, {0, 0}, 6.28 * unit(rng), 3.0 * unit(rng), {80, 0});
+    const PlacedShape ego_now = s.world.shapes()[ego];
+    for (int k = 0, placed = 0; k < 40 && placed < 6; ++k) {
+      const double r = 3.0 + 9.0 * unit(rng), a = 6.28 * unit(rng);
+      const Vec2 at{r * std::cos(a), r * std::sin(a)};
+      if (k % 7 == 6) {
+        const Polygon box = squareAt(at.x, at.y);
+        if (shapePolygonSignedDistance(ego_now, box) < 0.1) continue;
+        s.world.addObstacle(box);
+      } else {
+        const std::size_t before = s.world.agents().size();
+        s.add(kinds[k % 4], at, 6.28 * unit(rng), 0.0, at);
+        const PlacedShape& other = s.world.shapes()[before];
+        bool clear = shapeSeparation(ego_now, other) > 0.1;
+        for (std::size_t j = 1; j < before && clear; ++j)
+          clear = shapeSeparation(s.world.shapes()[j], other) > 0.05;
+        if (!clear) {
+          REQUIRE(s.world.removeAgent(s.world.agents()[before].id));
+          continue;
+        }
+      }
+      ++placed;
+    }
+    Decider& d = s.begin(ego);
+    const double lock = d.T.phi_max;
+    // 1e-6 rad: a radius of thousands of km (the advance bounds it without the closed form).
+    for (double phi : {-lock, -0.5 * lock, 1e-6, 0.3 * lock, 0.8 * lock, lock}) {
+      for (double direction : {1.0, -1.0}) {
+        const double l = arcFreeDistanceUncached(d, phi, direction);
+        REQUIRE(l >= 0.0);
+        REQUIRE(l <= d.nb.range);
+        auto separationAt = [&](double t) {
+          const AgentState st =
+              integrateArcTan(d.s0, d.T.wheelbase, direction, phi, std::tan(phi), t);
+          const PlacedShape body = placeShape(d.T.shape, poseOf(st));
+          double sep = kInf;
+          for (const Slot& sl : d.S.slots)
+            sep = std::min(sep, sl.obstacle ? shapePolygonSignedDistance(body, d.polygon(sl))
+                                            : shapeSeparation(body, d.placedNow(sl)));
+          return sep;
+        };
+        double contact = d.nb.range;
+        for (double t = 0.0; t <= d.nb.range; t += 0.005) {
+          if (separationAt(t) <= 0.0) {
+            contact = t;
+            break;
+          }
+        }
+        INFO("trial " << trial << " phi " << phi << " direction " << direction);
+        CHECK(l <= contact + 1e-9);
+        ++arcs;
+        // Short of the range, the advance stops within its 1 cm tolerance of a body (a grazing
+        // pass may get that close without touching), or within a 2 cm step of the contact.
+        if (l < d.nb.range && separationAt(l) > 0.0105 && contact - l > 0.03) ++stopped_short;
+      }
+    }
+  }
+  MESSAGE("arcs " << arcs << ", stopped short (48 steps used up) " << stopped_short);
+  CHECK(arcs == 720);
+  CHECK(stopped_short * 100 <= arcs);
 }

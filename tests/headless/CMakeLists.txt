@@ -26,6 +26,7 @@ foreach(scene ${SCENES})
   add_test(NAME acceptance/${stem}/autorvo
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:autorvo> -DSCENE=${scene}
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/acceptance/${stem}-autorvo
+            -DPERTURBATIONS=${CMAKE_CURRENT_SOURCE_DIR}/acceptance-perturbations.txt
             -P ${CMAKE_CURRENT_SOURCE_DIR}/acceptance.cmake)
   set_tests_properties(acceptance/${stem}/autorvo PROPERTIES LABELS acceptance)
   foreach(method cnd orca)

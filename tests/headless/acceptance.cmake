@@ -1,28 +1,56 @@
-# Issue 3's done-when on one scene: `autorvo run SCENE --method autorvo` at the defaults has no
-# colliding pair, no obstacle collision, no kinematic violation, no gridlocked agent, and at
-# least 95 % of its agents at their goals (reached_goal_ever; docs/scene-table.md).
+# Issue 3's done-when on one scene, made robust: AutoRVO at the defaults has no colliding pair,
+# no obstacle collision, no kinematic violation and no gridlocked agent; at the defaults and
+# under each small perturbation of PERTURBATIONS (one --set per line) it has no contact and no
+# kinematic violation either, and at least 95 % of all agents of those runs, pooled, are at
+# their goals (reached_goal_ever; docs/robustness.md, "The acceptance test pools ...": dense
+# traffic is chaotic, and a 12-agent scene at 12 of 12 in exactly one setting was a coin toss).
 file(REMOVE_RECURSE ${OUT})
-execute_process(COMMAND ${CLI} run ${SCENE} --method autorvo --out ${OUT} --quiet
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "autorvo run ${SCENE} exited ${rc}\n${out}\n${err}")
+set(settings default)
+if(PERTURBATIONS)
+  file(STRINGS ${PERTURBATIONS} lines REGEX "^[^#].*=")
+  list(APPEND settings ${lines})
 endif()
-file(READ ${OUT}/metrics.json metrics)
 set(failed "")
-foreach(key collision_pairs obstacle_collisions kinematic_violations gridlocked)
-  string(JSON value GET ${metrics} ${key})
-  if(NOT value EQUAL 0)
-    string(APPEND failed " ${key}=${value} (expected 0)")
+set(reached_all 0)
+set(agents_all 0)
+set(per_run "")
+foreach(setting ${settings})
+  string(MAKE_C_IDENTIFIER "${setting}" dir)
+  set(set_flag "")
+  if(NOT setting STREQUAL "default")
+    set(set_flag --set ${setting})
   endif()
+  execute_process(COMMAND ${CLI} run ${SCENE} --method autorvo --out ${OUT}/${dir} --quiet
+                          --record-every 30 ${set_flag}
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "autorvo run ${SCENE} ${set_flag} exited ${rc}\n${out}\n${err}")
+  endif()
+  file(READ ${OUT}/${dir}/metrics.json metrics)
+  set(keys collision_pairs obstacle_collisions kinematic_violations)
+  if(setting STREQUAL "default")
+    list(APPEND keys gridlocked)
+  endif()
+  foreach(key ${keys})
+    string(JSON value GET ${metrics} ${key})
+    if(NOT value EQUAL 0)
+      string(APPEND failed " [${setting}] ${key}=${value} (expected 0)")
+    endif()
+  endforeach()
+  string(JSON agents GET ${metrics} agents)
+  string(JSON reached GET ${metrics} reached_goal_ever)
+  math(EXPR reached_all "${reached_all} + ${reached}")
+  math(EXPR agents_all "${agents_all} + ${agents}")
+  string(APPEND per_run " ${setting}:${reached}/${agents}")
 endforeach()
-string(JSON agents GET ${metrics} agents)
-string(JSON reached GET ${metrics} reached_goal_ever)
-math(EXPR reached_x100 "${reached} * 100")
-math(EXPR needed_x100 "${agents} * 95")
+math(EXPR reached_x100 "${reached_all} * 100")
+math(EXPR needed_x100 "${agents_all} * 95")
 if(reached_x100 LESS needed_x100)
-  string(APPEND failed " reached_goal_ever=${reached} of ${agents} (expected at least 95 %)")
+  string(APPEND failed " reached_goal_ever=${reached_all} of ${agents_all} pooled over the "
+                       "settings (expected at least 95 %):${per_run}")
 endif()
 if(failed)
   message(FATAL_ERROR "${SCENE}:${failed}")
 endif()
-message(STATUS "ok: ${SCENE}: ${reached} of ${agents} at goal, no collision, no gridlock")
+message(STATUS "ok: ${SCENE}: ${reached_all} of ${agents_all} at goal over the settings "
+               "(${per_run} ), no collision, no gridlock at the defaults")

@@ -294,10 +294,10 @@ double freeDistanceAhead(Decider& d) {
 }
 
 // Vehicles in "arc" mode: free length along the arc of steering phi (the rear axle travels s),
-// by conservative advancement against the neighbours' current shapes. No body point moves
-// farther than s (1 + |kappa| reach), so stepping by clearance / that factor never skips a
-// contact; 2 cm steps at least (backing off if one lands in contact), 1 cm tolerance, and at
-// most 48 steps (then the distance reached, which is conservative).
+// by conservative advancement against the neighbours' current shapes. Stepping by clearance /
+// the fastest body circle's speed (below) never skips a contact; 2 cm steps at least (backing
+// off if one lands in contact), 1 cm tolerance, and at most 48 steps (then the distance
+// reached, which is conservative).
 //
 // The body turns rigidly about the arc's centre, so its bound circle's distance to a body that
 // stands still has a closed form in s. A body counts only from the first s where the two bound
@@ -309,20 +309,22 @@ namespace {
 // When a point starting at `from` and turning about `centre` by `rate` rad per metre of s is
 // within `reach` of `target`: the first window [enter, leave] of s (enter = +inf: never within
 // `limit`), repeating every `period` metres (+inf: once).
-NearWindow firstApproach(Vec2 from, Vec2 centre, double rate, Vec2 target, double reach,
-                         double limit) {
+// `point_speed`: how far the point moves per metre of s (|rate| |from - centre|, finite also on a
+// straight line, where the centre is at infinity).
+NearWindow firstApproach(Vec2 from, Vec2 centre, double rate, double point_speed, Vec2 target,
+                         double reach, double limit) {
   constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
   NearWindow w;
   const double gap = norm(from - target) - reach;
-  const Vec2 u = from - centre, v = target - centre;
-  const double ru = norm(u), rv = norm(v);
-  // Gentle arcs (radius beyond 1 km) would cancel digits below: the point moves |rate| ru per
-  // metre of s, which bounds the approach instead.
+  // Gentle arcs (radius beyond 1 km) would cancel digits below: the point's speed bounds the
+  // approach instead.
   if (std::abs(rate) < 1e-3) {
-    w.enter = gap <= 0.0 ? 0.0 : gap / std::max(std::abs(rate) * ru, 1e-300);
+    w.enter = gap <= 0.0 ? 0.0 : gap / std::max(point_speed, 1e-9);
     if (w.enter > limit) w.enter = kInf;
     return w;
   }
+  const Vec2 u = from - centre, v = target - centre;
+  const double ru = norm(u), rv = norm(v);
   if (std::abs(ru - rv) > reach) return w;  // the annulus it sweeps misses the reach disk
   // |Rot(a) u - v|^2 = ru^2 + rv^2 - 2 ru rv cos(a - between) <= reach^2
   const double c = (ru * ru + rv * rv - reach * reach) / (2.0 * ru * rv);
@@ -373,8 +375,14 @@ double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool st
   // Where each body's bound circle first comes within the tolerance (+1 mm for rounding).
   placeFast(*d.my_template, poseOf(d.s0), S.probe);
   const double rate = direction * tan_phi / d.T.wheelbase;  // heading change per metre of s
-  const Vec2 centre = d.s0.p + (d.T.wheelbase / tan_phi) * Vec2{-std::sin(d.s0.theta),
-                                                                 std::cos(d.s0.theta)};
+  // The turning centre (unused on gentle arcs, where it may be at infinity) and the bound
+  // circle's speed per metre of s, from its body-frame centre.
+  const bool gentle = std::abs(rate) < 1e-3;
+  const Vec2 centre = gentle ? d.s0.p
+                             : d.s0.p + (d.T.wheelbase / tan_phi) *
+                                            Vec2{-std::sin(d.s0.theta), std::cos(d.s0.theta)};
+  const Vec2 bc = d.my_template->bound.c;
+  const double bound_speed = std::hypot(kappa * bc.x, kappa * bc.y - 1.0);
   S.arc_near.assign(S.slots.size(), NearWindow{});
   double next_enter = kInf;
   for (std::size_t n = 0; n < S.slots.size(); ++n) {
@@ -387,7 +395,8 @@ double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool st
     // A body in contact now counts by how much closer it gets (kContactRange to spare).
     const double offset = touching(d, sl) ? kContactRange - sl.sep_now : 0.0;
     const double reach = S.probe.bound.r + other.bound.r - offset + kTolerance + 1e-3;
-    S.arc_near[n] = firstApproach(S.probe.bound.c, centre, rate, other.bound.c, reach, range);
+    S.arc_near[n] =
+        firstApproach(S.probe.bound.c, centre, rate, bound_speed, other.bound.c, reach, range);
     next_enter = std::min(next_enter, S.arc_near[n].enter);
   }
   if (next_enter >= range) return range;

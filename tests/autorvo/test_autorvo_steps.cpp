@@ -713,6 +713,25 @@ TEST_CASE("free road along an arc: never past the first contact, and within a fe
         // Short of the range, the advance stops within its 1 cm tolerance of a body (a grazing
         // pass may get that close without touching), or within a 2 cm step of the contact.
         if (l < d.nb.range && separationAt(l) > 0.0105 && contact - l > 0.03) ++stopped_short;
+        // Against static bodies only (obstacles here), also exactly straight (the turning
+        // centre at infinity) and on the gentlest arcs.
+        for (double sphi : {phi, 0.0}) {
+          const double ls = arcFreeDistanceUncached(d, sphi, direction, /*static_only=*/true);
+          double wall = d.nb.range;
+          for (double t = 0.0; t <= d.nb.range; t += 0.005) {
+            const AgentState st =
+                integrateArcTan(d.s0, d.T.wheelbase, direction, sphi, std::tan(sphi), t);
+            const PlacedShape body = placeShape(d.T.shape, poseOf(st));
+            double sep = kInf;
+            for (const Slot& sl : d.S.slots)
+              if (sl.obstacle) sep = std::min(sep, shapePolygonSignedDistance(body, d.polygon(sl)));
+            if (sep <= 0.0) {
+              wall = t;
+              break;
+            }
+          }
+          CHECK(ls <= wall + 1e-9);
+        }
       }
     }
   }

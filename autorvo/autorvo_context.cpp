@@ -374,7 +374,7 @@ double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool st
   constexpr double kTolerance = 0.01;  // m: done when this close
   // Where each body's bound circle first comes within the tolerance (+1 mm for rounding).
   placeFast(*d.my_template, poseOf(d.s0), S.probe);
-  const double rate = direction * tan_phi / d.T.wheelbase;  // heading change per metre of s
+  const double rate = direction * kappa;  // heading change per metre of s (rad/m)
   // The turning centre (unused on gentle arcs, where it may be at infinity) and the bound
   // circle's speed per metre of s, from its body-frame centre.
   const bool gentle = std::abs(rate) < 1e-3;

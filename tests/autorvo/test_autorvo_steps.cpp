@@ -690,48 +690,39 @@ TEST_CASE("free road along an arc: never past the first contact, and within a fe
         const double l = arcFreeDistanceUncached(d, phi, direction);
         REQUIRE(l >= 0.0);
         REQUIRE(l <= d.nb.range);
-        auto separationAt = [&](double t) {
+        // Separation of the body at arc length t of steering sphi from every body, or from the
+        // walls only; and the first t of a 5 mm scan where it is <= 0 (the range if none).
+        auto separationAt = [&](double sphi, double t, bool walls_only) {
           const AgentState st =
-              integrateArcTan(d.s0, d.T.wheelbase, direction, phi, std::tan(phi), t);
+              integrateArcTan(d.s0, d.T.wheelbase, direction, sphi, std::tan(sphi), t);
           const PlacedShape body = placeShape(d.T.shape, poseOf(st));
           double sep = kInf;
-          for (const Slot& sl : d.S.slots)
-            sep = std::min(sep, sl.obstacle ? shapePolygonSignedDistance(body, d.polygon(sl))
-                                            : shapeSeparation(body, d.placedNow(sl)));
+          for (const Slot& sl : d.S.slots) {
+            if (sl.obstacle)
+              sep = std::min(sep, shapePolygonSignedDistance(body, d.polygon(sl)));
+            else if (!walls_only)
+              sep = std::min(sep, shapeSeparation(body, d.placedNow(sl)));
+          }
           return sep;
         };
-        double contact = d.nb.range;
-        for (double t = 0.0; t <= d.nb.range; t += 0.005) {
-          if (separationAt(t) <= 0.0) {
-            contact = t;
-            break;
-          }
-        }
+        auto firstContact = [&](double sphi, bool walls_only) {
+          for (double t = 0.0; t <= d.nb.range; t += 0.005)
+            if (separationAt(sphi, t, walls_only) <= 0.0) return t;
+          return d.nb.range;
+        };
+        const double contact = firstContact(phi, false);
         INFO("trial " << trial << " phi " << phi << " direction " << direction);
         CHECK(l <= contact + 1e-9);
         ++arcs;
         // Short of the range, the advance stops within its 1 cm tolerance of a body (a grazing
         // pass may get that close without touching), or within a 2 cm step of the contact.
-        if (l < d.nb.range && separationAt(l) > 0.0105 && contact - l > 0.03) ++stopped_short;
+        if (l < d.nb.range && separationAt(phi, l, false) > 0.0105 && contact - l > 0.03)
+          ++stopped_short;
         // Against static bodies only (obstacles here), also exactly straight (the turning
         // centre at infinity) and on the gentlest arcs.
-        for (double sphi : {phi, 0.0}) {
-          const double ls = arcFreeDistanceUncached(d, sphi, direction, /*static_only=*/true);
-          double wall = d.nb.range;
-          for (double t = 0.0; t <= d.nb.range; t += 0.005) {
-            const AgentState st =
-                integrateArcTan(d.s0, d.T.wheelbase, direction, sphi, std::tan(sphi), t);
-            const PlacedShape body = placeShape(d.T.shape, poseOf(st));
-            double sep = kInf;
-            for (const Slot& sl : d.S.slots)
-              if (sl.obstacle) sep = std::min(sep, shapePolygonSignedDistance(body, d.polygon(sl)));
-            if (sep <= 0.0) {
-              wall = t;
-              break;
-            }
-          }
-          CHECK(ls <= wall + 1e-9);
-        }
+        for (double sphi : {phi, 0.0})
+          CHECK(arcFreeDistanceUncached(d, sphi, direction, /*static_only=*/true) <=
+                firstContact(sphi, true) + 1e-9);
       }
     }
   }

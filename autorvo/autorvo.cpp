@@ -127,8 +127,8 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
               "a vehicle whose goal lies inside its tightest turning circle drives straight "
               "until it can turn onto it (beyond the paper)")
       .real("autorvo.turn_round_angle", &P::turn_round_angle, 0, kPi, "rad",
-              "a vehicle whose target is farther behind than this leaves f5 out (pi: never; "
-              "beyond the paper)")
+              "a vehicle whose target is farther behind than this leaves f5 out and steers to "
+              "a lock (pi: never; beyond the paper)")
       .real("autorvo.turn_round_standing_angle", &P::turn_round_standing_angle, 0, kPi, "rad",
               "the same for a vehicle that begins its turn standing, until the target is "
               "within it (the lower of the two applies; pi: as moving)")

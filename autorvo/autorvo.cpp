@@ -74,6 +74,10 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
               "(off: the safest sample)")
       .flag("autorvo.wait_brake", &P::wait_brake,
               "Wait brakes: only the lowest reachable speed is sampled (off: v° = 0 only)")
+      .flag("autorvo.turn_in", &P::turn_in,
+              "slow for the turn-in to the goal: near it, v° is capped at a speed whose pursuit "
+              "of the goal enters the goal zone, and a vehicle that cannot slow to v_max of its "
+              "preferred arc within one interval brakes hardest (beyond the paper)")
       .choice("autorvo.free_distance", &P::arc_free_distance, {"arc", "heading"}, 0,
               "free distance l of v_max2: along each steering's arc, or the current heading")
       .real("autorvo.mu", &P::mu, 0.05, 2, "1", "friction coefficient in v_max1 and v_max2")
@@ -226,6 +230,7 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.right_bias = 0.0;
   p.roadmap = false;
   p.hold_level = false;
+  p.turn_in = false;
   p.ped_fan_follows_goal = PedFanFollows::Off;
   p.ped_escape_speed = 0.0;
   p.ped_step_back = false;

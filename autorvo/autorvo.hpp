@@ -87,6 +87,7 @@ struct AutoRvoParams {
   /// 0.6 since 2026-12-20, docs/robustness.md)
   double detour_clearance = 0.6;
   bool wait_brake = true;        ///< Wait samples only the lowest reachable speed ("stop")
+  bool turn_in = true;           ///< slow for the turn-in to the goal (beyond the paper)
   bool hold_level = true;        ///< inside a margin: allow samples that get no closer (beyond the paper)
   // Speed bounds.
   double mu = 0.7;               ///< friction coefficient

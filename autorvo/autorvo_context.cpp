@@ -24,11 +24,11 @@ Circle polygonBound(const Polygon& poly) {
   return {c, r};
 }
 
+}  // namespace
+
 double lookaheadMinFor(const AutoRvoParams& p, const AgentType& t) {
   return t.type_code == 2 ? p.lookahead_min_bicycle : p.lookahead_min_wheelbases * t.wheelbase;
 }
-
-}  // namespace
 
 void Prepared::update(const Snapshot& snap) {
   params = AutoRvoParams::from(snap.params);

@@ -270,6 +270,56 @@ bool fallInBehind(Decider& d, const FanView& v) {
   return goalDirectionFree(v.fan, S.gaps_follow, v.fan_goal_rel, v.pass_width);
 }
 
+// Does the footprint centre pass within `within` of the goal if the vehicle keeps speed v and
+// steers by pure pursuit of the goal, its wheels turning at most phi_rate_max? Rolled out for
+// twice the goal distance.
+bool reachesGoalAt(const Decider& d, double v, double within) {
+  const AgentType& T = d.T;
+  const double la_min = lookaheadMinFor(d.p, T);
+  const double travel = 2.0 * norm(d.A.goal - d.centre);
+  // Steps of one control interval, or longer at a crawl: at most 40 steps for any speed.
+  const double dt = std::max(d.tau, travel / (40.0 * v));
+  const int steps = static_cast<int>(std::ceil(travel / (v * dt)));
+  AgentState st = d.s0;
+  for (int k = 0; k < steps; ++k) {
+    const Vec2 fc = footprintCentreOf(T, st);
+    const Vec2 to = d.A.goal - fc;
+    if (norm(to) <= within) return true;
+    const double alpha = std::clamp(wrapAngle(std::atan2(to.y, to.x) - st.theta), -0.5 * kPi, 0.5 * kPi);
+    const double want = std::clamp(std::atan2(2.0 * T.wheelbase * std::sin(alpha),
+                                              std::max(la_min, d.p.k_la * v)),
+                                   -T.phi_max, T.phi_max);
+    st.phi += std::clamp(want - st.phi, -T.phi_rate_max * dt, T.phi_rate_max * dt);
+    st = integrateArc(st, T.wheelbase, 1.0, st.phi, v * dt);
+  }
+  return norm(d.A.goal - footprintCentreOf(T, st)) <= within;
+}
+
+double goalReach(const Decider& d) {
+  const double v = std::max(0.0, d.s0.v);
+  return v * d.p.reaction_time + v * v / (2.0 * d.p.gravity * d.p.mu);
+}
+
+// [choice, beyond the paper] The speed at which the turn-in to the goal still works: at the
+// current speed the wheels may turn too slowly to bring the footprint centre into the goal zone
+// (a car at 2.7 m/s turning right passed its goal 2 m off and looped round, intersection). Within
+// the reach v_max2 reserves (v' t_r + v'^2 / 2 mu g): no cap if the pursuit roll-out enters the
+// zone at the window's top speed; else the largest of v' and a few fractions of it at which it
+// does caps v° (and so the samples, as the arrival cap); none: no cap (the orbit breaker's case).
+double turnInCap(const Decider& d, const FanView& v) {
+  const double v0 = d.s0.v;
+  if (!d.p.turn_in || d.ped || d.at_goal || !(v.wp.remaining <= 0.0) || !(v0 > 0.3)) return kInf;
+  if (norm(d.A.goal - d.centre) - d.A.goal_tolerance > goalReach(d)) return kInf;
+  const double within = 0.9 * d.A.goal_tolerance;
+  // Faster than now only if the turn-in works at the window's top too: a car that slowed for
+  // it would otherwise speed up again once it works at the crawl, and miss.
+  const double top = std::min(d.T.v_max, v0 + d.T.a_max * d.tau);
+  if (reachesGoalAt(d, top, within)) return kInf;
+  for (const double f : {1.0, 0.7, 0.5, 0.35, 0.25})
+    if (reachesGoalAt(d, f * v0, within)) return f * v0;
+  return kInf;
+}
+
 Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPreference& sp,
                             const SpeedBounds& b, const KappaOutcome& k) {
   const AutoRvoParams& p = d.p;
@@ -296,6 +346,7 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
   const double centre_goal = norm(pref.target - d.centre) + v.wp.remaining;
   pref.arrival_cap = std::sqrt(2.0 * p.arrival_decel * T.b_max *
                                std::max(0.0, centre_goal - 0.5 * d.A.goal_tolerance));
+  pref.arrival_cap = std::min(pref.arrival_cap, turnInCap(d, v));
   pref.v = std::min(pref.v, pref.arrival_cap);
   if (d.at_goal) pref.v = 0.0;
   return pref;

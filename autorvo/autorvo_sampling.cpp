@@ -89,6 +89,14 @@ Window speedWindowFor(const Decider& d, const Preferred& pref) {
   // The arrival cap bounds the samples too (not only v°): otherwise f5 pulls an agent into the
   // goal zone faster than it can stop inside it.
   if (!pref.reversing) w.hi = std::max(w.lo, std::min(w.hi, pref.arrival_cap));
+  // [choice, beyond the paper] Rule turn_in: near the goal and too fast for the preferred arc
+  // even at the strongest braking, brake so. The cost alone keeps speed (f2, f5) against v°: a
+  // car kept 5 m/s past a goal beside a wall whose turn-in needed 2 m/s, then stood at the end
+  // wall (funnel). Near: within the reach v_max2 reserves, v' t_r + v'^2 / 2 mu g (far from the
+  // goal the same brake stopped queues behind moving leaders; docs/autorvo-method.md step 6).
+  if (p.turn_in && !d.ped && !pref.reversing && w.lo > 0.0 && pref.v_max < w.lo &&
+      norm(pref.target - d.centre) + pref.path_remaining - d.A.goal_tolerance <= goalReach(d))
+    w.hi = w.lo;
   // At the goal: brake hard, so an agent entering the goal zone at the arrival cap stops within
   // a quarter of the tolerance instead of rolling out of it again.
   if (d.at_goal) {

@@ -381,6 +381,17 @@ KappaOutcome kappaPrediction(Decider& d, const FanView& v);
 /// Rule kappa_follow: true when h clears with the vehicles ahead going its way kappa_follow on.
 bool fallInBehind(Decider& d, const FanView& v);
 
+/// Pure pursuit's shortest look-ahead l_min for this type (m).
+double lookaheadMinFor(const AutoRvoParams& p, const AgentType& t);
+/// True when, keeping speed v (m/s) and steering by pure pursuit of the goal with the wheels
+/// turning at <= phi_rate_max, the footprint centre comes within `within` (m) of the goal.
+bool reachesGoalAt(const Decider& d, double v, double within);
+/// Rule turn_in: the cap on v° (m/s) under which the turn-in to the goal works; +inf: none.
+double turnInCap(const Decider& d, const FanView& v);
+/// The distance v_max2 reserves at the current speed, v' t_r + v'^2 / (2 mu g) (m): rule
+/// turn_in acts when the goal zone is within it.
+double goalReach(const Decider& d);
+
 /// The preferred velocity the sampling is centred on: the seam after step 5 (a mechanism
 /// beyond the paper may change it before step 6).
 struct Preferred {

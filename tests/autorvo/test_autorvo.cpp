@@ -1650,6 +1650,7 @@ TEST_CASE("profile paper turns every rule beyond the paper off, whatever its own
   CHECK(def.reverse);
   CHECK(def.liveness);
   CHECK(def.roadmap);
+  CHECK(def.turn_in);
   REQUIRE_FALSE(params.set("autorvo.profile", 1.0));
   const AutoRvoParams paper = AutoRvoParams::from(&params);
   CHECK(paper.paper_profile);
@@ -1662,6 +1663,7 @@ TEST_CASE("profile paper turns every rule beyond the paper off, whatever its own
   CHECK(paper.detour_clearance == 0.0);
   CHECK(paper.kappa_follow == 0.0);
   CHECK_FALSE(paper.predict_braking);
+  CHECK_FALSE(paper.turn_in);
   CHECK(paper.turn_round_angle == doctest::Approx(kPi));
   // What the paper specifies is left as set.
   CHECK(paper.a == def.a);

@@ -426,6 +426,60 @@ TEST_CASE("step 6: the sampling box and the candidates at v' = 0, waiting, backi
   CHECK(speedWindowFor(d, arriving).hi == doctest::Approx(0.1));
 }
 
+TEST_CASE("turn_in: near the goal, too fast for the preferred arc, a vehicle brakes hardest") {
+  Situation s;
+  // The goal 8 m ahead: within the reach v_max2 reserves at 6 m/s (6 x 1.5 + 36 / 13.7 m).
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 6.0, {8, 0});
+  Preferred pref;
+  pref.v = 2.0;
+  pref.phi = 0.3;
+  {
+    Decider& d = s.begin(car);
+    pref.target = d.A.goal;
+    const double lowest = 6.0 - d.T.b_max * d.tau;
+    pref.v_max = lowest + 0.01;  // reachable within one interval: the cost chooses
+    const Window reachable = speedWindowFor(d, pref);
+    CHECK(reachable.lo == doctest::Approx(lowest));
+    CHECK(reachable.hi > reachable.lo + 0.5);
+    pref.v_max = lowest - 0.01;  // not reachable: brake hardest
+    const Window braking = speedWindowFor(d, pref);
+    CHECK(braking.lo == doctest::Approx(lowest));
+    CHECK(braking.hi == braking.lo);
+    // The same with the goal beyond the reach: the cost chooses.
+    Preferred far = pref;
+    far.path_remaining = 60.0;
+    CHECK(speedWindowFor(d, far).hi > speedWindowFor(d, far).lo + 0.5);
+  }
+  s.set("autorvo.turn_in", 0.0);
+  Decider& d = s.begin(car);
+  CHECK(speedWindowFor(d, pref).hi > speedWindowFor(d, pref).lo + 0.5);
+}
+
+TEST_CASE("turn_in: v° is capped at a speed whose pursuit of the goal enters the goal zone") {
+  Situation s;
+  // A goal 4.5 m ahead and 4 m to the right of a car at 6 m/s with its wheels straight: at 6 m/s
+  // the wheels (0.6 rad/s) turn too slowly to bring it into the zone; at 4.2 m/s they do.
+  const std::size_t car = s.add("car", {0, 0}, 0.0, 6.0, {4.5, -4});
+  Decider& d = s.begin(car);
+  const FanView v = fanAndPreferredDirection(d);
+  const double within = 0.9 * d.A.goal_tolerance;
+  CHECK_FALSE(reachesGoalAt(d, 6.0, within));
+  const double cap = turnInCap(d, v);
+  CHECK(cap == doctest::Approx(0.7 * 6.0));  // the largest of the fractions that works
+  CHECK(reachesGoalAt(d, cap, within));
+  // A goal straight ahead needs no cap; nor one inside the turning circle (no speed helps:
+  // the orbit breaker's case), nor any goal with the rule off.
+  Situation ahead;
+  Decider& da = ahead.begin(ahead.add("car", {0, 0}, 0.0, 6.0, {9, 0}));
+  CHECK(turnInCap(da, fanAndPreferredDirection(da)) == kInf);
+  Situation beside;
+  Decider& db = beside.begin(beside.add("car", {0, 0}, 0.0, 3.0, {0, -3}));
+  CHECK(turnInCap(db, fanAndPreferredDirection(db)) == kInf);
+  s.set("autorvo.turn_in", 0.0);
+  Decider& off = s.begin(car);
+  CHECK(turnInCap(off, fanAndPreferredDirection(off)) == kInf);
+}
+
 TEST_CASE("step 7: the filter rejects driving into a standing car 1 m ahead and accepts braking") {
   Situation s;
   // Car at 3 m/s; a standing car 1 m beyond its front. Full braking stops in 3^2 / 12 = 0.75 m.
@@ -435,6 +489,7 @@ TEST_CASE("step 7: the filter rejects driving into a standing car 1 m ahead and 
   REQUIRE(d.T.b_max == doctest::Approx(6.0));
   Preferred pref;
   pref.v = 3.0;
+  pref.target = d.A.goal;  // 100 m off: rule turn_in leaves the window alone
   const SamplingBox box = sampleCandidates(d, pref);
   prepareFilter(d, box);
   beginFilterPass(d, true, false);

@@ -271,11 +271,17 @@ bool fallInBehind(Decider& d, const FanView& v) {
 }
 
 // Does the footprint centre pass within `within` of the goal if the vehicle keeps speed v and
-// steers by pure pursuit of the goal, its wheels turning at most phi_rate_max? Rolled out for
-// twice the goal distance.
+// steers towards the goal by its steering law (pure pursuit by default), its wheels turning at
+// most phi_rate_max? Rolled out for twice the goal distance.
 bool reachesGoalAt(const Decider& d, double v, double within) {
   const AgentType& T = d.T;
-  const double la_min = lookaheadMinFor(d.p, T);
+  SteeringQuery q;  // the agent's own steering law, at speed v
+  q.wheelbase = T.wheelbase;
+  q.v = v;
+  q.phi_max = T.phi_max;
+  q.lookahead_gain = d.p.k_la;
+  q.lookahead_min = lookaheadMinFor(d.p, T);
+  const auto law = steeringLaws()[static_cast<std::size_t>(d.p.steering_law)].fn;
   const double travel = 2.0 * norm(d.A.goal - d.centre);
   // Steps of one control interval, or longer at a crawl: at most 40 steps for any speed.
   const double dt = std::max(d.tau, travel / (40.0 * v));
@@ -285,11 +291,8 @@ bool reachesGoalAt(const Decider& d, double v, double within) {
     const Vec2 fc = footprintCentreOf(T, st);
     const Vec2 to = d.A.goal - fc;
     if (norm(to) <= within) return true;
-    const double alpha = std::clamp(wrapAngle(std::atan2(to.y, to.x) - st.theta), -0.5 * kPi, 0.5 * kPi);
-    const double want = std::clamp(std::atan2(2.0 * T.wheelbase * std::sin(alpha),
-                                              std::max(la_min, d.p.k_la * v)),
-                                   -T.phi_max, T.phi_max);
-    st.phi += std::clamp(want - st.phi, -T.phi_rate_max * dt, T.phi_rate_max * dt);
+    q.alpha = wrapAngle(std::atan2(to.y, to.x) - st.theta);
+    st.phi += std::clamp(law(q) - st.phi, -T.phi_rate_max * dt, T.phi_rate_max * dt);
     st = integrateArc(st, T.wheelbase, 1.0, st.phi, v * dt);
   }
   return norm(d.A.goal - footprintCentreOf(T, st)) <= within;

@@ -298,9 +298,9 @@ bool reachesGoalAt(const Decider& d, double v, double within) {
   return norm(d.A.goal - footprintCentreOf(T, st)) <= within;
 }
 
-double goalReach(const Decider& d) {
+bool goalWithinReach(const Decider& d, double to_goal) {
   const double v = std::max(0.0, d.s0.v);
-  return v * d.p.reaction_time + v * v / (2.0 * d.p.gravity * d.p.mu);
+  return to_goal - d.A.goal_tolerance <= v * d.p.reaction_time + v * v / (2.0 * d.p.gravity * d.p.mu);
 }
 
 // [choice, beyond the paper] The speed at which the turn-in to the goal still works: at the
@@ -311,8 +311,9 @@ double goalReach(const Decider& d) {
 // does caps v° (and so the samples, as the arrival cap); none: no cap (the orbit breaker's case).
 double turnInCap(const Decider& d, const FanView& v) {
   const double v0 = d.s0.v;
+  // (Below a crawl of 0.3 m/s the wheels reach any lock before the car moves far.)
   if (!d.p.turn_in || d.ped || d.at_goal || !(v.wp.remaining <= 0.0) || !(v0 > 0.3)) return kInf;
-  if (norm(d.A.goal - d.centre) - d.A.goal_tolerance > goalReach(d)) return kInf;
+  if (!goalWithinReach(d, norm(d.A.goal - d.centre))) return kInf;
   const double within = 0.9 * d.A.goal_tolerance;
   // Faster than now only if the turn-in works at the window's top too: a car that slowed for
   // it would otherwise speed up again once it works at the crawl, and miss.

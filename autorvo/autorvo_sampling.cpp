@@ -95,7 +95,7 @@ Window speedWindowFor(const Decider& d, const Preferred& pref) {
   // wall (funnel). Near: within the reach v_max2 reserves, v' t_r + v'^2 / 2 mu g (far from the
   // goal the same brake stopped queues behind moving leaders; docs/autorvo-method.md step 6).
   if (p.turn_in && !d.ped && !pref.reversing && w.lo > 0.0 && pref.v_max < w.lo &&
-      norm(pref.target - d.centre) + pref.path_remaining - d.A.goal_tolerance <= goalReach(d))
+      goalWithinReach(d, norm(pref.target - d.centre) + pref.path_remaining))
     w.hi = w.lo;
   // At the goal: brake hard, so an agent entering the goal zone at the arrival cap stops within
   // a quarter of the tolerance instead of rolling out of it again.

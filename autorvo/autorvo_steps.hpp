@@ -383,14 +383,14 @@ bool fallInBehind(Decider& d, const FanView& v);
 
 /// Pure pursuit's shortest look-ahead l_min for this type (m).
 double lookaheadMinFor(const AutoRvoParams& p, const AgentType& t);
-/// True when, keeping speed v (m/s) and steering by pure pursuit of the goal with the wheels
-/// turning at <= phi_rate_max, the footprint centre comes within `within` (m) of the goal.
+/// True when, keeping speed v (m/s) and steering towards the goal by the agent's steering law with
+/// the wheels turning at <= phi_rate_max, the footprint centre comes within `within` (m) of it.
 bool reachesGoalAt(const Decider& d, double v, double within);
 /// Rule turn_in: the cap on v° (m/s) under which the turn-in to the goal works; +inf: none.
 double turnInCap(const Decider& d, const FanView& v);
-/// The distance v_max2 reserves at the current speed, v' t_r + v'^2 / (2 mu g) (m): rule
-/// turn_in acts when the goal zone is within it.
-double goalReach(const Decider& d);
+/// Rule turn_in acts only here: the goal zone, `to_goal` (m) away along the route, lies within
+/// the distance v_max2 reserves at the current speed, v' t_r + v'^2 / (2 mu g).
+bool goalWithinReach(const Decider& d, double to_goal);
 
 /// The preferred velocity the sampling is centred on: the seam after step 5 (a mechanism
 /// beyond the paper may change it before step 6).

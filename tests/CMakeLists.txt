@@ -1,6 +1,10 @@
 find_package(doctest CONFIG REQUIRED)
 include(doctest)
 
+# A filter that selects no case passes in doctest ("test cases: 0"): every CTest entry made from a
+# TEST_CASE fails then, so a name CTest cannot carry (a ';' splits a CMake list) shows up.
+set(ARVO_NO_CASE_FAILS FAIL_REGULAR_EXPRESSION "test cases: +0 [|]")
+
 add_library(arvo_test_main OBJECT main.cpp)
 target_link_libraries(arvo_test_main PUBLIC doctest::doctest)
 

@@ -270,7 +270,7 @@ TEST_CASE("obstacle agent dead ahead: d° rotates into the right-hand gap at the
   }
 }
 
-TEST_CASE("goal direction free: d° = h; nothing free: d° = h") {
+TEST_CASE("goal direction free: d° = h, nothing free: d° = h") {
   Fixture f;
   // h passes the disc 1.06 m off: room for half the car's width (the paper), not for the
   // default 0.6 m clearance on top (that case detours, see the test above).
@@ -299,7 +299,7 @@ TEST_CASE("goal direction free: d° = h; nothing free: d° = h") {
   CHECK(ins2.behaviour == Behaviour::Ahead);
 }
 
-TEST_CASE("v_max2 from the free distance ahead; v° = v_max / 2") {
+TEST_CASE("v_max2 from the free distance ahead, v° = v_max / 2") {
   Fixture f;
   f.set("autorvo.free_distance", 1);  // "heading": the paper's literal l
   // The car's front reaches x = 3.7 (rear axle at 0); a 0.5 m disc whose near side is 5 m ahead.
@@ -1346,7 +1346,7 @@ TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half 
   }
 }
 
-TEST_CASE("contact_escape: two cars 5 mm into each other side by side drive off; without it they freeze") {
+TEST_CASE("contact_escape: two cars 5 mm into each other side by side drive off, without it they freeze") {
   // After an emergency two bodies can end a few mm inside each other (dense-200: a tricycle and
   // a car stood 72 s that way). The free distance l then was 0 in every direction, every speed
   // limit 0, and the only sample left was standing. With contact_escape a body in contact
@@ -1385,7 +1385,7 @@ TEST_CASE("contact_escape: two cars 5 mm into each other side by side drive off;
   }
 }
 
-TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps back; all five get through") {
+TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps back, all five get through") {
   // docs/cases/bottleneck-wall-end.json: a car stopped with its nose at the wall end and its
   // wheels at full lock, a walker pinned behind it, three riders beside. The car's backward arc
   // at full lock has no room (reverse_unwind finds a steering that has), and the walker's

@@ -9,7 +9,7 @@
 
 using namespace arvo;
 
-TEST_CASE("cv: a car and a walker keep speed and heading; nothing avoids anything") {
+TEST_CASE("cv: a car and a walker keep speed and heading, nothing avoids anything") {
   registerAll();
   ParamSet params = ParamSet::defaults();
   World w(WorldConfig{}, builtinTypes(), params);

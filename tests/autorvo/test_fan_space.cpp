@@ -130,7 +130,7 @@ TEST_CASE("empty fan: one gap between the steering limits, width 2 D_n sin(span)
   CHECK(gaps[0].width == doctest::Approx(20.0 * std::sin(0.61)));
 }
 
-TEST_CASE("nearest free gap wins over a tie-break; the detour enters from the side nearer h") {
+TEST_CASE("nearest free gap wins over a tie-break, the detour enters from the side nearer h") {
   FanFrame f = carFan();
   f.heading = 1.0;  // relative angles do not depend on the world heading
   std::vector<Occlusion> occ;
@@ -177,7 +177,7 @@ TEST_CASE("merging overlapping discs and the width of a gap between two occluder
   CHECK(gapContaining(gaps, -0.7) == -1);
 }
 
-TEST_CASE("a disc behind the apex wraps correctly; an apex inside an occluder blocks all") {
+TEST_CASE("a disc behind the apex wraps correctly, an apex inside an occluder blocks all") {
   FanFrame f;
   f.apex = {0, 0};
   f.heading = 0.0;
@@ -202,7 +202,7 @@ TEST_CASE("a disc behind the apex wraps correctly; an apex inside an occluder bl
   CHECK(gaps.empty());
 }
 
-TEST_CASE("tuples occlude their angular hull; segments are clipped to the fan radius") {
+TEST_CASE("tuples occlude their angular hull, segments are clipped to the fan radius") {
   const FanFrame f = carFan();
   std::vector<Occlusion> occ;
   // A capsule across the road 6 m ahead from y = -1 to y = 1, radius 0.3.

@@ -178,7 +178,7 @@ TEST_CASE("linearProgram2: feasible optimum on a boundary") {
   CHECK(result.y == Approx(-5.0));
 }
 
-TEST_CASE("linearProgram2 fails on contradictory lines; linearProgram3 minimises max violation") {
+TEST_CASE("linearProgram2 fails on contradictory lines, linearProgram3 minimises max violation") {
   SUBCASE("two opposite parallel lines") {
     std::vector<OrcaLine> lines{
         {{-1, 0}, {0, 1}},  // vx <= -1

@@ -167,7 +167,7 @@ TEST_CASE("brakingControls: full brake forward, reverse-gear throttle backward, 
   CHECK(c.heading == 2.0);
 }
 
-TEST_CASE("the shield keeps a random driver collision-free; without it the same driver collides") {
+TEST_CASE("the shield keeps a random driver collision-free, without it the same driver collides") {
   // The guarantee does not depend on the method's choice: an adversary that drives at random
   // into a walled arena of 24 agents never touches anyone or anything once shielded.
   for (const std::uint64_t seed : {1u, 2u}) {

@@ -18,8 +18,8 @@ if(TARGET autorvo-gui)
     # allocations, so no suppression can name them; ASan's other checks stay on. The editor
     # logic runs under LeakSanitizer in test_gui (tests/gui/test_editor_model.cpp).
     doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/"
-      PROPERTIES LABELS gui-e2e ENVIRONMENT "LSAN_OPTIONS=detect_leaks=0")
+      PROPERTIES ${ARVO_NO_CASE_FAILS} LABELS gui-e2e ENVIRONMENT "LSAN_OPTIONS=detect_leaks=0")
   else()
-    doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/" PROPERTIES LABELS gui-e2e)
+    doctest_discover_tests(test_gui_e2e TEST_PREFIX "gui/e2e/" PROPERTIES ${ARVO_NO_CASE_FAILS} LABELS gui-e2e)
   endif()
 endif()

@@ -14,14 +14,14 @@ endforeach()
 add_executable(test_hardening test_inputs.cpp test_fuzz_regressions.cpp test_kill.cpp ${HARNESS_SOURCES})
 target_link_libraries(test_hardening PRIVATE arvo_test_main arvo_methods arvo_data arvo_eval doctest::doctest)
 target_compile_definitions(test_hardening PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-doctest_discover_tests(test_hardening TEST_PREFIX "hardening/" PROPERTIES LABELS hardening)
+doctest_discover_tests(test_hardening TEST_PREFIX "hardening/" PROPERTIES ${ARVO_NO_CASE_FAILS} LABELS hardening)
 set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS test_hardening)
 
 add_executable(test_hardening_soak test_soak.cpp)
 target_link_libraries(test_hardening_soak PRIVATE arvo_test_main arvo_methods arvo_data arvo_eval doctest::doctest)
 target_compile_definitions(test_hardening_soak PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # COST: started first under ctest -j (the longest single test; a clean build has no timings yet).
-doctest_discover_tests(test_hardening_soak TEST_PREFIX "hardening/" PROPERTIES LABELS soak
+doctest_discover_tests(test_hardening_soak TEST_PREFIX "hardening/" PROPERTIES ${ARVO_NO_CASE_FAILS} LABELS soak
   TIMEOUT 3600 COST 1000)
 
 if(AUTORVO_BUILD_HEADLESS)
@@ -30,6 +30,6 @@ if(AUTORVO_BUILD_HEADLESS)
   target_compile_definitions(test_hardening_cli PRIVATE AUTORVO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     AUTORVO_CLI="$<TARGET_FILE:autorvo>")
   add_dependencies(test_hardening_cli autorvo)
-  doctest_discover_tests(test_hardening_cli TEST_PREFIX "hardening/cli/" PROPERTIES LABELS hardening)
+  doctest_discover_tests(test_hardening_cli TEST_PREFIX "hardening/cli/" PROPERTIES ${ARVO_NO_CASE_FAILS} LABELS hardening)
   set_property(GLOBAL APPEND PROPERTY ARVO_UNIT_AND_HARDENING_TARGETS test_hardening_cli)
 endif()

@@ -10,7 +10,7 @@ if(TARGET arvo_render)
   target_link_libraries(test_cli PRIVATE PkgConfig::STB)
   target_compile_definitions(test_cli PRIVATE AUTORVO_HAVE_RENDERER=1)
 endif()
-doctest_discover_tests(test_cli TEST_PREFIX "cli/" PROPERTIES LABELS cli)
+doctest_discover_tests(test_cli TEST_PREFIX "cli/" PROPERTIES ${ARVO_NO_CASE_FAILS} LABELS cli)
 
 # Every scene in scenes/ is a smoke test.
 file(GLOB SCENES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenes/*.json)

@@ -226,7 +226,7 @@ TEST_CASE("validate: every committed scene is valid") {
   }
 }
 
-TEST_CASE("usage errors exit 2; --help lists the flags") {
+TEST_CASE("usage errors exit 2, --help lists the flags") {
   CHECK(runCli("").rc == 2);
   CHECK(runCli("frobnicate").rc == 2);
   CHECK(runCli("run").rc == 2);

@@ -85,7 +85,7 @@ TEST_CASE("suite plan: one row per scene x seed x method/variant, and suite.json
   CHECK(nlohmann::json::parse(text(d / "r" / "suite.json"))["seed_policy"] == "reporting");
 }
 
-TEST_CASE("suite row: scene, metrics and per-agent free-flow and arrival times; report counts them") {
+TEST_CASE("suite row: scene, metrics and per-agent free-flow and arrival times, report counts them") {
   const fs::path d = freshDir("row");
   const std::string s = (d / "s").string();
   REQUIRE(suite("plan --scenes " + scene("head-on") + " --methods orca -q --out " + s).rc == 0);
@@ -157,7 +157,7 @@ TEST_CASE("suite row: a scene file edited after the plan is refused, and the row
   CHECK(md.find("**failed**") != std::string::npos);
 }
 
-TEST_CASE("suite run: a row that cannot run is reported, the others run, the report says so; rerun resumes") {
+TEST_CASE("suite run: a row that cannot run is reported, the others run, the report says so, rerun resumes") {
   const fs::path d = freshDir("fail");
   const std::string s = (d / "s").string();
   const std::string args = "run --scenes " + scene("head-on") + " --methods orca,cnd --duration 1 --jobs 2 --out " + s;

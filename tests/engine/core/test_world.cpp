@@ -102,7 +102,7 @@ TEST_CASE("addAgent rejects unknown types and duplicate ids") {
   CHECK_THROWS_AS(w.addAgent(def), std::invalid_argument);
 }
 
-TEST_CASE("positions are footprint centres; the state holds the rear axle") {
+TEST_CASE("positions are footprint centres, the state holds the rear axle") {
   registerAll();
   World w(WorldConfig{}, builtinTypes(), ParamSet::defaults());
   AgentDef def;
@@ -192,7 +192,7 @@ TEST_CASE("two runs give the same hash") {
   CHECK(a.stateHash() == b.stateHash());
 }
 
-TEST_CASE("world.remove_at_goal: an agent leaves the step after it arrives; metrics still count it") {
+TEST_CASE("world.remove_at_goal: an agent leaves the step after it arrives, metrics still count it") {
   registerAll();
   for (const bool sink : {false, true}) {
     ParamSet params = ParamSet::defaults();

@@ -77,7 +77,7 @@ TEST_CASE("run folder: run.json holds the metadata, every parameter, the version
   for (const ParamSpec& s : ParamTable::instance().all()) CHECK(j["params"].contains(s.name));
 }
 
-TEST_CASE("run folder: plain, then compressed, then plain again; each form replaces the other") {
+TEST_CASE("run folder: plain, then compressed, then plain again, each form replaces the other") {
   const fs::path d = scratch("forms") / "run";  // created by the writer, parents too
   RunFolder f = sampleFolder();
   writeRunFolder(d.string(), f);
@@ -107,7 +107,7 @@ TEST_CASE("run folder: plain, then compressed, then plain again; each form repla
   CHECK(names(e) == std::vector<std::string>{"metrics.json", "run.json"});
 }
 
-TEST_CASE("run folder: a folder that cannot be created is an error naming it; nothing is written") {
+TEST_CASE("run folder: a folder that cannot be created is an error naming it, nothing is written") {
   const fs::path d = scratch("unwritable");
   std::ofstream(d / "file") << "a regular file, not a folder\n";
   const RunFolder f = sampleFolder();

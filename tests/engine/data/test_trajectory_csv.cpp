@@ -60,7 +60,7 @@ TEST_CASE("sceneFromState: a world rebuilt from its rows at a control step goes 
   CHECK(worst < 1e-9);  // ulps from the footprint-centre round trip, nothing more
 }
 
-TEST_CASE("sceneFromState: rows drop agents; a repeated or unknown id or a duration <= 0 is refused") {
+TEST_CASE("sceneFromState: rows drop agents, a repeated or unknown id or a duration <= 0 is refused") {
   const Scene scene = denseMix();
   World w = makeWorld(scene, 1);
   std::vector<TrajectoryRow> rows = trajectoryRows(w, 0);

@@ -147,18 +147,10 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
       .flag("autorvo.stand_unwind", &P::stand_unwind,
               "a stopped vehicle that cannot move at its steering turns its wheels, standing, "
               "towards the nearest steering whose slow forward arc is clear (beyond the paper)")
-      .flag("autorvo.contact_escape", &P::contact_escape,
-              "a body within 2 cm blocks the free distance l only along motions that close on "
-              "it (off: it zeroes l in every direction, so agents in contact freeze; beyond the "
-              "paper)")
       .flag("autorvo.reverse_unwind", &P::reverse_unwind,
               "a stopped vehicle backing out with no room behind at phi° turns its wheels, "
               "standing, towards the nearest steering whose backward arc has room (beyond the "
               "paper)")
-      .flag("autorvo.reverse_static", &P::reverse_static,
-              "a vehicle stopped (or backing) whose arc at phi° meets an obstacle or an agent "
-              "parked at its goal within reverse_trigger (reverse_resume) backs out, even when "
-              "another steering has room (beyond the paper)")
       .flag("autorvo.liveness", &P::liveness,
               "deadlock and livelock resolution: an agent without progress for stuck_time "
               "publishes the agent in its way; of two stuck agents, the lower-ranked makes way "
@@ -237,9 +229,7 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.ped_turn_guard = false;
   p.reverse = false;
   p.stand_unwind = false;
-  p.contact_escape = false;
   p.reverse_unwind = false;
-  p.reverse_static = false;
   p.predict_braking = false;
   p.orbit_breaker = false;
   p.turn_round_angle = kPi;
@@ -334,7 +324,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   refineChoice(d, s.pref, s.box, s.filter, s.choice);                 //    continuous choice
   unwindWheels(d, s.pref, s.box, s.choice);
   // Seam: s.choice, what the controls drive to.
-  Decision out = decisionFor(d, s.pref, s.back, s.choice);            // 9. controls, label
+  Decision out = decisionFor(d, s.pref, s.choice);                    // 9. controls, label
   livenessMemory(d, live, out.memory);
   if (ins != nullptr) fillInspection(d, s, out, *ins);
   return out;

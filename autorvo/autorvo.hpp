@@ -131,16 +131,9 @@ struct AutoRvoParams {
   /// A stopped vehicle that cannot move at its present steering turns its wheels, standing,
   /// towards the steering nearest phi° whose slow forward arc passes the filter.
   bool stand_unwind = true;
-  /// A body already within 2 cm of this one (kContactRange in autorvo_steps.hpp) blocks the free
-  /// distance l only along motions that bring them closer (off: it zeroes l of every motion).
-  bool contact_escape = true;
   /// A vehicle backing out with no room behind at phi° takes the nearest steering whose
   /// backward arc has room as phi° (standing, it turns its wheels there; off: the goal's lock).
   bool reverse_unwind = true;
-  /// A stopped vehicle whose arc at phi° meets an obstacle or an agent parked at its goal
-  /// within reverse_trigger backs out (until that arc has reverse_resume), even when another
-  /// steering has room (off: only a vehicle with no roomy arc at all reverses).
-  bool reverse_static = true;
   /// The filter also checks each moving neighbour braking at its type's rate (off: the paper's
   /// constant controls only).
   bool predict_braking = true;  // on since 2026-12-24: safe at the preferred speeds (above)

@@ -1,6 +1,5 @@
 // AutoRVO, end of step 5, beyond the paper: backing out of a jam and head-on standoffs
-// (docs/autorvo-method.md, "Backing out of a jam", "Head-on standoffs", "Backing away from a
-// parked body").
+// (docs/autorvo-method.md, "Backing out of a jam").
 //
 // [choice, beyond the paper] Backing out: the paper's cars never reverse, so a vehicle that
 // stopped with its nose against a body (no reachable arc has reverse_trigger of free road) stays
@@ -8,8 +7,9 @@
 // the goal, until some reachable arc has reverse_resume of free road.
 //
 // Head-on standoffs (two vehicles nose to nose) were a rule of their own here (reverse_yield,
-// yield_range, yield_patience) until 2026-12-24; the liveness mechanism resolves them now
-// (autorvo/liveness.hpp).
+// yield_range, yield_patience) until 2026-12-24 and backing away from a parked body
+// (reverse_static) until 2026-12-25; the liveness mechanism resolves those jams now
+// (autorvo/liveness.hpp; the ablation in docs/autorvo-method.md).
 #include <algorithm>
 #include <cmath>
 
@@ -22,16 +22,8 @@ BackingOut backOut(Decider& d, Preferred& pref) {
   const AutoRvoParams& p = d.p;
   BackingOut out;
   const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.at_goal;
-  if (vehicle_reverses && !pref.waited) {
-    const bool stopped = std::abs(d.s0.v) < 0.05;
-    const bool backing = d.s0.v <= -0.05;
-    if (stopped || backing) {
-      bool reversing = boxedIn(d);
-      if (nosedAgainstStatic(d, pref, reversing, out)) reversing = true;
-      if (!reversing) out.next.back_steer = kNaN;
-      out.reversing = reversing;
-    }
-  }
+  const bool stopped_or_backing = std::abs(d.s0.v) < 0.05 || d.s0.v <= -0.05;
+  if (vehicle_reverses && !pref.waited && stopped_or_backing) out.reversing = boxedIn(d);
   if (out.reversing) {
     pref.reversing = true;
     pref.v = -p.reverse_speed_factor * d.T.v_reverse;
@@ -47,27 +39,6 @@ bool boxedIn(Decider& d) {
   double room = 0.0;
   for (int k = 0; k < 5; ++k) room = std::max(room, arcFreeDistance(d, gridValue(sw, k, 5)));
   return room < (stopped ? d.p.reverse_trigger : d.p.reverse_resume);
-}
-
-// [choice, beyond the paper] Nose against a body that never moves: another steering with room
-// keeps boxedIn from firing, yet the cost rates standing best when every such arc leads away
-// from the goal (traffic-2: a car stood 32 s against a tricycle parked at its goal). The arc of
-// phi° counted against obstacles and parked agents only decides; backing goes on until that arc
-// has reverse_resume of road. While backing, the steering that started it is the one checked
-// (phi° itself may flip between the goal and a detour as the pose changes).
-bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, BackingOut& out) {
-  const AutoRvoParams& p = d.p;
-  if (!p.reverse_static) return false;
-  const bool stopped = std::abs(d.s0.v) < 0.05;
-  const bool backing = d.s0.v <= -0.05;
-  const bool remembered = backing && !std::isnan(d.A.memory.back_steer);
-  const double steer = remembered ? d.A.memory.back_steer : pref.phi;
-  if (!remembered && !(stopped && !reversing)) return false;
-  if (!(arcFreeDistanceUncached(d, steer, 1.0, true) <
-        (stopped ? p.reverse_trigger : p.reverse_resume)))
-    return false;
-  out.next.back_steer = steer;
-  return true;
 }
 
 // [choice, beyond the paper] Backing out at full lock into a walker or a wall behind, with the

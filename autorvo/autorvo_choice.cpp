@@ -176,13 +176,12 @@ bool rememberTurnRound(const Decider& d, const Preferred& pref) {
 }
 
 // Controls that reach the chosen (v, phi) over tau, and the behaviour label.
-Decision decisionFor(const Decider& d, const Preferred& pref, const BackingOut& back,
-                     const Choice& choice) {
+Decision decisionFor(const Decider& d, const Preferred& pref, const Choice& choice) {
   const Candidate& pick = choice.pick;
   Decision out;
   out.controls = controlsFor(d, pick);
   const double turn = d.ped ? wrapAngle(pref.theta - d.s0.theta) : pref.phi;
-  out.memory = back.next;
+  out.memory = AgentMemory{};
   out.memory.turning_round = rememberTurnRound(d, pref);
   if (pref.waited)
     out.behaviour = Behaviour::Wait;
@@ -233,7 +232,6 @@ void fillInspection(const Decider& d, const DecisionSteps& s, const Decision& ou
   r.makes_way_for = out.memory.makes_way_for;
   r.boxed_in = out.memory.boxed_in;
   r.unwind_steer = s.choice.unwind_steer;
-  r.back_steer = s.back.next.back_steer;
   r.goal_free_now = s.kappa.free_now;
   r.detour = s.fan.pd.detour && !d.at_goal;
   r.chosen_gap = s.fan.pd.gap;

@@ -240,13 +240,13 @@ Controls controlsFor(const Decider& d, const Candidate& c) {
 // ---------------------------------------------------------------------------------------------
 // Free road. [choice, beyond the paper] Contact escape: a body within kContactRange now
 // (touching, or a few mm inside after an emergency) gives l = 0 in every direction, so every
-// speed limit is 0 and both stand for good (a tricycle and a car, 72 s on dense-200). With
-// contact_escape such a body blocks only motions that close on it; the filter still keeps every
-// separation.
+// speed limit is 0 and both stand for good (a tricycle and a car, 72 s on dense-200). Such a
+// body blocks only motions that close on it; the filter still keeps every separation. (Always:
+// the switch autorvo.contact_escape went on 2026-12-25, off it only froze agents in contact.)
 
 namespace {
-bool touching(const Decider& d, const Slot& s) {
-  return d.p.contact_escape && s.sep_now < kContactRange;
+bool touching(const Slot& s) {
+  return s.sep_now < kContactRange;
 }
 }  // namespace
 
@@ -256,7 +256,7 @@ double freeDistance(Decider& d, const PlacedShape& shape, Vec2 dir) {
   bool shifted = false;  // S.shifted holds `shape` 1 cm along dir, made when first needed
   for (const Slot& s : S.slots) {
     const PlacedShape& other = d.placedNow(s);
-    if (touching(d, s)) {
+    if (touching(s)) {
       if (!shifted) {
         shifted = true;
         S.shifted = shape;
@@ -355,8 +355,8 @@ NearWindow firstApproach(Vec2 from, Vec2 centre, double rate, double point_speed
 
 }  // namespace
 
-double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool static_only) {
-  if (!static_only && (!d.p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9)) {
+double arcFreeDistanceUncached(Decider& d, double phi, double direction) {
+  if (!d.p.arc_free_distance || std::abs(std::tan(phi)) < 1e-9) {
     if (direction > 0.0) return freeDistanceAhead(d);
     if (d.l_back_now < 0.0) d.l_back_now = freeDistance(d, d.my_shape, -unitFromAngle(d.s0.theta));
     return d.l_back_now;
@@ -387,13 +387,10 @@ double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool st
   double next_enter = kInf;
   for (std::size_t n = 0; n < S.slots.size(); ++n) {
     const Slot& sl = S.slots[n];
-    // static_only: only bodies that will not move (obstacles, agents parked at their goal).
-    if (static_only && !sl.obstacle && !(d.agent(sl).reached_goal && std::abs(sl.state.v) < 0.05))
-      continue;
     const std::size_t k = static_cast<std::size_t>(sl.index);
     const FastShape& other = sl.obstacle ? (*d.ofast)[k] : S.future_fast[n * d.nb.stride];
     // A body in contact now counts by how much closer it gets (kContactRange to spare).
-    const double offset = touching(d, sl) ? kContactRange - sl.sep_now : 0.0;
+    const double offset = touching(sl) ? kContactRange - sl.sep_now : 0.0;
     const double reach = S.probe.bound.r + other.bound.r - offset + kTolerance + 1e-3;
     S.arc_near[n] =
         firstApproach(S.probe.bound.c, centre, rate, bound_speed, other.bound.c, reach, range);
@@ -419,7 +416,7 @@ double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool st
       const Slot& sl = S.slots[n];
       const std::size_t k = static_cast<std::size_t>(sl.index);
       const FastShape& other = sl.obstacle ? (*d.ofast)[k] : S.future_fast[n * d.nb.stride];
-      const double offset = touching(d, sl) ? kContactRange - sl.sep_now : 0.0;
+      const double offset = touching(sl) ? kContactRange - sl.sep_now : 0.0;
       if (fastNorm(S.probe.bound.c - other.bound.c) - S.probe.bound.r - other.bound.r +
               offset >= clear)
         continue;

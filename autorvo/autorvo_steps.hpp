@@ -41,7 +41,7 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// enough that repeated holds cannot ratchet into contact (1e-6 m per control step).
 inline constexpr double kHoldSlack = 1e-6;
 /// m: a body this close now counts in the free distance only by how much closer a motion brings
-/// it (autorvo.contact_escape).
+/// it (contact escape, autorvo_context.cpp).
 inline constexpr double kContactRange = 0.02;
 
 // ---------------------------------------------------------------------------------------------
@@ -295,8 +295,8 @@ double forwardBrakingLimit(const Decider& d, double l);
 /// Free distance along the current heading (memoised).
 double freeDistanceAhead(Decider& d);
 /// Free arc length (m) of steering phi, forward (direction +1) or backward (-1), by
-/// conservative advancement. static_only: count only obstacles and agents parked at their goal.
-double arcFreeDistanceUncached(Decider& d, double phi, double direction, bool static_only = false);
+/// conservative advancement.
+double arcFreeDistanceUncached(Decider& d, double phi, double direction);
 /// The same against every slot, memoised per (phi, direction).
 double arcFreeDistance(Decider& d, double phi, double direction = 1.0);
 
@@ -419,15 +419,12 @@ Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPr
 
 struct BackingOut {
   bool reversing = false;
-  AgentMemory next;        ///< back_steer for the next step (turning_round: step 9)
 };
 /// May turn `pref` into a reverse (v° < 0, phi° the opposite lock).
 BackingOut backOut(Decider& d, Preferred& pref);
 /// Rule reverse: stopped with no reachable arc of reverse_trigger, or backing without one of
 /// reverse_resume.
 bool boxedIn(Decider& d);
-/// Rule reverse_static: the arc of phi° (or the remembered steering) meets a static body.
-bool nosedAgainstStatic(Decider& d, const Preferred& pref, bool reversing, BackingOut& out);
 /// Rule reverse_unwind: backing with no room behind at phi°, take the nearest steering with room.
 void reverseUnwind(Decider& d, Preferred& pref);
 
@@ -551,8 +548,7 @@ void unwindWheels(Decider& d, const Preferred& pref, const SamplingBox& box, Cho
 // ---------------------------------------------------------------------------------------------
 // Step 9: controls and the behaviour label (autorvo_choice.cpp).
 
-Decision decisionFor(const Decider& d, const Preferred& pref, const BackingOut& back,
-                     const Choice& choice);
+Decision decisionFor(const Decider& d, const Preferred& pref, const Choice& choice);
 /// Rule turn_round_standing_angle: a turn round begun standing goes on while it drives forward.
 bool rememberTurnRound(const Decider& d, const Preferred& pref);
 

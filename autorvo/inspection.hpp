@@ -78,9 +78,6 @@ struct Inspection {
   /// Steering (rad) a stopped vehicle turns its wheels towards, standing (stand_unwind); NaN:
   /// none. The controls steer towards it; candidates[chosen] stays the cost's choice.
   double unwind_steer = std::numeric_limits<double>::quiet_NaN();
-  /// rad: backing out from an obstacle or a parked agent (autorvo.reverse_static) until the
-  /// arc of this forward steering is clear (AgentMemory::back_steer after this step); NaN: not
-  double back_steer = std::numeric_limits<double>::quiet_NaN();
   bool goal_free_now = false;        ///< h lies in a free fan space
   bool detour = false;               ///< d° was rotated into another free space
   int chosen_gap = -1;               ///< index into gaps of d°'s space (-1: none)

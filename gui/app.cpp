@@ -1534,8 +1534,6 @@ struct App {
     else if (in.waits_for >= 0)
       ImGui::Text("liveness: stuck %.1f s, waits for agent %lld%s", in.since_progress,
                   static_cast<long long>(in.waits_for), in.boxed_in ? " (boxed in)" : "");
-    if (in.reversing && in.makes_way_for < 0 && std::isfinite(in.back_steer))
-      ImGui::Text("parked body: backs until phi %.1f deg clear", in.back_steer * kDeg);
     else if (in.reversing)
       ImGui::Text("backing out of a jam");
     if (in.stepped_back) ImGui::Text("no way forward: steps back (whole circle sampled)");

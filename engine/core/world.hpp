@@ -41,13 +41,9 @@ struct AgentDef {
 /// Per-agent memory a method carries from one control step to the next. decide() returns the
 /// new value in Decision::memory and the world stores it on the agent together with the controls
 /// (integrate phase), so it is deterministic and independent of agent order and thread count.
-/// Methods that do not use it return the default, which resets it. AutoRVO keeps its back-out
-/// state here (docs/autorvo-method.md, "Backing out of a jam").
+/// Methods that do not use it return the default, which resets it. AutoRVO keeps its turning
+/// round and liveness state here (docs/autorvo-method.md).
 struct AgentMemory {
-  double held = 0.0;        ///< s waited in a head-on standoff for the other to back out
-  /// rad: the forward steering whose arc a parked body blocked when this vehicle began backing
-  /// out (autorvo.reverse_static); it backs until that arc is clear. NaN: not backing for that.
-  double back_steer = std::numeric_limits<double>::quiet_NaN();
   /// The vehicle is turning round with f5 left out (autorvo.turn_round_standing_angle): it goes
   /// on until its target is within that angle, moving or not.
   bool turning_round = false;
@@ -61,9 +57,9 @@ struct AgentMemory {
   bool boxed_in = false;        ///< asked to make way, it has no room to move in any direction
 
   /// Number of doubles store() writes (the Entropy ensemble carries memory per member).
-  static constexpr int kDoubles = 9;
+  static constexpr int kDoubles = 7;
   void store(double* out) const {
-    const double v[kDoubles] = {held, back_steer, turning_round ? 1.0 : 0.0, best_route,
+    const double v[kDoubles] = {turning_round ? 1.0 : 0.0, best_route,
                                 since_progress, static_cast<double>(waits_for),
                                 static_cast<double>(makes_way_for), yielded,
                                 boxed_in ? 1.0 : 0.0};
@@ -71,15 +67,13 @@ struct AgentMemory {
   }
   static AgentMemory load(const double* in) {
     AgentMemory m;
-    m.held = in[0];
-    m.back_steer = in[1];
-    m.turning_round = in[2] != 0.0;
-    m.best_route = in[3];
-    m.since_progress = in[4];
-    m.waits_for = static_cast<AgentId>(in[5]);
-    m.makes_way_for = static_cast<AgentId>(in[6]);
-    m.yielded = in[7];
-    m.boxed_in = in[8] != 0.0;
+    m.turning_round = in[0] != 0.0;
+    m.best_route = in[1];
+    m.since_progress = in[2];
+    m.waits_for = static_cast<AgentId>(in[3]);
+    m.makes_way_for = static_cast<AgentId>(in[4]);
+    m.yielded = in[5];
+    m.boxed_in = in[6] != 0.0;
     return m;
   }
 };

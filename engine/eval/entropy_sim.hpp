@@ -47,10 +47,9 @@ enum SimulatorAux : int {
   kAuxEmitX, kAuxEmitY, kAuxEmitVx, kAuxEmitVy,
   /// The method's per-agent memory (AgentMemory::store): part of each member's state.
   kAuxMemory,
-  kAuxHeld = kAuxMemory,  ///< AgentMemory::held (s)
-  kAuxBackSteer,          ///< AgentMemory::back_steer (rad, NaN: none)
-  kAuxTurningRound,       ///< AgentMemory::turning_round (0 or 1)
-  kAuxCount = kAuxMemory + AgentMemory::kDoubles
+  kAuxTurningRound = kAuxMemory,  ///< AgentMemory::turning_round (0 or 1)
+  kAuxBestRoute,                  ///< AgentMemory::best_route (m, +inf: none yet)
+    kAuxCount = kAuxMemory + AgentMemory::kDoubles
 };
 
 class SimulatorTransition : public TransitionModel {

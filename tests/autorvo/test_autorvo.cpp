@@ -1346,16 +1346,15 @@ TEST_CASE("detour_clearance: narrow-street's two-car standoff resolves, at half 
   }
 }
 
-TEST_CASE("contact_escape: two cars 5 mm into each other side by side drive off, without it they freeze") {
-  // After an emergency two bodies can end a few mm inside each other (dense-200: a tricycle and
-  // a car stood 72 s that way). The free distance l then was 0 in every direction, every speed
-  // limit 0, and the only sample left was standing. With contact_escape a body in contact
-  // blocks only motions that close on it, and the filter still keeps every separation.
+TEST_CASE("contact escape: two cars 5 mm into each other side by side drive off") {
+  // After an emergency (or in a scene authored so) two bodies can be a few mm inside each other
+  // (dense-200: a tricycle and a car stood 72 s that way). The free distance l then was 0 in
+  // every direction, every speed limit 0, and the only sample left was standing, for good. A
+  // body in contact blocks only motions that close on it, and the filter still keeps every
+  // separation (no parameter since 2026-12-25: it was a switch to freeze).
   ensureParams();
-  for (const bool escape : {false, true}) {
-    CAPTURE(escape);
+  {
     ParamSet p = ParamSet::defaults();
-    REQUIRE_FALSE(p.set("autorvo.contact_escape", escape ? 1.0 : 0.0));
     World w(WorldConfig{}, {carType()}, p);
     for (const double y : {0.0, 1.795}) {  // widths 1.8 m: 5 mm overlap
       AgentDef a;
@@ -1376,42 +1375,29 @@ TEST_CASE("contact_escape: two cars 5 mm into each other side by side drive off,
       closest = std::min(closest, shapeSeparation(w.shapes()[0], w.shapes()[1]));
       travelled = std::min(w.agents()[0].state.p.x, w.agents()[1].state.p.x);
     }
-    if (escape) {
-      CHECK(travelled > 10.0);         // both on their way
-      CHECK(closest >= sep0 - 1e-3);  // and never deeper into each other
-    } else {
-      CHECK(travelled < 0.1);          // both stand
-    }
+    CHECK(travelled > 10.0);         // both on their way
+    CHECK(closest >= sep0 - 1e-3);  // and never deeper into each other
   }
 }
 
-TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps back, all five get through") {
+TEST_CASE("bottleneck wall end: the walker steps back and all five get through, with liveness or without") {
   // docs/cases/bottleneck-wall-end.json: a car stopped with its nose at the wall end and its
-  // wheels at full lock, a walker pinned behind it, three riders beside. The car's backward arc
-  // at full lock has no room (reverse_unwind finds a steering that has), and the walker's
-  // +-90 degree window holds only the car and the riders (ped_step_back samples the circle).
-  // Each rule alone leaves agents standing (ped_fan_follows_goal off); with both every agent
-  // reaches its goal. (ped_fan_follows_goal, "obstacles" by default, gets the walker round
-  // without the unwind too; the last setting checks that it does not undo the step back.)
+  // wheels at full lock, a walker pinned behind it, three riders beside. The walker's +-90
+  // degree window holds only the car and the riders; ped_step_back samples the whole circle, so
+  // it steps back and the car can back out (reverse_unwind turns its wheels to a steering with
+  // room behind). Liveness gets them through as well; without either three of the five stand.
   registerAll();
   struct Setting {
-    bool unwind, step_back, fan_follows;
+    bool liveness, step_back;
   };
-  for (const Setting s : {Setting{false, true, false}, Setting{true, false, false},
-                          Setting{true, true, false}, Setting{true, true, true}}) {
-    CAPTURE(s.unwind);
+  for (const Setting s : {Setting{true, true}, Setting{false, true}, Setting{true, false},
+                          Setting{false, false}}) {
+    CAPTURE(s.liveness);
     CAPTURE(s.step_back);
-    CAPTURE(s.fan_follows);
     Scene scene = loadCase("bottleneck-wall-end");
     REQUIRE(scene.agents.size() == 5);
-    REQUIRE_FALSE(scene.params.set("autorvo.reverse_unwind", s.unwind ? 1.0 : 0.0));
+    REQUIRE_FALSE(scene.params.set("autorvo.liveness", s.liveness ? 1.0 : 0.0));
     REQUIRE_FALSE(scene.params.set("autorvo.ped_step_back", s.step_back ? 1.0 : 0.0));
-    REQUIRE_FALSE(scene.params.set("autorvo.ped_fan_follows_goal", s.fan_follows ? 1.0 : 0.0));
-    // The rules alone: with liveness the walker makes way for the car at t = 3 s and, with
-    // ped_fan_follows_goal off, ends facing away from its target and stands (docs/autorvo-method.md,
-    // "Liveness", limits).
-    REQUIRE_FALSE(scene.params.set("autorvo.liveness", 0.0));
-    REQUIRE_FALSE(scene.params.set("autorvo.predict_braking", 0.0));  // it gets them through too
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
     double closest = std::numeric_limits<double>::infinity();
@@ -1420,65 +1406,38 @@ TEST_CASE("bottleneck wall end: the car unwinds backing out, the walker steps ba
       closest = std::min(closest, minPairSeparation(w));
     }
     CHECK(closest > 0.0);
-    if (s.unwind && s.step_back)
+    if (s.liveness || s.step_back)
       CHECK(w.agents().empty());  // all at their goals (removed there)
     else
       CHECK(w.agents().size() >= 2);
   }
 }
 
-TEST_CASE("reverse_static: a car nosed against a tricycle parked at its goal backs out and arrives") {
+TEST_CASE("parked tricycle: a car nosed against a tricycle parked at its goal gets there, with liveness or without") {
   // docs/cases/parked-tricycle.json (cut from traffic-2): the car's goal is 95 degrees to its
   // left behind the parked tricycle. The forward arcs that have room lead away from the goal, so
-  // the backing-out rule of "no roomy arc" never fires and standing rates best (the car stood
-  // 32 s). With reverse_static it backs out (three-point turn) and reaches its goal. Since
-  // turn_round_standing_angle (90 degrees) it also gets there without reverse_static: standing,
-  // f5 is left out, so it moves instead of standing, and the generic backing-out rule takes it
-  // from there.
+  // the backing-out rule of "no roomy arc" never fires, and with f5 in the cost standing rates
+  // best (the car stood 32 s). Liveness makes the tricycle make way (the car arrives at 44 s);
+  // without it, turning round standing (turn_round_standing_angle) leaves f5 out, the car
+  // moves, and backing out takes it from there (at 22 s). (A rule of its own for this picture,
+  // reverse_static, went on 2026-12-25: the ablation in docs/autorvo-method.md.)
   registerAll();
-  struct Setting {
-    bool reverse_static;
-    double standing_angle;
-  };
-  for (const Setting st : {Setting{false, kPi}, Setting{true, kPi}, Setting{true, kPi / 2},
-                           Setting{false, kPi / 2}}) {
-    CAPTURE(st.reverse_static);
-    CAPTURE(st.standing_angle);
-    const bool on = st.reverse_static;
+  for (const bool liveness : {true, false}) {
+    CAPTURE(liveness);
     Scene scene = loadCase("parked-tricycle");
     REQUIRE(scene.agents.size() == 2);
-    REQUIRE_FALSE(scene.params.set("autorvo.reverse_static", on ? 1.0 : 0.0));
-    REQUIRE_FALSE(scene.params.set("autorvo.liveness", 0.0));  // the rule alone
-    REQUIRE_FALSE(scene.params.set("autorvo.turn_round_standing_angle", st.standing_angle));
+    REQUIRE_FALSE(scene.params.set("autorvo.liveness", liveness ? 1.0 : 0.0));
     World w = makeWorld(scene, 1);
     w.setMethod(makeMethod("autorvo"));
-    const Vec2 start = w.agents()[0].state.p;
-    double closest = std::numeric_limits<double>::infinity(), moved = 0.0;
-    bool backed = false;
-    int static_backing = 0;  // inspected decisions backing away from the parked tricycle
-    for (int k = 0; k < 30 * 30; ++k) {
+    double closest = std::numeric_limits<double>::infinity();
+    bool car_arrived = false;
+    for (int k = 0; k < 30 * 60; ++k) {
       w.step();
       closest = std::min(closest, minPairSeparation(w));
-      moved = std::max(moved, norm(w.agents()[0].state.p - start));
-      backed = backed || w.agents()[0].state.v < -0.3;
-      // The inspector names the rule and the forward steering it waits to be clear.
-      if (k % 3 == 0 && !w.agents()[0].reached_goal) {
-        const Inspection in = inspectAgent(w, 0);
-        static_backing += in.reversing && std::isfinite(in.back_steer);
-      }
+      car_arrived = car_arrived || w.agents()[0].reached_goal;
     }
-    CHECK((static_backing > 0) == on);
     CHECK(closest > 0.0);
-    CHECK(w.agents()[1].reached_goal);  // the tricycle stays parked
-    if (on) {
-      CHECK(backed);
-      CHECK(w.agents()[0].reached_goal);
-    } else if (st.standing_angle < kPi) {
-      CHECK(w.agents()[0].reached_goal);
-    } else {
-      CHECK_FALSE(w.agents()[0].reached_goal);
-      CHECK(moved < 2.0);  // it rocks where it stopped, 12 m from its goal
-    }
+    CHECK(car_arrived);
   }
 }
 
@@ -1658,7 +1617,6 @@ TEST_CASE("profile paper turns every rule beyond the paper off, whatever its own
   CHECK_FALSE(paper.liveness);
   CHECK_FALSE(paper.roadmap);
   CHECK_FALSE(paper.hold_level);
-  CHECK_FALSE(paper.contact_escape);
   CHECK_FALSE(paper.ped_step_back);
   CHECK(paper.detour_clearance == 0.0);
   CHECK(paper.kappa_follow == 0.0);

@@ -664,7 +664,7 @@ TEST_CASE("the steps in order give decide()'s decision") {
   st.choice = chooseByCost(d);
   refineChoice(d, st.pref, st.box, st.filter, st.choice);
   unwindWheels(d, st.pref, st.box, st.choice);
-  const Decision by_steps = decisionFor(d, st.pref, st.back, st.choice);
+  const Decision by_steps = decisionFor(d, st.pref, st.choice);
 
   std::unique_ptr<Method> m = makeAutoRvo();
   m->prepare(*s.snap);
@@ -747,7 +747,7 @@ TEST_CASE("free road along an arc: never past the first contact, and within a fe
         REQUIRE(l <= d.nb.range);
         // Separation of the body at arc length t of steering sphi from every body, or from the
         // walls only; and the first t of a 5 mm scan where it is <= 0 (the range if none).
-        auto separationAt = [&](double sphi, double t, bool walls_only) {
+        auto separationAt = [&](double sphi, double t) {
           const AgentState st =
               integrateArcTan(d.s0, d.T.wheelbase, direction, sphi, std::tan(sphi), t);
           const PlacedShape body = placeShape(d.T.shape, poseOf(st));
@@ -755,29 +755,24 @@ TEST_CASE("free road along an arc: never past the first contact, and within a fe
           for (const Slot& sl : d.S.slots) {
             if (sl.obstacle)
               sep = std::min(sep, shapePolygonSignedDistance(body, d.polygon(sl)));
-            else if (!walls_only)
+            else
               sep = std::min(sep, shapeSeparation(body, d.placedNow(sl)));
           }
           return sep;
         };
-        auto firstContact = [&](double sphi, bool walls_only) {
+        auto firstContact = [&](double sphi) {
           for (double t = 0.0; t <= d.nb.range; t += 0.005)
-            if (separationAt(sphi, t, walls_only) <= 0.0) return t;
+            if (separationAt(sphi, t) <= 0.0) return t;
           return d.nb.range;
         };
-        const double contact = firstContact(phi, false);
+        const double contact = firstContact(phi);
         INFO("trial " << trial << " phi " << phi << " direction " << direction);
         CHECK(l <= contact + 1e-9);
         ++arcs;
         // Short of the range, the advance stops within its 1 cm tolerance of a body (a grazing
         // pass may get that close without touching), or within a 2 cm step of the contact.
-        if (l < d.nb.range && separationAt(phi, l, false) > 0.0105 && contact - l > 0.03)
+        if (l < d.nb.range && separationAt(phi, l) > 0.0105 && contact - l > 0.03)
           ++stopped_short;
-        // Against static bodies only (obstacles here), also exactly straight (the turning
-        // centre at infinity) and on the gentlest arcs.
-        for (double sphi : {phi, 0.0})
-          CHECK(arcFreeDistanceUncached(d, sphi, direction, /*static_only=*/true) <=
-                firstContact(sphi, true) + 1e-9);
       }
     }
   }

@@ -101,8 +101,6 @@ TEST_CASE("rank: travelling over parked, paid-up yielders over the rest, then th
 
 TEST_CASE("memory travels whole: store and load give the same liveness state") {
   AgentMemory m;
-  m.held = 1.5;
-  m.back_steer = -0.2;
   m.turning_round = true;
   m.best_route = 12.5;
   m.since_progress = 4.2;
@@ -113,8 +111,6 @@ TEST_CASE("memory travels whole: store and load give the same liveness state") {
   double buf[AgentMemory::kDoubles];
   m.store(buf);
   const AgentMemory r = AgentMemory::load(buf);
-  CHECK(r.held == m.held);
-  CHECK(r.back_steer == m.back_steer);
   CHECK(r.turning_round);
   CHECK(r.best_route == m.best_route);
   CHECK(r.since_progress == m.since_progress);

@@ -1,5 +1,5 @@
-// A test method that counts its own control steps in AgentMemory::held (reads the agent's
-// memory, returns it + 1), counts down in AgentMemory::back_steer (NaN counts as 0), flips
+// A test method that counts its own control steps in AgentMemory::yielded (reads the agent's
+// memory, returns it + 1), counts down in AgentMemory::best_route (+inf counts as 0), flips
 // AgentMemory::turning_round and leaves every control at zero.
 #pragma once
 
@@ -16,8 +16,8 @@ class CountsInMemory final : public Method {
   Decision decide(const Snapshot& snap, std::size_t i, Inspection*) const override {
     Decision d;
     const AgentMemory& m = (*snap.agents)[i].memory;
-    d.memory.held = m.held + 1.0;
-    d.memory.back_steer = (std::isnan(m.back_steer) ? 0.0 : m.back_steer) - 1.0;
+    d.memory.yielded = m.yielded + 1.0;
+    d.memory.best_route = (std::isinf(m.best_route) ? 0.0 : m.best_route) - 1.0;
     d.memory.turning_round = !m.turning_round;
     return d;
   }

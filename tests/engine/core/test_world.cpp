@@ -51,17 +51,17 @@ TEST_CASE("Decision::memory is stored on the agent and seen at the next control 
   def.type = "car";
   w.addAgent(def);
   w.setMethod(std::make_unique<testing::CountsInMemory>());
-  CHECK(w.agents()[0].memory.held == 0.0);
+  CHECK(w.agents()[0].memory.yielded == 0.0);
   for (int k = 0; k < 30; ++k) w.step();  // 10 control steps
-  CHECK(w.agents()[0].memory.held == doctest::Approx(10.0));
+  CHECK(w.agents()[0].memory.yielded == doctest::Approx(10.0));
   // State estimators write members in with their own memory; the default resets it.
   const Agent a = w.agents()[0];
   AgentMemory m;
-  m.held = 3.0;
+  m.yielded = 3.0;
   REQUIRE(w.setAgentDynamics(a.id, a.state, a.last_controls, false, m));
-  CHECK(w.agents()[0].memory.held == 3.0);
+  CHECK(w.agents()[0].memory.yielded == 3.0);
   REQUIRE(w.setAgentDynamics(a.id, a.state, a.last_controls, false));
-  CHECK(w.agents()[0].memory.held == 0.0);
+  CHECK(w.agents()[0].memory.yielded == 0.0);
 }
 
 TEST_CASE("ids stay valid when other agents are removed") {

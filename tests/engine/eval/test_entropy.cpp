@@ -629,27 +629,30 @@ TEST_CASE("entropy adapter: a method's per-agent memory belongs to the ensemble 
     f.initAux(a, 0, mean, aux.data() + kAuxCount * a);
   }
   std::vector<double> fx(x.size()), faux(aux.size());
+  // AgentMemory::yielded, the counter (the last double of the memory but boxed_in).
+  constexpr int kAuxYielded = kAuxMemory + AgentMemory::kDoubles - 2;
   auto heldAfterStep = [&](double held_in) {
     std::vector<double> in = aux;
-    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxHeld] = held_in;
+    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxYielded] = held_in;
     f.step(0, agents, x.data(), in.data(), fx.data(), faux.data());
-    return faux[kAuxHeld];
+    return faux[kAuxYielded];
   };
   CHECK(heldAfterStep(0.0) == 1.0);
   CHECK(heldAfterStep(5.0) == 6.0);  // a member that had counted 5
   CHECK(heldAfterStep(0.0) == 1.0);  // not 7: nothing left over from the previous member
-  // The second field (AgentMemory::back_steer) travels the same way; NaN is "none".
+  // AgentMemory::best_route travels the same way; +inf is "none yet".
   auto backAfterStep = [&](double back_in) {
     std::vector<double> in = aux;
-    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxBackSteer] = back_in;
+    for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxBestRoute] = back_in;
     f.step(0, agents, x.data(), in.data(), fx.data(), faux.data());
-    return faux[kAuxBackSteer];
+    return faux[kAuxBestRoute];
   };
-  CHECK(std::isnan(aux[kAuxBackSteer]));  // initAux: no memory
-  CHECK(backAfterStep(std::nan("")) == -1.0);
+  const double none = std::numeric_limits<double>::infinity();
+  CHECK(std::isinf(aux[kAuxBestRoute]));  // initAux: no memory
+  CHECK(backAfterStep(none) == -1.0);
   CHECK(backAfterStep(3.0) == 2.0);
-  CHECK(backAfterStep(std::nan("")) == -1.0);  // nothing left over from the previous member
-  // The third (AgentMemory::turning_round) as 0 or 1.
+  CHECK(backAfterStep(none) == -1.0);  // nothing left over from the previous member
+  // AgentMemory::turning_round as 0 or 1.
   auto turningAfterStep = [&](double turning_in) {
     std::vector<double> in = aux;
     for (std::size_t a = 0; a < agents.size(); ++a) in[kAuxCount * a + kAuxTurningRound] = turning_in;

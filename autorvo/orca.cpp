@@ -385,7 +385,10 @@ Vec2 orcaVelocity(const OrcaDisk& self, Vec2 preferred_velocity, const OrcaSetti
 
 Vec2 preferredVelocityToGoal(Vec2 position, Vec2 goal, double speed, double slowdown_distance) {
   const Vec2 to_goal = goal - position;
-  const double dist = norm(to_goal);
+  return preferredVelocityAlong(to_goal, norm(to_goal), speed, slowdown_distance);
+}
+
+Vec2 preferredVelocityAlong(Vec2 to_goal, double dist, double speed, double slowdown_distance) {
   if (!(dist > 1e-9) || !(speed > 0.0)) return Vec2{0.0, 0.0};
   double s = speed;
   if (slowdown_distance > 0.0 && dist < slowdown_distance) s *= dist / slowdown_distance;
@@ -494,7 +497,9 @@ Circle boundOf(const Snapshot& snap, std::size_t j) {
   return Circle{};
 }
 
-inline void offerAgent(const Circle& self, const Circle& other, int j, AgentId id,
+// Inlined into the scan: most agents cost one squared distance here (a call each was 16 % of
+// ORCA's step at 100 agents).
+[[gnu::always_inline]] inline void offerAgent(const Circle& self, const Circle& other, int j, AgentId id,
                        NearestAgents& nearest) {
   const Vec2 d = other.c - self.c;
   const double d2 = d.x * d.x + d.y * d.y;
@@ -746,11 +751,13 @@ class OrcaMethod final : public Method {
 
     const double speed = a.preferred_speed > 0.0 ? std::min(a.preferred_speed, type.v_max)
                                                  : params_.speed_factor * type.v_max;
-    // Within the goal tolerance the agent has arrived and stops.
-    const Vec2 v_pref =
-        norm(a.goal - centre) <= a.goal_tolerance
-            ? Vec2{0.0, 0.0}
-            : preferredVelocityToGoal(centre, a.goal, speed, params_.slowdown_distance);
+    // Within the goal tolerance the agent has arrived and stops (one goal distance for both).
+    const Vec2 to_goal = a.goal - centre;
+    const double goal_distance = norm(to_goal);
+    const Vec2 v_pref = goal_distance <= a.goal_tolerance
+                            ? Vec2{0.0, 0.0}
+                            : preferredVelocityAlong(to_goal, goal_distance, speed,
+                                                     params_.slowdown_distance);
 
     Decision d;
     d.holonomic = true;

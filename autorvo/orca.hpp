@@ -102,6 +102,8 @@ Vec2 orcaVelocity(const OrcaDisk& self, Vec2 preferred_velocity, const OrcaSetti
 /// Preferred velocity towards the goal at `speed` (m/s), slowing down linearly over the last
 /// `slowdown_distance` metres so it is zero at the goal (shared by ORCA and CND).
 Vec2 preferredVelocityToGoal(Vec2 position, Vec2 goal, double speed, double slowdown_distance);
+/// The same for `to_goal` = goal - position whose length `dist` (m) the caller has.
+Vec2 preferredVelocityAlong(Vec2 to_goal, double dist, double speed, double slowdown_distance);
 
 /// Parameter table entries "orca.*".
 std::vector<ParamSpec> orcaParamSpecs();

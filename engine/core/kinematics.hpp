@@ -60,7 +60,9 @@ AgentState stepHolonomic(const AgentType& type, const AgentState& s, const Holon
 inline Pose poseOf(const AgentState& s) { return {s.p, s.theta}; }
 /// Footprint centre in the world.
 inline Vec2 footprintCentreOf(const AgentType& t, const AgentState& s) {
-  return poseOf(s).apply(t.footprintCentre());
+  const Vec2 c = t.footprintCentre();
+  if (c.x == 0.0 && c.y == 0.0) return s.p;  // a disk or walker: no cos/sin per call
+  return poseOf(s).apply(c);
 }
 /// Reference point p_f (cars) or centre (pedestrians) in the world.
 inline Vec2 referencePointOf(const AgentType& t, const AgentState& s) {

@@ -77,6 +77,20 @@ struct SceneFromRunCommand {
   int dispatch() const;               ///< -1 when not selected
 };
 
+/// `autorvo inspect SCENE --at T --agent ID` (headless/inspect_command.cpp).
+struct InspectCommand {
+  SceneOptions scene;
+  double at = 0.0;                    ///< s
+  AgentId agent = -1;
+  bool candidates = false;            ///< print every candidate
+  std::string json_out;               ///< "" = none
+  bool quiet = false;
+  CLI::App* cmd = nullptr;
+  /// add_scene_options: main.cpp's scene options (scene, --method, --seed, --set, ...).
+  void add(CLI::App& app, void (*add_scene_options)(CLI::App*, SceneOptions&));
+  int dispatch() const;               ///< -1 when not selected
+};
+
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };

@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
   from_run_cmd.add(app);
   cli::GenerateCommand generate_cmd;
   generate_cmd.add(app);
+  cli::InspectCommand inspect_cmd;
+  inspect_cmd.add(app, [](CLI::App* cmd, cli::SceneOptions& o) { addSceneOptions(cmd, o, false); });
 
   try {
     app.parse(argc, argv);
@@ -112,6 +114,7 @@ int main(int argc, char** argv) {
     if (const int rc = suite_cmds.dispatch(); rc >= 0) return rc;
     if (const int rc = from_run_cmd.dispatch(); rc >= 0) return rc;
     if (const int rc = generate_cmd.dispatch(); rc >= 0) return rc;
+    if (const int rc = inspect_cmd.dispatch(); rc >= 0) return rc;
   } catch (const InputErrors& e) {
     cli::printInputErrors(e);
     return cli::kInvalidInput;

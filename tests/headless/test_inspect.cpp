@@ -1,53 +1,21 @@
 // `autorvo inspect` as a user runs it: one agent's decision record in text and JSON, and the
 // errors for an agent that is not there, a method without a record and a bad time.
 #include <doctest/doctest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
+#include "cli_runner.hpp"
+
 namespace fs = std::filesystem;
+using arvo::testing::CliResult;
+using arvo::testing::scratchDir;
+using arvo::testing::slurp;
 
 namespace {
 
-struct Result {
-  int rc = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("autorvo-inspect-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-Result inspect(const std::string& args) {
-  static int counter = 0;
-  const fs::path dir = scratch("io" + std::to_string(counter++));
-  const std::string cmd = std::string(AUTORVO_CLI) + " inspect " + args + " >" +
-                          (dir / "out").string() + " 2>" + (dir / "err").string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(dir / "out");
-  r.err = slurp(dir / "err");
-  fs::remove_all(dir);
-  return r;
-}
+CliResult inspect(const std::string& args) { return arvo::testing::runCli("inspect " + args); }
 
 const std::string kWallEnd = std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/bottleneck-wall-end.json";
 
@@ -56,9 +24,9 @@ const std::string kWallEnd = std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/bott
 TEST_CASE("inspect: the car at the bottleneck's wall end backs out, in text and in JSON") {
   // docs/cases/bottleneck-wall-end.json: car 9 stopped with its nose at the wall end; with
   // liveness off it is boxed in and backs out (docs/autorvo-method.md, "Backing out of a jam").
-  const fs::path dir = scratch("record");
+  const fs::path dir = scratchDir("record");
   const std::string json = (dir / "record.json").string();
-  const Result r = inspect(kWallEnd + " --at 2 --agent 9 --set autorvo.liveness=0 --json " + json);
+  const CliResult r = inspect(kWallEnd + " --at 2 --agent 9 --set autorvo.liveness=0 --json " + json);
   REQUIRE(r.rc == 0);
   CHECK(r.err.empty());
   CHECK(r.out.find("agent 9 (car) at t = 2.000 s") != std::string::npos);
@@ -93,7 +61,7 @@ TEST_CASE("inspect: the car at the bottleneck's wall end backs out, in text and 
 
 TEST_CASE("inspect: a time between control steps inspects the last control step before it") {
   // dt 1/30 s, control interval 0.1 s: t = 2.08 s is inside the control step of t = 2.0 s.
-  const fs::path dir = scratch("grid");
+  const fs::path dir = scratchDir("grid");
   const std::string json = (dir / "r.json").string();
   REQUIRE(inspect(kWallEnd + " --at 2.08 --agent 4 -q --json " + json).rc == 0);
   const nlohmann::json j = nlohmann::json::parse(slurp(json));
@@ -103,19 +71,19 @@ TEST_CASE("inspect: a time between control steps inspects the last control step 
 }
 
 TEST_CASE("inspect: no such agent or one gone to its goal exits 3, no record method or bad time exits 2") {
-  const fs::path dir = scratch("errors");
+  const fs::path dir = scratchDir("errors");
   const std::string json = (dir / "r.json").string();
-  const Result unknown = inspect(kWallEnd + " --at 1 --agent 77 --json " + json);
+  const CliResult unknown = inspect(kWallEnd + " --at 1 --agent 77 --json " + json);
   CHECK(unknown.rc == 3);
   CHECK(unknown.err.find("bottleneck-wall-end.json:/agents: no agent with id 77") != std::string::npos);
   // Tricycle 5 reaches its goal at 11.6 s and the scene removes agents there.
-  const Result gone = inspect(kWallEnd + " --at 20 --agent 5 --json " + json);
+  const CliResult gone = inspect(kWallEnd + " --at 20 --agent 5 --json " + json);
   CHECK(gone.rc == 3);
   CHECK(gone.err.find("agent 5 left the world") != std::string::npos);
-  const Result orca = inspect(kWallEnd + " --at 1 --agent 9 --method orca --json " + json);
+  const CliResult orca = inspect(kWallEnd + " --at 1 --agent 9 --method orca --json " + json);
   CHECK(orca.rc == 2);
   CHECK(orca.err.find("method 'orca' keeps no decision record") != std::string::npos);
-  const Result negative = inspect(kWallEnd + " --at -1 --agent 9 --json " + json);
+  const CliResult negative = inspect(kWallEnd + " --at -1 --agent 9 --json " + json);
   CHECK(negative.rc == 2);
   CHECK(negative.err.find("--at must be a time >= 0") != std::string::npos);
   CHECK_FALSE(fs::exists(json));  // nothing written on any error

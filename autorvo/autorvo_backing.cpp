@@ -22,7 +22,7 @@ BackingOut backOut(Decider& d, Preferred& pref) {
   const AutoRvoParams& p = d.p;
   BackingOut out;
   const bool vehicle_reverses = !d.ped && p.reverse && d.T.v_reverse > 0.0 && !d.at_goal;
-  const bool stopped_or_backing = std::abs(d.s0.v) < 0.05 || d.s0.v <= -0.05;
+  const bool stopped_or_backing = d.s0.v < 0.05;
   if (vehicle_reverses && !pref.waited && stopped_or_backing) out.reversing = boxedIn(d);
   if (out.reversing) {
     pref.reversing = true;

@@ -36,7 +36,7 @@ nlohmann::json gapsJson(const std::vector<FanGap>& gaps) {
   return out;
 }
 
-nlohmann::json inspectionJson(const Inspection& in, bool with_candidates) {
+nlohmann::json inspectionJson(const Inspection& in) {
   nlohmann::json neighbours = nlohmann::json::array();
   for (const InspectedNeighbour& n : in.neighbours)
     neighbours.push_back({{"obstacle", n.obstacle}, {"index", n.index}, {"id", n.id},
@@ -98,22 +98,20 @@ nlohmann::json inspectionJson(const Inspection& in, bool with_candidates) {
     j["chosen_candidate"] = {{"v_mps", num(c.v)}, {"steer_rad", num(c.steer)},
                              {"min_clearance_m", num(c.min_clearance)}, {"cost", num(c.cost)}};
   }
-  if (with_candidates) {
-    nlohmann::json cands = nlohmann::json::array();
-    for (const InspectedCandidate& c : in.candidates) {
-      nlohmann::json f = nlohmann::json::array(), fn = nlohmann::json::array();
-      for (int k = 0; k < 5; ++k) {
-        f.push_back(num(c.f[static_cast<std::size_t>(k)]));
-        fn.push_back(num(c.f_norm[static_cast<std::size_t>(k)]));
-      }
-      cands.push_back({{"v_mps", num(c.v)}, {"steer_rad", num(c.steer)},
-                       {"v_limit_mps", num(c.v_limit)}, {"feasible", c.feasible},
-                       {"reason", rejectReasonName(c.reason)},
-                       {"min_clearance_m", num(c.min_clearance)}, {"f", f}, {"f_weighted", fn},
-                       {"cost", num(c.cost)}});
+  nlohmann::json cands = nlohmann::json::array();
+  for (const InspectedCandidate& c : in.candidates) {
+    nlohmann::json f = nlohmann::json::array(), fn = nlohmann::json::array();
+    for (int k = 0; k < 5; ++k) {
+      f.push_back(num(c.f[static_cast<std::size_t>(k)]));
+      fn.push_back(num(c.f_norm[static_cast<std::size_t>(k)]));
     }
-    j["candidates"] = cands;
+    cands.push_back({{"v_mps", num(c.v)}, {"steer_rad", num(c.steer)},
+                     {"v_limit_mps", num(c.v_limit)}, {"feasible", c.feasible},
+                     {"reason", rejectReasonName(c.reason)},
+                     {"min_clearance_m", num(c.min_clearance)}, {"f", f}, {"f_weighted", fn},
+                     {"cost", num(c.cost)}});
   }
+  j["candidates"] = cands;
   return j;
 }
 
@@ -241,7 +239,7 @@ int inspect(const InspectCommand& opt) {
   const AgentType& type = world.types()[static_cast<std::size_t>(a.type_index)];
   if (!opt.quiet) printInspection(record, a, type, world.time(), opt.candidates);
   if (!opt.json_out.empty()) {
-    nlohmann::json j = inspectionJson(record, true);
+    nlohmann::json j = inspectionJson(record);
     j["scene"] = scene.path;
     j["method"] = scene.method;
     j["time_s"] = world.time();

@@ -6,16 +6,22 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "cli_runner.hpp"
+#include "../scratch_dirs.hpp"
+#include "tests/hardening/cli_util.hpp"
 
 namespace fs = std::filesystem;
-using arvo::testing::CliResult;
-using arvo::testing::scratchDir;
-using arvo::testing::slurp;
+using hardening::CliResult;
+using hardening::slurp;
 
 namespace {
 
-CliResult inspect(const std::string& args) { return arvo::testing::runCli("inspect " + args); }
+CliResult inspect(const std::string& args) { return hardening::runCli("inspect " + args); }
+
+fs::path scratchDir(const std::string& name) {
+  const fs::path d = hardening::tempDir("inspect-" + name);
+  arvo::testing::removeAtExit(d);
+  return d;
+}
 
 const std::string kWallEnd = std::string(AUTORVO_SOURCE_DIR) + "/docs/cases/bottleneck-wall-end.json";
 

@@ -24,7 +24,7 @@ namespace {
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
-// JSON has no infinity or NaN: null stands for both (docs/scene-format.md's rule for outputs).
+// JSON has no infinity or NaN: null stands for both (as in metrics.json and the suite report).
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 nlohmann::json windowJson(const Window& w) { return {{"lo", num(w.lo)}, {"hi", num(w.hi)}}; }
@@ -203,13 +203,14 @@ int inspect(const InspectCommand& opt) {
   // Every agent the scene names must exist at the start; one may leave at its goal on the way.
   bool in_scene = false;
   for (const Agent& a : world.agents()) in_scene = in_scene || a.id == opt.agent;
-  if (!in_scene) {
+  const auto agentError = [&](const std::string& message) {
     InputError e;
     e.file = scene.path;
     e.pointer = "/agents";
-    e.message = "no agent with id " + std::to_string(opt.agent) + " (--agent)";
+    e.message = message;
     throw InputErrors({e});
-  }
+  };
+  if (!in_scene) agentError("no agent with id " + std::to_string(opt.agent) + " (--agent)");
   // To the last control step at or before T: the record is then the decision the world takes
   // there (the world decides when its step count is a multiple of the steps per control).
   const long long per_control = std::max(1LL, std::llround(scene.control_interval / scene.dt));
@@ -219,14 +220,9 @@ int inspect(const InspectCommand& opt) {
   std::size_t index = world.agents().size();
   for (std::size_t i = 0; i < world.agents().size(); ++i)
     if (world.agents()[i].id == opt.agent) index = i;
-  if (index == world.agents().size()) {
-    InputError e;
-    e.file = scene.path;
-    e.pointer = "/agents";
-    e.message = "agent " + std::to_string(opt.agent) + " left the world before t = " +
-                std::to_string(opt.at) + " s (it reached its goal; world.remove_at_goal)";
-    throw InputErrors({e});
-  }
+  if (index == world.agents().size())
+    agentError("agent " + std::to_string(opt.agent) + " left the world before t = " +
+               std::to_string(opt.at) + " s (it reached its goal; world.remove_at_goal)");
   const Snapshot snap = world.snapshot();
   std::unique_ptr<Method> method = makeMethod(scene.method);
   method->prepare(snap);

@@ -147,6 +147,7 @@ struct ImportCommands {
     int frames = 50;
     int goal_after = 100;
     double history = 2.0;             ///< s (WindowOptions::history_seconds)
+    bool goal_at_last_seen = false;   ///< WindowOptions::goal_carries_on = false
     double margin = 5.0;              ///< m
     double goal_tolerance = 1.0;      ///< m
     double min_scale = 0.5;

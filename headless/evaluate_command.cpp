@@ -255,6 +255,7 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
   wo.frames = window.frames;
   wo.goal_after = s.goal_after;
   wo.history_seconds = s.history_seconds;
+  wo.goal_carries_on = s.goal_carries_on;
   SceneWindow sw;
   try {
     sw = sceneFromTracks(tracks.tracks, tracks.have_meta ? &tracks.meta : nullptr, wo,
@@ -274,6 +275,7 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
     auto factory = [method] { return makeMethod(method); };
     SimulatorTransitionOptions sim;
     sim.state_from_history = s.history_seconds > 0.0;
+    sim.goal_carries_on = s.goal_carries_on;
     EntropyOptions eo;
     eo.error_dim = s.error_dim;
     eo.localisation = s.localisation;
@@ -424,6 +426,7 @@ std::string evaluationJson(const std::vector<WindowResult>& results,
                    {"error_dim", s.error_dim}, {"localisation", localisationName(s.localisation)},          {"ensemble", s.ensemble},
                    {"max_iterations", s.iterations},    {"seed", s.seed},
                    {"goal_after", s.goal_after},        {"history_s", s.history_seconds},
+                   {"goal_carries_on", s.goal_carries_on},
                    {"entropy", s.entropy},
                    {"open_loop", s.open_loop},          {"collisions", s.collisions}};
   nlohmann::ordered_json changed = nlohmann::ordered_json::object();
@@ -494,6 +497,9 @@ void EvaluateCommands::add(CLI::App& app, const std::string& line) {
                   "s of each agent's observed motion before its first frame (never after) that sets "
                   "its preferred speed and steering; 0 = the paper (method defaults, steering 0)")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  cmd->add_flag("--goal-at-last-seen", opt.goal_at_last_seen,
+                "an agent that leaves before --goal-after frames gets its last position as its goal "
+                "(the paper's rule; default: that position carried on at its last 0.5 s velocity)");
   cmd->add_flag("--diagnose", opt.diagnose,
                 "also write diagnosis.{md,csv} (+ plots with matplotlib): each method's open-loop "
                 "error by agent type, speed, interaction and prediction horizon");
@@ -519,6 +525,7 @@ int evaluateRun(const EvaluateCommands::Options& opt, const std::string& command
   s.threads = opt.threads;
   s.goal_after = opt.goal_after;
   s.history_seconds = opt.history;
+  s.goal_carries_on = !opt.goal_at_last_seen;
   s.entropy = !opt.no_entropy;
   s.diagnose = opt.diagnose;
   // Load and check every input before the long computation starts.

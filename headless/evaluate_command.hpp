@@ -65,6 +65,8 @@ struct EvalSettings {
   /// s of observed motion before each agent's first frame that sets its preferred speed and
   /// steering (WindowOptions::history_seconds); 0 = the paper (method defaults, steering 0).
   double history_seconds = 2.0;
+  /// WindowOptions::goal_carries_on (false: --goal-at-last-seen, the paper's rule)
+  bool goal_carries_on = true;
   bool entropy = true;       ///< the EnKS-EM entropy (the expensive part)
   bool open_loop = true;     ///< open-loop mode B: ADE/FDE and H_B
   bool diagnose = false;     ///< label every open-loop error (open_loop_diagnosis.hpp)
@@ -149,6 +151,7 @@ struct EvaluateCommands {
     int threads = 0;
     int goal_after = 100;
     double history = 2.0;
+    bool goal_at_last_seen = false;
     bool no_entropy = false;
     bool diagnose = false;
     bool quiet = false;

@@ -85,6 +85,7 @@ int windowRun(const ImportCommands::Window& o) {
   w.frames = o.frames;
   w.goal_after = o.goal_after;
   w.history_seconds = o.history;
+  w.goal_carries_on = !o.goal_at_last_seen;
   w.margin = o.margin;
   w.goal_tolerance = o.goal_tolerance;
   w.min_scale = o.min_scale;
@@ -158,7 +159,7 @@ void ImportCommands::add(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(2, 1000000));
   window_cmd->add_option("--goal-after", window.goal_after,
-                         "goal = position this many frames after the start, or where the agent disappears first")
+                         "goal = position this many frames after the start, or where the agent disappears first (carried on, see --goal-at-last-seen)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
   window_cmd->add_option("--history", window.history,
@@ -166,6 +167,9 @@ void ImportCommands::add(CLI::App& app) {
                          "sets its preferred speed and steering; 0 = the paper (method defaults)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 60.0));
+  window_cmd->add_flag("--goal-at-last-seen", window.goal_at_last_seen,
+                       "an agent that disappears before --goal-after frames gets its last position "
+                       "as its goal (the paper's rule; default: carried on at its last 0.5 s velocity)");
   window_cmd->add_option("--out", window.out, "output scene JSON")->required();
   window_cmd->add_option("--meta", window.meta, "tracks sidecar (default: <tracks>.meta.json if present)");
   window_cmd->add_option("--margin", window.margin, "bounds margin around the data extent (m)")

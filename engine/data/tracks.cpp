@@ -357,6 +357,11 @@ std::string formatShort(double v) {
 
 }  // namespace
 
+Vec2 carriedGoal(Vec2 before, double t_before, Vec2 last, double t_last, double gap) {
+  if (!(t_last > t_before)) return last;
+  return last + (last - before) * (gap / (t_last - t_before));
+}
+
 MotionHistory motionHistory(const Track& t, std::size_t i, double seconds, double fps,
                             const AgentType& type) {
   // Positions only, and only samples up to i: the speed and heading columns may come from
@@ -494,6 +499,15 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
       a.goal_frame = target;
     }
     a.def.goal = t.samples[i + static_cast<std::size_t>(a.goal_frame - s0.frame)].position;
+    if (a.goal_at_disappearance && o.goal_carries_on) {
+      const TrackSample& e = t.samples[end];
+      std::size_t j = end;
+      while (j > static_cast<std::size_t>(i) && e.t - t.samples[j - 1].t <= kGoalCarrySeconds + 1e-9)
+        --j;
+      a.goal_carried_on = true;
+      a.def.goal = carriedGoal(t.samples[j].position, t.samples[j].t, e.position, e.t,
+                               static_cast<double>(target - e.frame) / w.fps);
+    }
     a.def.goal_tolerance = o.goal_tolerance;
     a.length = c.type.length();
     a.width = c.type.width;
@@ -562,6 +576,7 @@ SceneWindow sceneFromTracks(const std::vector<Track>& tracks, const TracksMeta* 
     const std::int64_t until = std::max(w.last_frame, a.goal_frame);
     for (const TrackSample& s : t.samples)
       if (s.frame >= a.first_frame && s.frame <= until) extend(s.position);
+    extend(a.def.goal);  // a carried-on goal lies beyond the samples
   };
 
   Scene scene;
@@ -651,6 +666,7 @@ std::string windowSidecarJson(const SceneWindow& w, const TracksMeta* meta,
   j["frames"] = o.frames;
   j["last_frame"] = w.last_frame;
   j["goal_after"] = o.goal_after;
+  j["goal_carries_on"] = o.goal_carries_on;
   j["step_to_frame"] = "simulation step k (t = k * dt) is tracks frame start_frame + k";
   j["velocity"] = o.velocity_from_positions ? "smoothed finite differences of the positions"
                                             : "heading and speed columns of the tracks CSV";
@@ -669,7 +685,9 @@ std::string windowSidecarJson(const SceneWindow& w, const TracksMeta* meta,
       x["goal"] = pointJson(a.def.goal);
     }
     x["goal_frame"] = a.goal_frame;
-    x["goal_rule"] = a.goal_at_disappearance ? "disappears" : "after goal_after frames";
+    x["goal_rule"] = !a.goal_at_disappearance ? "after goal_after frames"
+                     : a.goal_carried_on       ? "disappears, carried on"
+                                               : "disappears";
     x["length"] = a.length;
     x["width"] = a.width;
     x["size"] = a.sized_from_data ? "data" : "type default";

@@ -100,6 +100,11 @@ struct WindowOptions {
   std::int64_t start = 0;        ///< first frame of the window
   int frames = 50;               ///< frames in the window (states start .. start+frames-1), >= 2
   int goal_after = 100;          ///< goal = position goal_after frames after start, unless the agent disappears first; >= 1
+  /// An agent that disappears before start + goal_after (it leaves the view, or the clip ends):
+  /// true: its goal is its last position carried on to that frame at its mean velocity over
+  /// its last kGoalCarrySeconds (a walker leaving the view does not stop at its edge); false:
+  /// its last position (the paper's rule). docs/validation.md, "Goals of agents that leave".
+  bool goal_carries_on = true;
   double margin = 5.0;           ///< m added around the data extent for the bounds, >= 0
   double goal_tolerance = 1.0;   ///< m, > 0
   double min_scale = 0.5;        ///< smallest shrink factor tried for agents overlapping at the start, in (0, 1]
@@ -125,6 +130,11 @@ struct MotionHistory {
   /// 0.2 s against the 0.2 s before; |steer| <= phi_max; 0 below 1 m/s or without those samples.
   double steer = 0.0;
 };
+constexpr double kGoalCarrySeconds = 0.5;    ///< s of travel whose mean velocity carries a goal on
+/// The goal of an agent last seen at `last` (m) at `t_last` (s), `gap` s before the goal frame:
+/// `last` + mean velocity between (`t_before`, `before`) and it, times `gap`; `last` when the
+/// two times agree.
+Vec2 carriedGoal(Vec2 before, double t_before, Vec2 last, double t_last, double gap);
 constexpr double kHistoryMovingSpeed = 0.2;  ///< m/s: slower on average counts as standing
 constexpr double kSteerYawSeconds = 0.4;     ///< s of travel that gives the yaw rate
 constexpr double kSteerMinSpeed = 1.0;       ///< m/s: slower vehicles keep steering 0 (heading noise)
@@ -137,6 +147,7 @@ struct WindowAgent {
   std::int64_t first_frame = 0;  ///< window start, or the frame an entering agent appears
   std::int64_t goal_frame = 0;   ///< the frame whose position is the goal
   bool goal_at_disappearance = false;  ///< true: the agent leaves before start + goal_after
+  bool goal_carried_on = false;        ///< its goal is carried on (WindowOptions::goal_carries_on)
   double length = 0.0;           ///< effective body length (m), after size data and shrinking
   double width = 0.0;            ///< effective width (m)
   double scale = 1.0;            ///< shrink factor applied to resolve a start overlap

@@ -214,10 +214,11 @@ void SimulatorTransition::step(int, const std::vector<int>& agents, const double
 }
 
 std::vector<Vec2> goalsFromTracks(const std::vector<TrajectoryRow>& rows, const TrackWindow& w,
-                                  int goal_after) {
+                                  int goal_after, bool carry_on) {
   const std::size_t n = w.agentCount();
   std::vector<Vec2> goals(n);
-  std::vector<std::int64_t> best(n, std::numeric_limits<std::int64_t>::min());
+  std::vector<const TrajectoryRow*> last(n, nullptr);
+  std::vector<std::vector<const TrajectoryRow*>> seen(n);  // rows in [first_frame, target]
   const std::int64_t target = w.first_frame + goal_after;
   for (std::size_t a = 0; a < n; ++a) goals[a] = w.at(w.last[a], a).p;
   for (const TrajectoryRow& r : rows) {
@@ -225,10 +226,22 @@ std::vector<Vec2> goalsFromTracks(const std::vector<TrajectoryRow>& rows, const 
     const auto it = std::lower_bound(w.ids.begin(), w.ids.end(), r.id);
     if (it == w.ids.end() || *it != r.id) continue;
     const std::size_t a = static_cast<std::size_t>(it - w.ids.begin());
-    if (r.frame > best[a]) {
-      best[a] = r.frame;
+    seen[a].push_back(&r);
+    if (!last[a] || r.frame > last[a]->frame) {
+      last[a] = &r;
       goals[a] = {r.x, r.y};
     }
+  }
+  if (!carry_on) return goals;
+  // WindowOptions::goal_carries_on: one that leaves before the goal frame carries on.
+  for (std::size_t a = 0; a < n; ++a) {
+    const TrajectoryRow* e = last[a];
+    if (!e || e->frame >= target) continue;
+    const TrajectoryRow* b = e;
+    for (const TrajectoryRow* r : seen[a])
+      if (r->t < b->t && e->t - r->t <= kGoalCarrySeconds + 1e-9) b = r;
+    goals[a] = carriedGoal({b->x, b->y}, b->t, {e->x, e->y}, e->t,
+                           static_cast<double>(target - e->frame) * w.frame_dt);
   }
   return goals;
 }
@@ -240,7 +253,7 @@ EntropyResult evaluateMethodEntropy(const std::vector<TrajectoryRow>& rows, std:
                                     SimulatorTransitionOptions sim_options) {
   const TrackWindow window = makeTrackWindow(rows, start_frame, frames);
   if (sim_options.goals.empty()) {
-    sim_options.goals = goalsFromTracks(rows, window, goal_after);
+    sim_options.goals = goalsFromTracks(rows, window, goal_after, sim_options.goal_carries_on);
     for (std::size_t a = 0; a < window.agentCount(); ++a)
       for (const AgentDef& d : scene.agents)
         if (d.id == window.ids[a]) sim_options.goals[a] = d.goal;

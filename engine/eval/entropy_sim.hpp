@@ -39,6 +39,8 @@ struct SimulatorTransitionOptions {
   /// history_seconds), agents entering later their observed entry speed as preferred speed.
   /// false: every steering starts at 0 and entering agents keep the method's preferred speed.
   bool state_from_history = true;
+  /// Goals of agents leaving before goal_after frames (WindowOptions::goal_carries_on).
+  bool goal_carries_on = true;
 };
 
 /// Per-agent memory layout (doubles) of SimulatorTransition.
@@ -98,9 +100,10 @@ EntropyResult evaluateMethodEntropy(const std::vector<TrajectoryRow>& rows, std:
                                     SimulatorTransitionOptions sim_options = {});
 
 /// Goals by the paper's rule for each window agent: its position `goal_after` frames after the
-/// window start, or where it disappears (its last row up to then). `rows` may extend past the
-/// window. Agents without rows keep their last window position.
+/// window start, or where it disappears (its last row up to then), carried on at its last
+/// velocity to that frame with `carry_on` (WindowOptions::goal_carries_on). `rows` may extend
+/// past the window. Agents without rows keep their last window position.
 std::vector<Vec2> goalsFromTracks(const std::vector<TrajectoryRow>& rows, const TrackWindow& window,
-                                  int goal_after = 100);
+                                  int goal_after = 100, bool carry_on = true);
 
 }  // namespace arvo

@@ -298,6 +298,34 @@ TEST_CASE("sceneFromTracks: start agents, the paper's goals, entering agents, ov
   CHECK(again.agents.size() == 7);
 }
 
+TEST_CASE("sceneFromTracks: a walker leaving the view carries its goal on; the paper's rule on request") {
+  // Walks +x at 1.2 m/s for 1 s (10 fps), then leaves; the goal frame is 20 (1 s later).
+  std::vector<std::pair<std::int64_t, Vec2>> walk, stand;
+  for (std::int64_t f = 0; f <= 10; ++f) {
+    walk.push_back({f, Vec2{0.12 * static_cast<double>(f), 0.0}});
+    stand.push_back({f, Vec2{0.0, 5.0}});
+  }
+  const std::vector<Track> tracks{makeTrack(1, "pedestrian", walk, 10.0),
+                                  makeTrack(2, "pedestrian", stand, 10.0)};
+  WindowOptions o = windowOptions();
+  const SceneWindow w = sceneFromTracks(tracks, nullptr, o, builtinTypes(), "leaving.csv");
+  const WindowAgent* a1 = findAgent(w.agents, 1);
+  REQUIRE(a1);
+  CHECK(a1->goal_at_disappearance);
+  CHECK(a1->goal_carried_on);
+  CHECK(a1->goal_frame == 10);
+  // Last seen at 1.2 m, its last 0.5 s at 1.2 m/s, 1 s before the goal frame.
+  CHECK(sceneAgent(w.scene, 1)->goal.x == doctest::Approx(2.4));
+  CHECK(sceneAgent(w.scene, 1)->goal.y == doctest::Approx(0.0));
+  CHECK(w.scene.bounds_max.x >= 2.4);  // the bounds hold the carried-on goal
+  CHECK(sceneAgent(w.scene, 2)->goal.y == doctest::Approx(5.0));  // standing: stays put
+  o.goal_carries_on = false;
+  const SceneWindow paper = sceneFromTracks(tracks, nullptr, o, builtinTypes(), "leaving.csv");
+  CHECK_FALSE(findAgent(paper.agents, 1)->goal_carried_on);
+  CHECK(sceneAgent(paper.scene, 1)->goal.x == doctest::Approx(1.2));
+  CHECK(carriedGoal({0, 0}, 1.0, {3, 4}, 1.0, 2.0).x == 3.0);  // no time between: last position
+}
+
 TEST_CASE("sceneFromTracks: heading and speed from smoothed finite differences on request") {
   const WindowFixture fx;
   WindowOptions o = windowOptions();
@@ -378,6 +406,7 @@ TEST_CASE("windowSidecarJson: where the real data are, and every agent's goal ru
   CHECK(j["frames"] == 10);
   CHECK(j["last_frame"] == 9);
   CHECK(j["goal_after"] == 20);
+  CHECK(j["goal_carries_on"] == true);
   CHECK(j["fps"] == 10.0);
   CHECK(j["counts"]["agents"] == 7);
   CHECK(j["counts"]["entering"] == 1);
@@ -390,7 +419,7 @@ TEST_CASE("windowSidecarJson: where the real data are, and every agent's goal ru
   CHECK(j["dropped"][0]["id"] == 6);
   bool saw_disappears = false;
   for (const auto& a : j["agents"])
-    if (a["id"] == 2) saw_disappears = a["goal_rule"] == "disappears" && a["goal_frame"] == 8;
+    if (a["id"] == 2) saw_disappears = a["goal_rule"] == "disappears, carried on" && a["goal_frame"] == 8;
   CHECK(saw_disappears);
 }
 

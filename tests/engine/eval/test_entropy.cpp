@@ -704,10 +704,15 @@ TEST_CASE("entropy adapter: goals by the paper's rule and unknown types") {
     if (k < 60) rows.push_back(row(k, 2, 0.0, 0.05 * k));  // disappears at frame 59
   }
   const TrackWindow w = makeTrackWindow(rows, 0, 50);
-  const auto goals = goalsFromTracks(rows, w, 100);
+  const auto goals = goalsFromTracks(rows, w, 100, /*carry_on=*/false);
   REQUIRE(goals.size() == 2);
   CHECK(goals[0].x == doctest::Approx(10.0));   // position at frame 100
   CHECK(goals[1].y == doctest::Approx(2.95));   // last position, frame 59
+  // Carried on (the default): 41 frames more at its last velocity, 0.05 m per frame.
+  const auto carried = goalsFromTracks(rows, w, 100);
+  CHECK(carried[0].x == doctest::Approx(10.0));
+  CHECK(carried[1].x == doctest::Approx(0.0));
+  CHECK(carried[1].y == doctest::Approx(2.95 + 41 * 0.05));
   Scene scene = crossingScene(0, 0, kDt);
   auto bad = rows;
   bad[0].type = "hovercraft";

@@ -83,7 +83,6 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
       .real("autorvo.mu", &P::mu, 0.05, 2, "1", "friction coefficient in v_max1 and v_max2")
       .real("autorvo.reaction_time", &P::reaction_time, 0, 5, "s",
               "t in v_max2: reaction / braking build-up time")
-      .real("autorvo.gravity", &P::gravity, 1, 20, "m/s^2", "g in v_max1 and v_max2")
       .real("autorvo.pref_speed_factor", &P::pref_speed_factor, 0, 1, "1",
               "v° = factor x v_max(phi°) (the paper uses 1/2)")
       .choice("autorvo.preferred_speed", &P::track_preferred_speed, {"cap", "track"}, 1,
@@ -117,6 +116,13 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
       .flag("autorvo.ped_turn_guard", &P::ped_turn_guard,
               "a walker stepping back keeps other walkers apart as the discs their turns sweep: "
               "they may turn in the same instant (beyond the paper)")
+      .choice("autorvo.ped_turn", &P::ped_turn_accel, {"instant", "accel"}, 1,
+              "a walker turns at once to any sampled heading (instant, the paper), or its "
+              "velocity changes by at most a_max x tau per step in any direction (accel: at "
+              "speed v it turns within +-asin(a_max tau / v))")
+      .real("autorvo.ped_relaxation_time", &P::ped_relaxation_time, 0, 10, "s",
+            "a walker's preferred velocity moves 1 - exp(-tau / T) of the way from its current "
+            "velocity to the fan's each step (0: at once, the paper)")
       .flag("autorvo.reverse", &P::reverse,
               "a boxed-in vehicle backs out (types with v_reverse > 0; beyond the paper)")
       .real("autorvo.reverse_trigger", &P::reverse_trigger, 0, 10, "m",
@@ -227,6 +233,8 @@ void applyPaperProfile(AutoRvoParams& p) {
   p.ped_escape_speed = 0.0;
   p.ped_step_back = false;
   p.ped_turn_guard = false;
+  p.ped_turn_accel = false;
+  p.ped_relaxation_time = 0.0;
   p.reverse = false;
   p.stand_unwind = false;
   p.reverse_unwind = false;
@@ -297,6 +305,7 @@ Decision AutoRvoMethod::decide(const Snapshot& snap, std::size_t i, Inspection* 
   s.bounds = speedBounds(d, s.steer);                                 // 4. v_max, v°
   s.kappa = kappaPrediction(d, s.fan);                                // 5. wait / speed up
   s.pref = preferredVelocity(d, s.fan, s.steer, s.bounds, s.kappa);
+  relaxWalkerPreference(d, s.pref);                                  //    walker's v° relaxes
   s.back = backOut(d, s.pref);                                        //    backing out
   const Preferred before_way = s.pref;
   makeWay(d, live, s.pref);                                           //    liveness

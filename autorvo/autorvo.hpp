@@ -92,7 +92,6 @@ struct AutoRvoParams {
   // Speed bounds.
   double mu = 0.7;               ///< friction coefficient
   double reaction_time = 1.5;    ///< s, t in v_max2
-  double gravity = 9.81;         ///< m/s^2
   double pref_speed_factor = 0.5;///< v° = factor * v_max(phi°)
   /// An agent with a preferred speed (AgentDef::preferred_speed > 0) drives at it where v_max
   /// allows ("track": v° = min(preferred, v_max)); "cap": v° = min(factor x v_max, preferred).
@@ -118,6 +117,15 @@ struct AutoRvoParams {
   /// Stepping back, other walkers count as the discs their turns sweep (+0.10 m for the
   /// built-in walker): two walkers face to face may turn round in the same instant.
   bool ped_turn_guard = true;
+  /// ped_turn "accel": a walker's velocity changes by at most a_max tau per control step in
+  /// any direction, so at speed v its headings span +-asin(a_max tau / v) about the current one
+  /// (it turns on the spot only below a_max tau). "instant": the paper's walker, theta° +-
+  /// ped_heading_span whatever its speed. docs/autorvo-method.md, "Walkers' dynamics".
+  bool ped_turn_accel = false;
+  /// s: a walker's preferred velocity v° e(theta°) relaxes from its current one towards the
+  /// fan's: each control step it moves 1 - exp(-tau / T) of the way (the relaxation time of
+  /// the social-force model; 0: at once, the paper).
+  double ped_relaxation_time = 0.0;
   // Backing out of a jam (beyond the paper; vehicles whose type has v_reverse > 0).
   bool reverse = true;              ///< a boxed-in vehicle may reverse
   double reverse_trigger = 0.6;     ///< m: stopped and no sampled arc has more free road: reverse

@@ -285,7 +285,7 @@ double pedFreeDistance(Decider& d, double heading) {
 }
 
 double forwardBrakingLimit(const Decider& d, double l) {
-  return brakingSpeedLimit(l, d.p.reaction_time, d.p.gravity, d.p.mu);
+  return brakingSpeedLimit(l, d.p.reaction_time, kGravity, d.p.mu);
 }
 
 double freeDistanceAhead(Decider& d) {

@@ -488,8 +488,8 @@ bool stepBack(Decider& d, const Preferred& pref, const SamplingBox& box, FilterO
   const AutoRvoParams& p = d.p;
   Scratch& S = d.S;
   if (!d.ped || !p.ped_step_back || pref.waited || d.at_goal || !(pref.v > 0.0) ||
-      !(box.speed.hi > 0.0))
-    return false;
+      !(box.speed.hi > 0.0) || walkerTurnLimit(d) < p.ped_heading_span)
+    return false;  // (ped_turn accel at speed: the whole circle is not reachable)
   finishAllPending(d);  // which moving samples pass, all of them
   for (const Candidate& c : S.cands)
     if (c.feasible && c.v > 1e-9) return false;  // a moving sample passed

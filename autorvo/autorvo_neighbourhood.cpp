@@ -127,7 +127,7 @@ void separationsNow(Decider& d, const Neighbourhood& nb) {
 // The range grows with the stopping distance plus the body length.
 double neighbourRange(const Decider& d) {
   return std::max(typeRange(d.p, d.T),
-                  stoppingDistance(d.s0.v, d.p.reaction_time, d.p.gravity, d.p.mu) + d.T.length());
+                  stoppingDistance(d.s0.v, d.p.reaction_time, kGravity, d.p.mu) + d.T.length());
 }
 
 Neighbourhood findNeighbourhood(Decider& d) {

@@ -186,7 +186,7 @@ SpeedBounds speedBounds(Decider& d, const SteeringPreference& sp) {
   b.l_heading = freeDistanceAhead(d);
   b.l = d.ped ? pedFreeDistance(d, sp.theta) : arcFreeDistance(d, sp.phi);
   b.v_max1 =
-      d.ped ? kInf : centripetalSpeedLimit(turningRadius(sp.phi, T.wheelbase), p.gravity, p.mu);
+      d.ped ? kInf : centripetalSpeedLimit(turningRadius(sp.phi, T.wheelbase), kGravity, p.mu);
   b.v_max2 = forwardBrakingLimit(d, b.l);
   b.v_max3 = T.v_max;
   b.v_max = std::min({b.v_max1, b.v_max2, b.v_max3});
@@ -300,7 +300,7 @@ bool reachesGoalAt(const Decider& d, double v, double within) {
 
 bool goalWithinReach(const Decider& d, double to_goal) {
   const double v = std::max(0.0, d.s0.v);
-  return to_goal - d.A.goal_tolerance <= v * d.p.reaction_time + v * v / (2.0 * d.p.gravity * d.p.mu);
+  return to_goal - d.A.goal_tolerance <= v * d.p.reaction_time + v * v / (2.0 * kGravity * d.p.mu);
 }
 
 // [choice, beyond the paper] The speed at which the turn-in to the goal still works: at the
@@ -322,6 +322,33 @@ double turnInCap(const Decider& d, const FanView& v) {
   for (const double f : {1.0, 0.7, 0.5, 0.35, 0.25})
     if (reachesGoalAt(d, f * v0, within)) return f * v0;
   return kInf;
+}
+
+void turnWalkerPreference(Decider& d, Preferred& pref, double theta) {
+  if (theta == pref.theta) return;
+  pref.theta = theta;
+  pref.l = pedFreeDistance(d, theta);
+  pref.v_max = std::min(forwardBrakingLimit(d, pref.l), d.T.v_max);
+  pref.v = std::min(pref.v, pref.v_max);
+}
+
+// [choice, beyond the paper] Real walkers' velocities change smoothly; the paper's walker heads
+// for its fan direction at once, every control step. Here the preferred velocity relaxes
+// towards the fan's as in the social-force model (Helbing and Molnar 1995, relaxation time
+// about 0.5 s): v°e(theta°) := v' e(theta') + k (v° e(theta°) - v' e(theta')), k = 1 - exp(-tau /
+// T). Waiting, arriving and standing walkers are left alone (their rules decide the speed).
+bool relaxWalkerPreference(Decider& d, Preferred& pref) {
+  const double T = d.p.ped_relaxation_time;
+  if (!d.ped || !(T > 0.0) || pref.waited || d.at_goal || !(pref.v > 1e-3)) return false;
+  const double k = 1.0 - std::exp(-d.tau / T);
+  const Vec2 now = unitFromAngle(d.s0.theta) * d.s0.v;
+  const Vec2 want = unitFromAngle(pref.theta) * pref.v;
+  const Vec2 relaxed = now + (want - now) * k;
+  const double speed = norm(relaxed);
+  if (!(speed > 1e-3)) return false;
+  turnWalkerPreference(d, pref, angleOf(relaxed));
+  pref.v = std::min(speed, pref.v_max);
+  return true;
 }
 
 Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPreference& sp,

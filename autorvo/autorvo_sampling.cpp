@@ -25,7 +25,7 @@ void columnLimits(Decider& d, const SamplingBox& box, const Preferred& pref) {
       const double l = col == nc ? pref.l : pedFreeDistance(d, steer);
       lim = std::min(forwardBrakingLimit(d, l), T.v_max);
     } else {
-      const double v1 = centripetalSpeedLimit(turningRadius(steer, T.wheelbase), p.gravity, p.mu);
+      const double v1 = centripetalSpeedLimit(turningRadius(steer, T.wheelbase), kGravity, p.mu);
       const double l = col == nc ? pref.l : arcFreeDistance(d, steer);
       lim = std::min({v1, forwardBrakingLimit(d, l), T.v_max});
     }
@@ -42,6 +42,15 @@ SamplingBox sampleCandidates(Decider& d, Preferred& pref) {
   box.speed = speedWindowFor(d, pref);
   box.steer = d.ped ? Window{pref.theta - p.ped_heading_span, pref.theta + p.ped_heading_span}
                     : steeringWindow(d.T, d.s0.phi, d.tau);
+  if (d.ped) {
+    const double half = walkerTurnLimit(d);
+    if (half < p.ped_heading_span) {
+      // ped_turn accel: the headings about the current one; theta° the nearest of them.
+      const double turn = std::clamp(wrapAngle(pref.theta - d.s0.theta), -half, half);
+      turnWalkerPreference(d, pref, wrapAngle(d.s0.theta + turn));
+      box.steer = Window{d.s0.theta - half, d.s0.theta + half};
+    }
+  }
   box.nv = p.grid_v;
   box.nc = p.grid_phi;
   const int nv = box.nv, nc = box.nc;
@@ -69,6 +78,14 @@ SamplingBox sampleCandidates(Decider& d, Preferred& pref) {
   backwardSpeedLimits(d, box, pref);
   box.escaped = walkerEscape(d, box, pref);
   return box;
+}
+
+double walkerTurnLimit(const Decider& d) {
+  const double span = d.p.ped_heading_span;
+  if (!d.p.ped_turn_accel) return span;
+  const double reach = d.T.a_max * d.tau;  // the largest velocity change of one step (m/s)
+  if (!(d.s0.v > reach)) return span;
+  return std::min(span, std::asin(reach / d.s0.v));
 }
 
 Window speedWindowFor(const Decider& d, const Preferred& pref) {

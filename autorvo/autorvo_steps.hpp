@@ -413,6 +413,12 @@ struct Preferred {
 /// v° after the wait / speed-up rule and the arrival cap.
 Preferred preferredVelocity(const Decider& d, const FanView& v, const SteeringPreference& sp,
                             const SpeedBounds& b, const KappaOutcome& k);
+/// Rule ped_relaxation_time: a walker's v° e(theta°) moves 1 - exp(-tau / T) of the way from its
+/// current velocity; theta°'s free distance and v_max follow the new heading. Returns whether
+/// it changed anything.
+bool relaxWalkerPreference(Decider& d, Preferred& pref);
+/// theta° := theta; its free distance l, v_max and v° <= v_max follow.
+void turnWalkerPreference(Decider& d, Preferred& pref, double theta);
 
 // ---------------------------------------------------------------------------------------------
 // End of step 5, beyond the paper: backing out and head-on standoffs (autorvo_backing.cpp).
@@ -468,6 +474,9 @@ struct SamplingBox {
 /// per column (S.column_limit, S.column_back_limit). May lower pref.v (backward limit) and
 /// replace a walker's theta° (escape).
 SamplingBox sampleCandidates(Decider& d, Preferred& pref);
+/// Rule ped_turn: the half-width of a walker's heading window (rad), ped_heading_span or, with
+/// "accel" at speed v > a_max tau, asin(a_max tau / v) if smaller.
+double walkerTurnLimit(const Decider& d);
 /// T with the rules that bound it (wait brake, reverse window, arrival, goal).
 Window speedWindowFor(const Decider& d, const Preferred& pref);
 /// Rule reverse_reaction_time (the backward v_max2): backward speed limit per column.

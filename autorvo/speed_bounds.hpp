@@ -5,6 +5,9 @@
 
 namespace arvo {
 
+/// g (m/s^2). Only g mu enters the limits, so friction is the parameter (autorvo.mu).
+inline constexpr double kGravity = 9.81;
+
 /// v_max1 = sqrt(g mu r) (m/s): the centripetal limit on a circle of radius r (m).
 /// r = +infinity (straight ahead) gives +infinity; r <= 0 gives 0.
 double centripetalSpeedLimit(double radius, double gravity, double mu);

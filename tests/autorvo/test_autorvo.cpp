@@ -173,7 +173,7 @@ TEST_CASE("parameter table: every entry is autorvo.*, unique, in range, and read
   }
   for (const char* n : {"autorvo.a", "autorvo.b", "autorvo.c", "autorvo.d", "autorvo.e",
                         "autorvo.normalize", "autorvo.sigma", "autorvo.kappa", "autorvo.mu",
-                        "autorvo.reaction_time", "autorvo.gravity", "autorvo.pref_speed_factor",
+                        "autorvo.reaction_time", "autorvo.pref_speed_factor",
                         "autorvo.grid_v", "autorvo.grid_phi", "autorvo.horizon",
                         "autorvo.check_step", "autorvo.margin_vehicle", "autorvo.margin_other",
                         "autorvo.k_max", "autorvo.d_cap_vehicle", "autorvo.d_cap_pedestrian",

@@ -307,7 +307,7 @@ TEST_CASE("step 4: v_max2 from the free road to a wall, v_max1 of the turn, v° 
   Decider& d = s.begin(car);
   SteeringPreference straight;
   const SpeedBounds b = speedBounds(d, straight);
-  const double g = d.p.gravity, mu = d.p.mu, t = d.p.reaction_time;
+  const double g = kGravity, mu = d.p.mu, t = d.p.reaction_time;
   CHECK(b.l == doctest::Approx(5.0).epsilon(1e-9));
   CHECK(b.l_heading == doctest::Approx(5.0).epsilon(1e-9));
   CHECK(std::isinf(b.v_max1));
@@ -426,6 +426,72 @@ TEST_CASE("step 6: the sampling box and the candidates at v' = 0, waiting, backi
   CHECK(speedWindowFor(d, arriving).hi == doctest::Approx(0.1));
 }
 
+TEST_CASE("step 6 rule ped_turn: an accel walker at speed samples headings within asin(a_max tau / v)") {
+  Situation s;
+  const std::size_t ped = s.add("pedestrian", {0, 0}, 0.3, 1.3, {20, 0});
+  const std::size_t still = s.add("pedestrian", {0, 5}, 0.3, 0.0, {20, 5});
+  Preferred pref;
+  pref.v = 1.3;
+  pref.theta = 0.3 + 1.0;  // the fan's direction, 57 degrees to the left
+  pref.v_max = 2.5;        // open road (no escape)
+  {
+    Decider& d = s.begin(ped);
+    Preferred p = pref;
+    const SamplingBox box = sampleCandidates(d, p);  // instant (the paper): about theta°
+    CHECK(box.steer.lo == doctest::Approx(1.3 - kPi / 2));
+    CHECK(box.steer.hi == doctest::Approx(1.3 + kPi / 2));
+    CHECK(p.theta == doctest::Approx(1.3));
+  }
+  s.set("autorvo.ped_turn", 1.0);  // accel
+  Decider& d = s.begin(ped);
+  const double half = std::asin(d.T.a_max * d.tau / 1.3);
+  CHECK(walkerTurnLimit(d) == doctest::Approx(half));
+  Preferred p = pref;
+  const SamplingBox box = sampleCandidates(d, p);
+  CHECK(box.steer.lo == doctest::Approx(0.3 - half));
+  CHECK(box.steer.hi == doctest::Approx(0.3 + half));
+  CHECK(p.theta == doctest::Approx(0.3 + half));  // the reachable heading nearest theta°
+  CHECK(p.l == doctest::Approx(pedFreeDistance(d, p.theta)));  // l follows the heading
+  for (const Candidate& c : d.S.cands)
+    CHECK(std::abs(wrapAngle(c.steer - 0.3)) <= half + 1e-9);
+  // Standing, the same walker turns anywhere within its span.
+  Decider& ds = s.begin(still);
+  CHECK(walkerTurnLimit(ds) == doctest::Approx(kPi / 2));
+  Preferred ps = pref;
+  sampleCandidates(ds, ps);
+  CHECK(ps.theta == doctest::Approx(1.3));
+}
+
+TEST_CASE("step 5 rule ped_relaxation_time: v° e(theta°) moves 1 - exp(-tau / T) of the way") {
+  Situation s;
+  const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, 1.0, {0, 20});
+  Preferred pref;
+  pref.v = 1.4;
+  pref.theta = kPi / 2;
+  pref.v_max = 2.5;
+  {
+    Decider& d = s.begin(ped);
+    Preferred p = pref;
+    CHECK_FALSE(relaxWalkerPreference(d, p));  // 0: at once (the paper)
+    CHECK(p.theta == pref.theta);
+  }
+  s.set("autorvo.ped_relaxation_time", 0.5);
+  Decider& d = s.begin(ped);
+  const double k = 1.0 - std::exp(-d.tau / 0.5);
+  Preferred p = pref;
+  REQUIRE(relaxWalkerPreference(d, p));
+  const Vec2 want = Vec2{1.0, 0.0} + (Vec2{0.0, 1.4} - Vec2{1.0, 0.0}) * k;
+  CHECK(p.theta == doctest::Approx(angleOf(want)));
+  CHECK(p.v == doctest::Approx(norm(want)));
+  CHECK(p.l == doctest::Approx(pedFreeDistance(d, p.theta)));
+  // A waiting walker's v° is the wait rule's.
+  Preferred w = pref;
+  w.waited = true;
+  w.v = 0.0;
+  CHECK_FALSE(relaxWalkerPreference(d, w));
+  CHECK(w.v == 0.0);
+}
+
 TEST_CASE("turn_in: near the goal, too fast for the preferred arc, a vehicle brakes hardest") {
   Situation s;
   // The goal 8 m ahead: within the reach v_max2 reserves at 6 m/s (6 x 1.5 + 36 / 13.7 m).
@@ -529,6 +595,24 @@ TEST_CASE("step 7 rule ped_step_back: a walker boxed in ahead samples the whole 
   for (const Candidate& c : d.S.cands)
     moving_back = moving_back || (c.feasible && c.v > 0.0 && std::cos(c.steer) < 0.0);
   CHECK(moving_back);
+}
+
+TEST_CASE("step 7 rule ped_step_back under ped_turn accel: only a walker slow enough to turn round") {
+  // The boxed-in walker of the case above, walking into the car at 1 m/s.
+  Situation s;
+  const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, 1.0, {20, 0});
+  s.add("car", {0.15 + 0.9 + 0.03, 0}, kPi / 2, 0.0, {0.9, 50});
+  s.set("autorvo.ped_turn", 1.0);
+  Decider& d = s.begin(ped);
+  Preferred pref;
+  pref.v = 0.5;
+  pref.theta = 0.0;
+  const SamplingBox box = sampleCandidates(d, pref);
+  prepareFilter(d, box);
+  const FilterOutcome out = filterCandidates(d, pref, box);
+  CHECK_FALSE(out.stepped_back);  // it cannot turn round within a step at 1 m/s
+  for (const Candidate& c : d.S.cands)
+    CHECK(std::abs(wrapAngle(c.steer)) <= walkerTurnLimit(d) + 1e-9);
 }
 
 TEST_CASE("step 8: cost terms of a candidate, normalisation, argmin with ties to the lowest index") {

@@ -216,6 +216,29 @@ TEST_CASE("AutoRVO at every weight at its range ends: the shield keeps dense-mix
     }
 }
 
+TEST_CASE("AutoRVO with walkers' dynamics at their range ends: dense-mix stays contact-free") {
+  ensureParams();
+  const Scene base =
+      loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-mix.json", builtinTypes());
+  for (const double turn : {0.0, 1.0})
+    for (const double relaxation : {0.0, 10.0}) {
+      CAPTURE(turn);
+      CAPTURE(relaxation);
+      Scene scene = base;
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_turn", turn));
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_relaxation_time", relaxation));
+      World w = makeWorld(scene, 1);
+      w.setMethod(makeMethod("autorvo"));
+      Closest c;
+      for (int k = 0; k < 30 * 8; ++k) {
+        w.step();
+        measure(w, c);
+      }
+      CHECK(c.agents > 0.0);
+      CHECK(c.obstacles > 0.0);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Where the guarantee ends.
 

@@ -295,6 +295,8 @@ WindowResult evaluateWindow(const LoadedTracks& tracks, const WindowRef& window,
         ms.em_iterations = r.iterations;
         ms.converged = r.converged;
         ms.hit_floor = r.hit_floor;
+        ms.q = r.q;
+        ms.per_agent = r.per_agent;
       } catch (const std::runtime_error& e) {
         ms.error = e.what();
       }
@@ -444,10 +446,17 @@ std::string evaluationJson(const std::vector<WindowResult>& results,
     w["methods"] = nlohmann::ordered_json::object();
     for (const MethodScore& m : r.methods) {
       nlohmann::ordered_json o;
-      if (m.has_entropy)
+      if (m.has_entropy) {
         o["entropy"] = {{"nats", m.entropy}, {"bits", m.entropy / std::log(2.0)},
                         {"em_iterations", m.em_iterations}, {"converged", m.converged},
                         {"hit_floor", m.hit_floor}};
+        o["entropy"]["q"] = m.q;  // nlohmann writes a non-finite number as null
+        nlohmann::ordered_json agents = nlohmann::ordered_json::array();
+        for (const AgentEntropy& a : m.per_agent)
+          agents.push_back({{"id", a.id}, {"type", a.type}, {"nats", a.entropy},
+                            {"pairs", a.pairs}});
+        o["entropy"]["per_agent"] = std::move(agents);
+      }
       if (m.has_open_loop)
         o["open_loop"] = {{"entropy", m.open_loop_entropy}, {"ade_m", m.ade}, {"fde_m", m.fde}};
       if (m.has_collisions)

@@ -81,6 +81,10 @@ struct MethodScore {
   int em_iterations = 0;
   bool converged = false;
   bool hit_floor = false;
+  /// The estimated one-frame error covariance Q (d x d, row-major; d = error_dim: x, y (m) and
+  /// vx, vy (m/s)) and each agent's own entropy (nats, AgentEntropy): where a model loses.
+  std::vector<double> q;
+  std::vector<AgentEntropy> per_agent;
   bool has_open_loop = false;
   double open_loop_entropy = 0.0;  ///< H_B, nats, d = 2
   double ade = 0.0, fde = 0.0;     ///< m

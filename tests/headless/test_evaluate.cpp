@@ -96,6 +96,18 @@ TEST_CASE("evaluate: a Table-1 report on a real window in Markdown, CSV and JSON
     const auto& s = w["methods"][m];
     CHECK(std::isfinite(s["entropy"]["nats"].get<double>()));
     CHECK(s["entropy"]["em_iterations"].get<int>() >= 1);
+    // Q (4 x 4, symmetric, positive variances) and one entropy per window agent.
+    const auto& q = s["entropy"]["q"];
+    REQUIRE(q.size() == 16);
+    for (int a = 0; a < 4; ++a) {
+      CHECK(q[a * 5].get<double>() > 0.0);
+      for (int b = 0; b < 4; ++b) CHECK(q[a * 4 + b].get<double>() == q[b * 4 + a].get<double>());
+    }
+    REQUIRE(s["entropy"]["per_agent"].size() == w["agents"].get<std::size_t>());
+    for (const auto& a : s["entropy"]["per_agent"]) {
+      CHECK(std::isfinite(a["nats"].get<double>()));
+      CHECK(a["pairs"].get<long>() > 0);
+    }
     CHECK(s["open_loop"]["ade_m"].get<double>() > 0.0);
     CHECK(s["open_loop"]["fde_m"].get<double>() >= 0.0);
     CHECK(s["free_run"]["agents"] == 9);

@@ -347,6 +347,19 @@ TtyResult cliOnTty(const std::string& args) {
 
 }  // namespace
 
+TEST_CASE("docs/params/walkers-joint-calibrated.json loads in run: walkers' dynamics on, no contact") {
+  const fs::path d = scratch("walkers-params");
+  const Result r = cli("run " + std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-mix.json --params " +
+                       std::string(AUTORVO_SOURCE_DIR) + "/docs/params/walkers-joint-calibrated.json "
+                       "--duration 4 --out " + (d / "run").string() + " --quiet");
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto run = nlohmann::json::parse(readText(d / "run" / "run.json"));
+  CHECK(run["params"]["autorvo.ped_turn"] == "accel");
+  CHECK(run["params"]["autorvo.ped_relaxation_time"].get<double>() == 1.0);
+  const auto m = nlohmann::json::parse(readText(d / "run" / "metrics.json"));
+  CHECK(m["collision_pairs"].get<int>() == 0);
+}
+
 TEST_CASE("progress: evaluate, calibrate and sweep run draw a line on a terminal only, not with --quiet") {
   if (!haveData()) return;
   const std::string t = citrTracks();

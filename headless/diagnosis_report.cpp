@@ -1,6 +1,7 @@
 #include "headless/diagnosis_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -99,6 +100,69 @@ std::string diagnosisMarkdown(const std::vector<WindowResult>& results,
     md << "\n## Where AutoRVO loses to cv\n\n";
     if (losses.empty()) md << "Nowhere: AutoRVO's mean error is at or below cv's in every group.\n";
     for (const std::string& l : losses) md << "- " << l << '\n';
+  }
+  md << entropyByType(results, methods);
+  return md.str();
+}
+
+std::string entropyByType(const std::vector<WindowResult>& results,
+                          const std::vector<std::string>& methods) {
+  // type -> method -> pooled per-agent entropy; method -> summed Q diagonal and windows.
+  std::vector<std::string> types;
+  std::map<std::string, std::map<std::string, Pooled>> by_type;
+  std::map<std::string, std::vector<double>> q_sum;
+  std::map<std::string, int> q_windows;
+  for (const WindowResult& r : results)
+    for (const MethodScore& m : r.methods) {
+      if (!m.has_entropy) continue;
+      for (const AgentEntropy& a : m.per_agent) {
+        if (std::find(types.begin(), types.end(), a.type) == types.end()) types.push_back(a.type);
+        Pooled& p = by_type[a.type][m.method];
+        ++p.samples;
+        p.sum += a.entropy;
+      }
+      const std::size_t d = static_cast<std::size_t>(std::lround(std::sqrt(m.q.size())));
+      if (d * d != m.q.size() || d == 0) continue;
+      auto& sum = q_sum[m.method];
+      sum.resize(d, 0.0);
+      for (std::size_t i = 0; i < d && i < sum.size(); ++i) sum[i] += m.q[i * d + i];
+      ++q_windows[m.method];
+    }
+  if (types.empty()) return "";
+  std::ostringstream md;
+  md << "\n## Entropy by agent type\n\nEach agent's own entropy (nats: 1/2 ln((2 pi e)^d det Q_j) "
+     << "of its own one-frame residuals in the last EM step), averaged over the agents of a type "
+     << "in all windows; lower is better.\n\n| type | agents |";
+  for (const std::string& m : methods) md << ' ' << m << " |";
+  md << "\n|---|---|";
+  for (std::size_t i = 0; i < methods.size(); ++i) md << "---|";
+  md << '\n';
+  for (const std::string& t : types) {
+    long agents = 0;
+    for (const auto& [method, p] : by_type[t]) agents = std::max(agents, p.samples);
+    md << "| " << t << " | " << agents << " |";
+    for (const std::string& m : methods) {
+      const auto it = by_type[t].find(m);
+      md << ' ' << (it != by_type[t].end() ? fmt3(it->second.mean()) : std::string("–")) << " |";
+    }
+    md << '\n';
+  }
+  md << "\n## One-frame error variances\n\nThe diagonal of each method's estimated Q, averaged "
+     << "over windows: position (m^2) and velocity ((m/s)^2) error of one frame's prediction.\n\n"
+     << "| method | windows | x | y | vx | vy |\n|---|---|---|---|---|---|\n";
+  for (const std::string& m : methods) {
+    const auto it = q_sum.find(m);
+    if (it == q_sum.end()) continue;
+    md << "| " << m << " | " << q_windows[m] << " |";
+    for (std::size_t i = 0; i < 4; ++i) {
+      char b[32];
+      if (i < it->second.size())
+        std::snprintf(b, sizeof b, "%.3g", it->second[i] / q_windows[m]);
+      else
+        std::snprintf(b, sizeof b, "–");
+      md << ' ' << b << " |";
+    }
+    md << '\n';
   }
   return md.str();
 }

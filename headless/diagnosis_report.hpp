@@ -1,6 +1,7 @@
 // `autorvo evaluate --diagnose`: the open-loop error of every method broken down by agent type,
 // observed speed, interaction and prediction horizon (engine/eval/open_loop_diagnosis.hpp), per
-// window (diagnosis.csv) and pooled over windows (diagnosis.md, with where AutoRVO loses to cv).
+// window (diagnosis.csv) and pooled over windows (diagnosis.md, with where AutoRVO loses to cv),
+// and, where the entropy ran, each method's entropy by agent type and its Q's diagonal.
 #pragma once
 #include <string>
 #include <vector>
@@ -17,5 +18,9 @@ std::string diagnosisCsv(const std::vector<WindowResult>& results);
 /// and the labels where autorvo's mean error exceeds cv's (when both were evaluated).
 std::string diagnosisMarkdown(const std::vector<WindowResult>& results,
                               const std::vector<std::string>& methods);
+/// diagnosisMarkdown's entropy sections (windows with the metric only; "" without any): each
+/// method's per-agent entropy averaged by agent type, and the mean diagonal of its Q.
+std::string entropyByType(const std::vector<WindowResult>& results,
+                          const std::vector<std::string>& methods);
 
 }  // namespace arvo::cli

@@ -1,10 +1,12 @@
 // `autorvo evaluate`, `autorvo calibrate` and `--params FILE` as a user runs them, on a real CITR
 // clip (../shared/data; the cases are skipped with a message when it is absent).
 #include <doctest/doctest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -151,6 +153,7 @@ TEST_CASE("evaluate --diagnose: the open-loop error by type, speed, interaction 
   for (const char* part : {"## type", "| pedestrian |", "| golf_cart |", "## speed", "## interaction",
                            "| free |", "## horizon", "| <0.5 |", "autorvo - cv", "## Where AutoRVO loses to cv"})
     CHECK_MESSAGE(md.find(part) != std::string::npos, part);
+  CHECK(md.find("## Entropy by agent type") == std::string::npos);  // --no-entropy
   // The CSV's samples of one group add up, per window and method, to the agent-frames ADE averages.
   std::istringstream csv(readText(out / "diagnosis.csv"));
   std::string line;
@@ -173,6 +176,32 @@ TEST_CASE("evaluate --diagnose: the open-loop error by type, speed, interaction 
   CHECK(per_group["type"] == per_group["interaction"]);
   CHECK(per_group["type"] == per_group["horizon"]);
   CHECK(per_group["type"] > 0);
+}
+
+TEST_CASE("evaluate --diagnose with the metric: entropy by agent type and Q's diagonal, from the JSON's") {
+  if (!haveData()) return;
+  const fs::path out = scratch("diagnose-entropy");
+  const Result r = cli("evaluate " + citrTracks() + " --windows 150:12 --method orca,cv --ensemble 4 "
+                       "--iterations 1 --diagnose --threads 1 --quiet --out " + out.string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const std::string md = readText(out / "diagnosis.md");
+  const auto j = nlohmann::json::parse(readText(out / "evaluation.json"));
+  const auto& cv = j["windows"][0]["methods"]["cv"]["entropy"];
+  double walkers = 0.0;
+  int n = 0;
+  for (const auto& a : cv["per_agent"])
+    if (a["type"] == "pedestrian") walkers += a["nats"].get<double>(), ++n;
+  REQUIRE(n == 8);
+  char mean[32];
+  std::snprintf(mean, sizeof mean, "%.3f", walkers / n);
+  const auto row = md.find("| pedestrian | 8 |", md.find("## Entropy by agent type"));
+  REQUIRE(row != std::string::npos);
+  CHECK(md.substr(row, md.find('\n', row) - row).find(mean) != std::string::npos);
+  char vx[32];
+  std::snprintf(vx, sizeof vx, "%.3g", cv["q"][10].get<double>());
+  const auto q = md.find("| cv | 1 |", md.find("## One-frame error variances"));
+  REQUIRE(q != std::string::npos);
+  CHECK(md.substr(q, md.find('\n', q) - q).find(vx) != std::string::npos);
 }
 
 TEST_CASE("evaluate --history: 0 leaves preferred speed and steering to the method (the paper)") {

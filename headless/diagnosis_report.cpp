@@ -23,6 +23,13 @@ struct Pooled {
   double mean() const { return samples > 0 ? sum / static_cast<double>(samples) : 0.0; }
 };
 
+// Of an odd count the middle value, of an even count the mean of the two middle ones.
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 }  // namespace
 
 std::string diagnosisCsv(const std::vector<WindowResult>& results) {
@@ -110,12 +117,12 @@ std::string entropyByType(const std::vector<WindowResult>& results,
   // type -> method -> pooled per-agent entropy; method -> summed Q diagonal and windows.
   std::vector<std::string> types;
   std::map<std::string, std::map<std::string, Pooled>> by_type;
-  std::map<std::string, std::vector<double>> q_sum;
-  std::map<std::string, int> q_windows;
+  std::map<std::string, std::vector<std::vector<double>>> q_diag;  // method -> dimension -> windows
   for (const WindowResult& r : results)
     for (const MethodScore& m : r.methods) {
       if (!m.has_entropy) continue;
       for (const AgentEntropy& a : m.per_agent) {
+        if (!std::isfinite(a.entropy)) continue;  // e.g. seen in one frame: no residual
         if (std::find(types.begin(), types.end(), a.type) == types.end()) types.push_back(a.type);
         Pooled& p = by_type[a.type][m.method];
         ++p.samples;
@@ -123,16 +130,16 @@ std::string entropyByType(const std::vector<WindowResult>& results,
       }
       const std::size_t d = static_cast<std::size_t>(std::lround(std::sqrt(m.q.size())));
       if (d * d != m.q.size() || d == 0) continue;
-      auto& sum = q_sum[m.method];
-      sum.resize(d, 0.0);
-      for (std::size_t i = 0; i < d && i < sum.size(); ++i) sum[i] += m.q[i * d + i];
-      ++q_windows[m.method];
+      auto& diag = q_diag[m.method];
+      diag.resize(std::max(diag.size(), d));
+      for (std::size_t i = 0; i < d; ++i) diag[i].push_back(m.q[i * d + i]);
     }
   if (types.empty()) return "";
   std::ostringstream md;
   md << "\n## Entropy by agent type\n\nEach agent's own entropy (nats: 1/2 ln((2 pi e)^d det Q_j) "
      << "of its own one-frame residuals in the last EM step), averaged over the agents of a type "
-     << "in all windows; lower is better.\n\n| type | agents |";
+     << "in all windows (agents without a finite one, e.g. seen in a single frame, left "
+     << "out); lower is better.\n\n| type | agents |";
   for (const std::string& m : methods) md << ' ' << m << " |";
   md << "\n|---|---|";
   for (std::size_t i = 0; i < methods.size(); ++i) md << "---|";
@@ -147,17 +154,18 @@ std::string entropyByType(const std::vector<WindowResult>& results,
     }
     md << '\n';
   }
-  md << "\n## One-frame error variances\n\nThe diagonal of each method's estimated Q, averaged "
-     << "over windows: position (m^2) and velocity ((m/s)^2) error of one frame's prediction.\n\n"
+  md << "\n## One-frame error variances\n\nThe diagonal of each method's estimated Q, the median "
+     << "over windows (one clip's scale does not swamp the rest): position (m^2) and velocity "
+     << "((m/s)^2) error of one frame's prediction.\n\n"
      << "| method | windows | x | y | vx | vy |\n|---|---|---|---|---|---|\n";
   for (const std::string& m : methods) {
-    const auto it = q_sum.find(m);
-    if (it == q_sum.end()) continue;
-    md << "| " << m << " | " << q_windows[m] << " |";
+    const auto it = q_diag.find(m);
+    if (it == q_diag.end() || it->second.empty()) continue;
+    md << "| " << m << " | " << it->second[0].size() << " |";
     for (std::size_t i = 0; i < 4; ++i) {
       char b[32];
-      if (i < it->second.size())
-        std::snprintf(b, sizeof b, "%.3g", it->second[i] / q_windows[m]);
+      if (i < it->second.size() && !it->second[i].empty())
+        std::snprintf(b, sizeof b, "%.3g", median(it->second[i]));
       else
         std::snprintf(b, sizeof b, "–");
       md << ' ' << b << " |";

@@ -577,42 +577,36 @@ TEST_CASE("step 7: the filter rejects driving into a standing car 1 m ahead and 
   CHECK(fast.min_clearance <= 0.0);
 }
 
-TEST_CASE("step 7 rule ped_step_back: a walker boxed in ahead samples the whole circle") {
+TEST_CASE("step 7 rule ped_step_back: a walker boxed in ahead samples the whole circle (with ped_turn accel only when slow enough to turn round)") {
   // A walker with a car across its whole forward half-plane, touching distance.
+  const auto boxedIn = [](Situation& s, double speed) {
+    const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, speed, {20, 0});
+    s.add("car", {0.15 + 0.9 + 0.03, 0}, kPi / 2, 0.0, {0.9, 50});
+    Decider& d = s.begin(ped);
+    Preferred pref;
+    pref.v = 0.5;
+    pref.theta = 0.0;
+    const SamplingBox box = sampleCandidates(d, pref);
+    prepareFilter(d, box);
+    return filterCandidates(d, pref, box);
+  };
+  {
+    Situation s;
+    const FilterOutcome out = boxedIn(s, 0.0);
+    CHECK(out.stepped_back);
+    CHECK(out.feasible_count > 0);
+    bool moving_back = false;
+    for (const Candidate& c : s.decider->S.cands)
+      moving_back = moving_back || (c.feasible && c.v > 0.0 && std::cos(c.steer) < 0.0);
+    CHECK(moving_back);
+  }
+  // Walking into the car at 1 m/s with ped_turn accel: it cannot turn round within a step.
   Situation s;
-  const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, 0.0, {20, 0});
-  s.add("car", {0.15 + 0.9 + 0.03, 0}, kPi / 2, 0.0, {0.9, 50});
-  Decider& d = s.begin(ped);
-  Preferred pref;
-  pref.v = 0.5;
-  pref.theta = 0.0;
-  const SamplingBox box = sampleCandidates(d, pref);
-  prepareFilter(d, box);
-  const FilterOutcome out = filterCandidates(d, pref, box);
-  CHECK(out.stepped_back);
-  CHECK(out.feasible_count > 0);
-  bool moving_back = false;
-  for (const Candidate& c : d.S.cands)
-    moving_back = moving_back || (c.feasible && c.v > 0.0 && std::cos(c.steer) < 0.0);
-  CHECK(moving_back);
-}
-
-TEST_CASE("step 7 rule ped_step_back under ped_turn accel: only a walker slow enough to turn round") {
-  // The boxed-in walker of the case above, walking into the car at 1 m/s.
-  Situation s;
-  const std::size_t ped = s.add("pedestrian", {0, 0}, 0.0, 1.0, {20, 0});
-  s.add("car", {0.15 + 0.9 + 0.03, 0}, kPi / 2, 0.0, {0.9, 50});
   s.set("autorvo.ped_turn", 1.0);
-  Decider& d = s.begin(ped);
-  Preferred pref;
-  pref.v = 0.5;
-  pref.theta = 0.0;
-  const SamplingBox box = sampleCandidates(d, pref);
-  prepareFilter(d, box);
-  const FilterOutcome out = filterCandidates(d, pref, box);
-  CHECK_FALSE(out.stepped_back);  // it cannot turn round within a step at 1 m/s
-  for (const Candidate& c : d.S.cands)
-    CHECK(std::abs(wrapAngle(c.steer)) <= walkerTurnLimit(d) + 1e-9);
+  const FilterOutcome out = boxedIn(s, 1.0);
+  CHECK_FALSE(out.stepped_back);
+  for (const Candidate& c : s.decider->S.cands)
+    CHECK(std::abs(wrapAngle(c.steer)) <= walkerTurnLimit(*s.decider) + 1e-9);
 }
 
 TEST_CASE("step 8: cost terms of a candidate, normalisation, argmin with ties to the lowest index") {

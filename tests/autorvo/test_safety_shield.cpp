@@ -194,6 +194,20 @@ TEST_CASE("the shield keeps a random driver collision-free, without it the same 
   }
 }
 
+namespace {
+// The closest approaches over 8 s (240 steps) of AutoRVO on `scene`.
+Closest closestOverEightSeconds(const Scene& scene) {
+  World w = makeWorld(scene, 1);
+  w.setMethod(makeMethod("autorvo"));
+  Closest c;
+  for (int k = 0; k < 30 * 8; ++k) {
+    w.step();
+    measure(w, c);
+  }
+  return c;
+}
+}  // namespace
+
 TEST_CASE("AutoRVO at every weight at its range ends: the shield keeps dense-mix contact-free") {
   ensureParams();
   const Scene base =
@@ -204,13 +218,7 @@ TEST_CASE("AutoRVO at every weight at its range ends: the shield keeps dense-mix
       CAPTURE(value);
       Scene scene = base;
       REQUIRE_FALSE(scene.params.set(weight, value));
-      World w = makeWorld(scene, 1);
-      w.setMethod(makeMethod("autorvo"));
-      Closest c;
-      for (int k = 0; k < 30 * 8; ++k) {
-        w.step();
-        measure(w, c);
-      }
+      const Closest c = closestOverEightSeconds(scene);
       CHECK(c.agents > 0.0);
       CHECK(c.obstacles > 0.0);
     }
@@ -227,13 +235,7 @@ TEST_CASE("AutoRVO with walkers' dynamics at their range ends: dense-mix stays c
       Scene scene = base;
       REQUIRE_FALSE(scene.params.set("autorvo.ped_turn", turn));
       REQUIRE_FALSE(scene.params.set("autorvo.ped_relaxation_time", relaxation));
-      World w = makeWorld(scene, 1);
-      w.setMethod(makeMethod("autorvo"));
-      Closest c;
-      for (int k = 0; k < 30 * 8; ++k) {
-        w.step();
-        measure(w, c);
-      }
+      const Closest c = closestOverEightSeconds(scene);
       CHECK(c.agents > 0.0);
       CHECK(c.obstacles > 0.0);
     }

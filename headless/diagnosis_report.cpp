@@ -7,6 +7,8 @@
 #include <sstream>
 #include <utility>
 
+#include "engine/core/statistics.hpp"
+
 namespace arvo::cli {
 
 namespace {
@@ -22,13 +24,6 @@ struct Pooled {
   double sum = 0.0;
   double mean() const { return samples > 0 ? sum / static_cast<double>(samples) : 0.0; }
 };
-
-// Of an odd count the middle value, of an even count the mean of the two middle ones.
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 }  // namespace
 
@@ -114,7 +109,7 @@ std::string diagnosisMarkdown(const std::vector<WindowResult>& results,
 
 std::string entropyByType(const std::vector<WindowResult>& results,
                           const std::vector<std::string>& methods) {
-  // type -> method -> pooled per-agent entropy; method -> summed Q diagonal and windows.
+  // type -> method -> pooled per-agent entropy; method -> Q's diagonal, one value per window.
   std::vector<std::string> types;
   std::map<std::string, std::map<std::string, Pooled>> by_type;
   std::map<std::string, std::vector<std::vector<double>>> q_diag;  // method -> dimension -> windows

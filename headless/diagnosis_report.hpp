@@ -19,7 +19,7 @@ std::string diagnosisCsv(const std::vector<WindowResult>& results);
 std::string diagnosisMarkdown(const std::vector<WindowResult>& results,
                               const std::vector<std::string>& methods);
 /// diagnosisMarkdown's entropy sections (windows with the metric only; "" without any): each
-/// method's per-agent entropy averaged by agent type, and the mean diagonal of its Q.
+/// method's per-agent entropy averaged by agent type, and its Q's diagonal (median over windows).
 std::string entropyByType(const std::vector<WindowResult>& results,
                           const std::vector<std::string>& methods);
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 
+#include "engine/core/statistics.hpp"
 #include "engine/data/import.hpp"
 
 namespace arvo {
@@ -134,12 +135,6 @@ std::vector<RawVehRow> readRawVehicles(const std::string& file, double px_per_m,
     rows.push_back(row);
   }
   return rows;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace

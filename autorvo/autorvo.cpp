@@ -117,9 +117,9 @@ const ParamFields<AutoRvoParams>& autorvoFields() {
               "a walker stepping back keeps other walkers apart as the discs their turns sweep: "
               "they may turn in the same instant (beyond the paper)")
       .choice("autorvo.ped_turn", &P::ped_turn_accel, {"instant", "accel"}, 1,
-              "a walker turns at once to any sampled heading (instant, the paper), or its "
-              "velocity changes by at most a_max x tau per step in any direction (accel: at "
-              "speed v it turns within +-asin(a_max tau / v))")
+              "a walker turns at once to any sampled heading (instant, the paper), or it turns "
+              "with at most its type's a_turn_max (a_max where 0; accel: at speed v, within "
+              "+-asin(a_turn_max tau / v) per step)")
       .real("autorvo.ped_relaxation_time", &P::ped_relaxation_time, 0, 10, "s",
             "a walker's preferred velocity moves 1 - exp(-tau / T) of the way from its current "
             "velocity to the fan's each step (0: at once, the paper)")

@@ -117,14 +117,15 @@ struct AutoRvoParams {
   /// Stepping back, other walkers count as the discs their turns sweep (+0.10 m for the
   /// built-in walker): two walkers face to face may turn round in the same instant.
   bool ped_turn_guard = true;
-  /// ped_turn "accel": a walker's velocity changes by at most a_max tau per control step in
-  /// any direction, so at speed v its headings span +-asin(a_max tau / v) about the current one
-  /// (it turns on the spot only below a_max tau). "instant": the paper's walker, theta° +-
-  /// ped_heading_span whatever its speed. docs/autorvo-method.md, "Walkers' dynamics".
+  /// ped_turn "accel": a walker turns with at most its type's sideways acceleration a_turn
+  /// (AgentType::turnAccel, a_max unless a_turn_max is set), so at speed v its headings span
+  /// +-asin(a_turn tau / v) about the current one (it turns on the spot only below a_turn tau).
+  /// "instant": the paper's walker, theta° +- ped_heading_span whatever its speed.
+  /// docs/autorvo-method.md, "Walkers' dynamics".
   bool ped_turn_accel = false;
-  /// s: a walker's preferred velocity v° e(theta°) relaxes from its current one towards the
-  /// fan's: each control step it moves 1 - exp(-tau / T) of the way (the relaxation time of
-  /// the social-force model; 0: at once, the paper).
+  /// s, [0, 10]: a walker's preferred velocity v° e(theta°) relaxes from its current one
+  /// towards the fan's: each control step it moves 1 - exp(-tau / T) of the way (the
+  /// relaxation time of the social-force model; 0: at once, the paper).
   double ped_relaxation_time = 0.0;
   // Backing out of a jam (beyond the paper; vehicles whose type has v_reverse > 0).
   bool reverse = true;              ///< a boxed-in vehicle may reverse

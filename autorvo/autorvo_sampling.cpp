@@ -83,7 +83,8 @@ SamplingBox sampleCandidates(Decider& d, Preferred& pref) {
 double walkerTurnLimit(const Decider& d) {
   const double span = d.p.ped_heading_span;
   if (!d.p.ped_turn_accel) return span;
-  const double reach = d.T.a_max * d.tau;  // the largest velocity change of one step (m/s)
+  // The largest sideways velocity change of one step (m/s).
+  const double reach = d.T.turnAccel() * d.tau;
   if (!(d.s0.v > reach)) return span;
   return std::min(span, std::asin(reach / d.s0.v));
 }

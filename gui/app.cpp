@@ -1137,6 +1137,7 @@ struct App {
     field("v_max (m/s)", t.v_max, 0.05, 60.0);
     field("a_max (m/s2)", t.a_max, 0.05, 20.0);
     field("b_max (m/s2)", t.b_max, 0.05, 20.0);
+    if (t.motion == MotionModel::Pedestrian) field("a_turn_max (m/s2, 0 = a_max)", t.a_turn_max, 0.0, 20.0);
     if (t.motion == MotionModel::Car) {
       field("phi_max (deg)", t.phi_max, 0.01, 1.55, kDeg, "%.2f");
       field("phi_rate_max (deg/s)", t.phi_rate_max, 0.01, 6.0, kDeg, "%.2f");

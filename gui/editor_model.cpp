@@ -73,7 +73,7 @@ bool withinLimits(const AgentDef& a) {
 
 bool withinLimits(const AgentType& t) {
   for (double v : {t.wheelbase, t.width, t.body_x_min, t.body_x_max, t.bounding_radius, t.v_max,
-                   t.a_max, t.b_max, t.v_reverse, t.phi_max, t.phi_rate_max})
+                   t.a_max, t.b_max, t.a_turn_max, t.v_reverse, t.phi_max, t.phi_rate_max})
     if (!withinLimits(v)) return false;
   for (float c : t.color)
     if (!withinLimits(c)) return false;

@@ -54,7 +54,8 @@ std::string sceneDifference(const Scene& a, const Scene& b) {
         {"body_x_min", &AgentType::body_x_min}, {"body_x_max", &AgentType::body_x_max},
         {"bounding_radius", &AgentType::bounding_radius}, {"v_max", &AgentType::v_max},
         {"a_max", &AgentType::a_max}, {"b_max", &AgentType::b_max},
-        {"v_reverse", &AgentType::v_reverse}, {"phi_max", &AgentType::phi_max},
+        {"a_turn_max", &AgentType::a_turn_max}, {"v_reverse", &AgentType::v_reverse},
+        {"phi_max", &AgentType::phi_max},
         {"phi_rate_max", &AgentType::phi_rate_max}};
     for (const auto& [name, m] : fields)
       if (!same(s.*m, t.*m)) return who + name + " " + num(s.*m) + " vs " + num(t.*m);

@@ -25,6 +25,10 @@ struct AgentType {
   double v_max = 13.9;              ///< v_max3: type speed cap (m/s), > 0
   double a_max = 2.5;               ///< max acceleration (m/s^2), > 0
   double b_max = 6.0;               ///< max braking deceleration (m/s^2), > 0
+  /// Max sideways (turning) acceleration of a walker (m/s^2), >= 0; 0 = a_max (turnAccel).
+  /// With AutoRVO's ped_turn "accel" its heading changes by at most asin(a turn tau / v) per
+  /// control step at speed v. Unused by cars (steering and friction bound their turns).
+  double a_turn_max = 0.0;
   /// Max reverse speed (m/s), >= 0; 0 = cannot reverse (the paper's cars). Beyond the paper:
   /// lets a vehicle back out of a jam (docs/kinematics.md).
   double v_reverse = 0.0;
@@ -33,6 +37,8 @@ struct AgentType {
   int type_code = 4;                ///< C_type for the cost term f3 (pedestrian 1 .. car 4)
   std::array<float, 3> color{0.2f, 0.4f, 0.9f};  ///< RGB in [0, 1] for renderers
 
+  /// A walker's largest sideways acceleration (m/s^2): a_turn_max, or a_max where it is 0.
+  double turnAccel() const { return a_turn_max > 0.0 ? a_turn_max : a_max; }
   double length() const { return body_x_max - body_x_min; }
   /// Footprint centre in the body frame (positions in scenes and CSVs refer to it).
   Vec2 footprintCentre() const { return {0.5 * (body_x_min + body_x_max), 0.0}; }

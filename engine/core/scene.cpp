@@ -203,6 +203,10 @@ const std::vector<Field>& typeFields() {
       typeNumber("v_max", "m/s", "type speed cap", kPositive, &AgentType::v_max),
       typeNumber("a_max", "m/s^2", "maximum acceleration", kPositive, &AgentType::a_max),
       typeNumber("b_max", "m/s^2", "maximum braking deceleration", kPositive, &AgentType::b_max),
+      optionalField(typeNumber("a_turn_max", "m/s^2",
+                               "maximum sideways (turning) acceleration of a walker (0 = a_max; "
+                               "default 0); unused by cars",
+                               kNonNegative, &AgentType::a_turn_max)),
       optionalField(typeNumber("v_reverse", "m/s",
                                "maximum reverse speed (0 = cannot reverse; default 0)",
                                kNonNegative, &AgentType::v_reverse, false, true)),

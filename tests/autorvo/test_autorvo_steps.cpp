@@ -57,6 +57,7 @@ struct Situation {
   std::optional<Decider> decider;
 
   Situation() : world(WorldConfig{}, builtinTypes(), defaults()) {}
+  explicit Situation(const std::vector<AgentType>& types) : world(WorldConfig{}, types, defaults()) {}
   static ParamSet defaults() {
     registerAll();
     return ParamSet::defaults();
@@ -426,7 +427,7 @@ TEST_CASE("step 6: the sampling box and the candidates at v' = 0, waiting, backi
   CHECK(speedWindowFor(d, arriving).hi == doctest::Approx(0.1));
 }
 
-TEST_CASE("step 6 rule ped_turn: an accel walker at speed samples headings within asin(a_max tau / v)") {
+TEST_CASE("step 6 rule ped_turn: an accel walker at speed samples headings within asin(a_turn_max tau / v)") {
   Situation s;
   const std::size_t ped = s.add("pedestrian", {0, 0}, 0.3, 1.3, {20, 0});
   const std::size_t still = s.add("pedestrian", {0, 5}, 0.3, 0.0, {20, 5});
@@ -434,16 +435,18 @@ TEST_CASE("step 6 rule ped_turn: an accel walker at speed samples headings withi
   pref.v = 1.3;
   pref.theta = 0.3 + 1.0;  // the fan's direction, 57 degrees to the left
   pref.v_max = 2.5;        // open road (no escape)
+  s.set("autorvo.ped_turn", 0.0);  // instant (the paper)
   {
     Decider& d = s.begin(ped);
     Preferred p = pref;
-    const SamplingBox box = sampleCandidates(d, p);  // instant (the paper): about theta°
+    const SamplingBox box = sampleCandidates(d, p);  // about theta°
     CHECK(box.steer.lo == doctest::Approx(1.3 - kPi / 2));
     CHECK(box.steer.hi == doctest::Approx(1.3 + kPi / 2));
     CHECK(p.theta == doctest::Approx(1.3));
   }
   s.set("autorvo.ped_turn", 1.0);  // accel
   Decider& d = s.begin(ped);
+  REQUIRE(d.T.a_turn_max == 0.0);  // the built-in walker's: a_max
   const double half = std::asin(d.T.a_max * d.tau / 1.3);
   CHECK(walkerTurnLimit(d) == doctest::Approx(half));
   Preferred p = pref;
@@ -460,6 +463,18 @@ TEST_CASE("step 6 rule ped_turn: an accel walker at speed samples headings withi
   Preferred ps = pref;
   sampleCandidates(ds, ps);
   CHECK(ps.theta == doctest::Approx(1.3));
+
+  // A walker type that turns harder than it speeds up: the window follows its a_turn_max.
+  std::vector<AgentType> types = builtinTypes();
+  for (AgentType& t : types)
+    if (t.name == "pedestrian") t.a_turn_max = 4.0;
+  Situation agile(types);
+  agile.set("autorvo.ped_turn", 1.0);
+  const std::size_t fast = agile.add("pedestrian", {0, 0}, 0.3, 1.3, {20, 0});
+  Decider& da = agile.begin(fast);
+  const double wide = std::asin(4.0 * da.tau / 1.3);
+  CHECK(wide > half);
+  CHECK(walkerTurnLimit(da) == doctest::Approx(wide));
 }
 
 TEST_CASE("step 5 rule ped_relaxation_time: v° e(theta°) moves 1 - exp(-tau / T) of the way") {

@@ -228,13 +228,16 @@ TEST_CASE("AutoRVO with walkers' dynamics at their range ends: dense-mix stays c
   ensureParams();
   const Scene base =
       loadScene(std::string(AUTORVO_SOURCE_DIR) + "/scenes/dense-mix.json", builtinTypes());
-  for (const double turn : {0.0, 1.0})
+  // a_turn_max 0: ped_turn instant; otherwise accel with the walker's a_turn_max at its ends.
+  for (const double a_turn : {0.0, 1e-3, 20.0})
     for (const double relaxation : {0.0, 10.0}) {
-      CAPTURE(turn);
+      CAPTURE(a_turn);
       CAPTURE(relaxation);
       Scene scene = base;
-      REQUIRE_FALSE(scene.params.set("autorvo.ped_turn", turn));
+      REQUIRE_FALSE(scene.params.set("autorvo.ped_turn", a_turn > 0.0 ? 1.0 : 0.0));
       REQUIRE_FALSE(scene.params.set("autorvo.ped_relaxation_time", relaxation));
+      for (AgentType& t : scene.types)
+        if (t.motion == MotionModel::Pedestrian && a_turn > 0.0) t.a_turn_max = a_turn;
       const Closest c = closestOverEightSeconds(scene);
       CHECK(c.agents > 0.0);
       CHECK(c.obstacles > 0.0);

@@ -77,6 +77,8 @@ void checkSameType(const AgentType& a, const AgentType& b) {
   CHECK(a.v_max == b.v_max);
   CHECK(a.a_max == b.a_max);
   CHECK(a.b_max == b.b_max);
+  CHECK(a.a_turn_max == b.a_turn_max);
+  CHECK(a.v_reverse == b.v_reverse);
   CHECK(a.phi_max == b.phi_max);
   CHECK(a.phi_rate_max == b.phi_rate_max);
   CHECK(a.type_code == b.type_code);
@@ -399,6 +401,24 @@ TEST_CASE("syntax errors report line and column") {
   CHECK(big[0].line == 2);
   CHECK(big[0].column == 8);
   CHECK(big[0].message.find("1e400") != std::string::npos);
+}
+
+TEST_CASE("a walker's a_turn_max: 0 (a_max) unless set, overridable per agent, >= 0") {
+  const Scene s = parseOk(R"({"schema_version": 1, "agents": [
+      {"type": "pedestrian", "position": [0, 0], "goal": [1, 1]},
+      {"type": "pedestrian", "position": [0, 3], "goal": [1, 1], "overrides": {"a_turn_max": 4}}]})");
+  const AgentType* walker = findType(s.types, "pedestrian");
+  CHECK(walker->a_turn_max == 0.0);
+  CHECK(walker->turnAccel() == walker->a_max);
+  const AgentType* own = findType(s.types, s.agents[1].type);
+  REQUIRE(own);
+  CHECK(own->turnAccel() == 4.0);
+  const Scene back = parseOk(sceneToJson(s), "written.json");
+  CHECK(findType(back.types, back.agents[1].type)->a_turn_max == 4.0);
+  const auto errors = parseErrors(R"({"schema_version": 1, "agents": [
+      {"type": "pedestrian", "position": [0, 0], "goal": [1, 1], "overrides": {"a_turn_max": -1}}]})");
+  INFO(listErrors(errors));
+  CHECK(hasPointer(errors, "/agents/0/overrides/a_turn_max", ">= 0"));
 }
 
 TEST_CASE("duplicate keys are reported with their pointer") {

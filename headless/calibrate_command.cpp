@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -196,6 +197,9 @@ void CalibrateCommands::add(CLI::App& app, const std::string& line) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--upper", opt.upper, "upper bound of tuned weights (never above the table maximum)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--range", opt.ranges,
+                  "KEY=LO:HI: search one tuned key in [LO, HI] (repeatable; 0 < LO < HI within its "
+                  "table range; default a-e [--lower, --upper], other keys [0.1 x max, max])");
   cmd->add_option("--params", opt.params_file, "start from this parameter file");
   cmd->add_option("--set", opt.sets, "override a parameter, key=value (repeatable)");
   cmd->add_option("--params-out", opt.params_out, "write the calibrated keys as a parameter file (--params)");
@@ -239,6 +243,50 @@ int CalibrateCommands::dispatch() const {
     if (keys.empty()) throw UsageError("--keys is empty");
     if (!errors.empty()) throw InputErrors(std::move(errors));
   }
+  // Search ranges: the defaults, then --range for single keys.
+  std::vector<std::pair<double, double>> ranges(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const ParamSpec* s = ParamTable::instance().find(keys[i]);
+    const bool weight = keys[i].size() == 9 && keys[i].rfind("autorvo.", 0) == 0;  // autorvo.a..e
+    const double lo = std::max(weight ? opt.lower : 0.1 * std::max(s->max, 1e-3), std::max(s->min, 1e-3));
+    ranges[i] = {lo, std::min(weight ? opt.upper : s->max, s->max)};
+  }
+  {
+    std::vector<InputError> errors;
+    for (const std::string& r : opt.ranges) {
+      InputError e;
+      e.file = "command line";
+      const std::size_t eq = r.find('='), colon = r.find(':', eq == std::string::npos ? 0 : eq);
+      const std::string key = r.substr(0, eq);
+      e.pointer = "--range " + key;
+      const auto it = std::find(keys.begin(), keys.end(), key);
+      double lo = NAN, hi = NAN;
+      if (eq != std::string::npos && colon != std::string::npos) {
+        const std::string a = r.substr(eq + 1, colon - eq - 1), b = r.substr(colon + 1);
+        char* end = nullptr;
+        lo = std::strtod(a.c_str(), &end);
+        if (a.empty() || *end) lo = NAN;
+        hi = std::strtod(b.c_str(), &end);
+        if (b.empty() || *end) hi = NAN;
+      }
+      const ParamSpec* s = ParamTable::instance().find(key);
+      if (eq == std::string::npos || colon == std::string::npos)
+        e.message = "expected KEY=LO:HI, got '" + r + "'";
+      else if (it == keys.end())
+        e.message = "not a tuned key (tuned: " + opt.keys + (opt.extras ? " and the --extras" : "") + ")";
+      else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo > 0.0) || !(lo < hi))
+        e.message = "expected numbers 0 < LO < HI, got '" + r.substr(eq + 1) + "'";
+      else if (lo < s->min || hi > s->max)
+        e.message = "expected LO:HI within the parameter's range [" + f3(s->min) + ", " + f3(s->max) +
+                    "], got '" + r.substr(eq + 1) + "'";
+      else {
+        ranges[static_cast<std::size_t>(it - keys.begin())] = {lo, hi};
+        continue;
+      }
+      errors.push_back(e);
+    }
+    if (!errors.empty()) throw InputErrors(std::move(errors));
+  }
   const ParamSet base = resolveParams(opt.params_file, opt.sets);
   const WindowSet train = loadWindowSet(opt.train, "--train", opt.frames, true);
   const WindowSet test = loadWindowSet(opt.test, "--test", opt.frames, false);
@@ -268,10 +316,7 @@ int CalibrateCommands::dispatch() const {
   const unsigned n = static_cast<unsigned>(keys.size());
   std::vector<double> x(n), lb(n), ub(n), dx(n, opt.step);
   for (unsigned i = 0; i < n; ++i) {
-    const ParamSpec* s = ParamTable::instance().find(keys[i]);
-    const bool weight = keys[i].size() == 9 && keys[i].rfind("autorvo.", 0) == 0;  // autorvo.a..e
-    const double lo = std::max(weight ? opt.lower : 0.1 * std::max(s->max, 1e-3), std::max(s->min, 1e-3));
-    const double hi = std::min(weight ? opt.upper : s->max, s->max);
+    const auto [lo, hi] = ranges[i];
     lb[i] = std::log(lo);
     ub[i] = std::log(std::max(hi, lo * 1.0001));
     x[i] = std::clamp(std::log(std::max(base.get(keys[i]), 1e-12)), lb[i], ub[i]);
@@ -315,8 +360,10 @@ int CalibrateCommands::dispatch() const {
      << ", at most " << opt.iterations << " EM iterations), NLopt " << opt.algorithm << " in ln(value), "
      << obj.evals << " evaluations, " << f3(tune_s) << " s. Report: joint entropy with ensemble "
      << rep.ensemble << ", at most " << rep.iterations << " EM iterations (nats, lower is better).\n\n"
-     << "| parameter | default | calibrated |\n|---|---:|---:|\n";
-  for (const std::string& k : keys) md << "| " << k << " | " << base.get(k) << " | " << calibrated.get(k) << " |\n";
+     << "| parameter | searched | default | calibrated |\n|---|---|---:|---:|\n";
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    md << "| " << keys[i] << " | [" << ranges[i].first << ", " << ranges[i].second << "] | "
+       << base.get(keys[i]) << " | " << calibrated.get(keys[i]) << " |\n";
   md << "\n| set | scenario | window | H default | H calibrated | ADE default | ADE calibrated | "
         "collisions default | collisions calibrated |\n|---|---|---|---:|---:|---:|---:|---:|---:|\n";
   auto rows = [&](const char* name, const std::vector<WindowResult>& d, const std::vector<WindowResult>& c) {
@@ -346,9 +393,11 @@ int CalibrateCommands::dispatch() const {
   j["report_settings"] = {{"ensemble", rep.ensemble}, {"max_iterations", rep.iterations}};
   j["default"] = nlohmann::ordered_json::object();
   j["calibrated"] = nlohmann::ordered_json::object();
-  for (const std::string& k : keys) {
-    j["default"][k] = base.get(k);
-    j["calibrated"][k] = calibrated.get(k);
+  j["searched"] = nlohmann::ordered_json::object();
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    j["default"][keys[i]] = base.get(keys[i]);
+    j["calibrated"][keys[i]] = calibrated.get(keys[i]);
+    j["searched"][keys[i]] = {ranges[i].first, ranges[i].second};
   }
   j["objective_default"] = obj.trace.empty() ? nlohmann::ordered_json() : obj.trace[0]["objective"];
   j["objective_calibrated"] = obj.best;

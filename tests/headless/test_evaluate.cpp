@@ -315,6 +315,37 @@ TEST_CASE("calibrate: improves the train objective and writes a parameter file r
   CHECK_MESSAGE(run.rc == 0, run.err);
 }
 
+TEST_CASE("calibrate --range: a key is searched in the range given, and the report says so") {
+  if (!haveData()) return;
+  const fs::path d = scratch("cal-range");
+  const std::string t = citrTracks();
+  const Result r = cli("calibrate --train " + t + "@150:10 --test " + t + "@250:10 --objective ade "
+                       "--keys autorvo.a,autorvo.ped_relaxation_time --range autorvo.ped_relaxation_time=0.2:0.4 "
+                       "--set autorvo.ped_turn=accel --max-evals 4 --ensemble 3 --iterations 1 --threads 1 "
+                       "--quiet --out " + (d / "out").string());
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  const auto j = nlohmann::json::parse(readText(d / "out" / "calibration.json"));
+  CHECK(j["searched"]["autorvo.ped_relaxation_time"] == nlohmann::json::array({0.2, 0.4}));
+  CHECK(j["searched"]["autorvo.a"] == nlohmann::json::array({0.01, 100.0}));  // --lower, --upper
+  const double T = j["calibrated"]["autorvo.ped_relaxation_time"].get<double>();
+  CHECK(T >= 0.2 - 1e-12);
+  CHECK(T <= 0.4 + 1e-12);
+  CHECK(readText(d / "out" / "calibration.md").find("| autorvo.ped_relaxation_time | [0.2, 0.4] |") !=
+        std::string::npos);
+
+  // Bad ranges: exit 3, each named, nothing written.
+  const std::string base = "calibrate --train " + t + "@150:10 --test " + t + "@250:10 --keys autorvo.a "
+                           "--threads 1 --quiet --out " + (d / "bad").string();
+  const Result bad = cli(base + " --range autorvo.b=1:2 --range autorvo.a=2:1 --range autorvo.a=0.5:500"
+                                " --range autorvo.a");
+  CHECK(bad.rc == 3);
+  CHECK(bad.err.find("--range autorvo.b: not a tuned key") != std::string::npos);
+  CHECK(bad.err.find("expected numbers 0 < LO < HI, got '2:1'") != std::string::npos);
+  CHECK(bad.err.find("within the parameter's range") != std::string::npos);
+  CHECK(bad.err.find("expected KEY=LO:HI, got 'autorvo.a'") != std::string::npos);
+  CHECK_FALSE(fs::exists(d / "bad"));
+}
+
 TEST_CASE("calibrate --objective ade --extras: the new keys round-trip through --params") {
   if (!haveData()) return;
   const fs::path d = scratch("cal-ade");

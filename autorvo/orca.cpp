@@ -458,17 +458,20 @@ class NearestAgents {
   }
   void offer(int j, AgentId id, double gap) {
     if (gap > range_) return;
-    const Entry entry{gap, id, j};
     std::size_t k = count_;
     if (count_ < limit_) {
-      if (count_ == found_.size()) found_.push_back(entry);
+      if (count_ == found_.size()) found_.emplace_back();
       ++count_;
     } else {
-      if (!nearer(entry, found_[count_ - 1])) return;
+      if (!nearer(gap, id, found_[count_ - 1])) return;
       --k;
     }
-    for (; k > 0 && nearer(entry, found_[k - 1]); --k) found_[k] = found_[k - 1];
-    found_[k] = entry;
+    for (; k > 0 && nearer(gap, id, found_[k - 1]); --k) found_[k] = found_[k - 1];
+    // Field by field: an Entry built on the stack and copied whole stalled on store
+    // forwarding (a tenth of decide at 100 agents).
+    found_[k].gap = gap;
+    found_[k].id = id;
+    found_[k].index = j;
     if (count_ == limit_) cut_ = found_[count_ - 1].gap;
   }
   std::size_t size() const { return count_; }
@@ -481,8 +484,8 @@ class NearestAgents {
     AgentId id;
     int index;
   };
-  static bool nearer(const Entry& a, const Entry& b) {
-    return a.gap != b.gap ? a.gap < b.gap : a.id < b.id;
+  static bool nearer(double gap, AgentId id, const Entry& b) {
+    return gap != b.gap ? gap < b.gap : id < b.id;
   }
   std::size_t limit_ = 0;  // K, or no limit (k_max < 0; 0 is the caller's: no agents)
   std::size_t count_ = 0;
@@ -711,14 +714,8 @@ class OrcaMethod final : public Method {
     settings.time_step = snap.control_interval;
     settings.max_speed = type.v_max;
 
-    // RVO2's obstacle range: what the agent can reach within the obstacle horizon. The
-    // neighbour search measures from the snapshot's bounding circle, so widen by its offset.
+    // RVO2's obstacle range: what the agent can reach within the obstacle horizon.
     const double obstacle_range = params_.obstacle_time_horizon * type.v_max + self.radius;
-    double search_range = obstacle_range;
-    if (snap.shapes != nullptr && i < snap.shapes->size()) {
-      const Circle& bound = (*snap.shapes)[i].bound;
-      search_range += norm(bound.c - self.position) - bound.r;
-    }
 
     thread_local std::vector<Neighbour> found;
     thread_local std::vector<OrcaDisk> disks;
@@ -733,7 +730,16 @@ class OrcaMethod final : public Method {
     for (std::size_t k = 0; k < nearest.size(); ++k)
       disks.push_back(diskFor(snap, static_cast<std::size_t>(nearest.index(k))));
     found.clear();
-    appendObstacles(snap, boundOf(snap, i), std::max(0.0, search_range), found);
+    // Without obstacles the search range's offset (a hypot) is not needed.
+    if (snap.obstacles != nullptr && !snap.obstacles->empty()) {
+      // The obstacle search measures from the snapshot's bounding circle: widen by its offset.
+      double search_range = obstacle_range;
+      if (snap.shapes != nullptr && i < snap.shapes->size()) {
+        const Circle& bound = (*snap.shapes)[i].bound;
+        search_range += norm(bound.c - self.position) - bound.r;
+      }
+      appendObstacles(snap, boundOf(snap, i), std::max(0.0, search_range), found);
+    }
     edges.clear();
     for (const Neighbour& n : found)
       if (first_vertex_[n.index] >= 0)

@@ -185,6 +185,17 @@ void World::decideAll() {
   last_decide_us_ = total / static_cast<double>(agents_.size());
 }
 
+namespace {
+// norm(d) <= limit, without the hypot where the squared length already says no: hypot is
+// within an ulp of the exact length and d's squared length within a few, far inside the
+// relative 1e-9 left here, so the answer is norm's (NaN, infinite and tiny values go to norm).
+bool withinDistance(Vec2 d, double limit) {
+  const double d2 = d.x * d.x + d.y * d.y;
+  if (limit > 1e-100 && limit < 1e100 && d2 > limit * limit * (1.0 + 1e-9)) return false;
+  return norm(d) <= limit;
+}
+}  // namespace
+
 void World::step() {
   // Sinks: removed one step after arrival, so observers see every agent at its goal once.
   if (WorldParams::from(params_).remove_at_goal) {
@@ -210,8 +221,7 @@ void World::step() {
     const Decision& d = i < decisions_.size() ? decisions_[i] : Decision{};
     a.state = d.holonomic ? stepHolonomic(type, a.state, d.command, cfg_.dt)
                           : stepAgent(type, a.state, a.last_controls, cfg_.dt);
-    if (!a.reached_goal &&
-        norm(footprintCentreOf(type, a.state) - a.goal) <= a.goal_tolerance)
+    if (!a.reached_goal && withinDistance(footprintCentreOf(type, a.state) - a.goal, a.goal_tolerance))
       a.reached_goal = true;
   }
   ++step_count_;

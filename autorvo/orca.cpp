@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "autorvo/neighbours.hpp"
@@ -684,8 +685,15 @@ class OrcaMethod final : public Method {
     // Every agent's disk once per step: each agent is ~10 others' neighbour, and a disk costs
     // two cos/sin pairs. decide() uses an entry only while the agent's state is unchanged.
     cache_.clear();
-    if (snap.agents != nullptr && snap.types != nullptr)
-      for (const Agent& a : *snap.agents) cache_.push_back({a.state, a.type_index, diskOf(a, snap.typeOf(a))});
+    if (snap.agents != nullptr && snap.types != nullptr) {
+      const std::vector<Agent>& agents = *snap.agents;
+      for (std::size_t j = 0; j < agents.size(); ++j) {
+        const PlacedShape* placed =
+            snap.shapes != nullptr && j < snap.shapes->size() ? &(*snap.shapes)[j] : nullptr;
+        cache_.push_back({agents[j].state, agents[j].type_index,
+                          diskOf(agents[j], snap.typeOf(agents[j]), placed)});
+      }
+    }
     grid_.build(snap, params_.neighbour_dist);
     // Obstacles may change between steps (editor); rebuilding the chains is cheap.
     vertices_.clear();
@@ -792,9 +800,14 @@ class OrcaMethod final : public Method {
   }
 
   // The world turns a holonomic agent about its pose origin (the rear axle of a car) to face
-  // its velocity; a disk about that origin stays put when it turns.
-  OrcaDisk diskOf(const Agent& agent, const AgentType& type) const {
-    const Vec2 velocity = agent.state.v * unitFromAngle(agent.state.theta);
+  // its velocity; a disk about that origin stays put when it turns. The heading's unit vector
+  // comes from the agent's placed shape when that was placed at the same theta (the same bits).
+  OrcaDisk diskOf(const Agent& agent, const AgentType& type,
+                  const PlacedShape* placed = nullptr) const {
+    const bool same_theta = placed != nullptr && std::memcmp(&placed->theta, &agent.state.theta,
+                                                             sizeof(double)) == 0;
+    const Vec2 velocity =
+        agent.state.v * (same_theta ? placed->heading : unitFromAngle(agent.state.theta));
     if (!params_.pivot_disks) return {footprintCentreOf(type, agent.state), velocity, type.bounding_radius};
     double reach = 0.0;
     for (const Circle& c : type.shape.circles) reach = std::max(reach, norm(c.c) + c.r);

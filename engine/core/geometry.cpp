@@ -178,10 +178,14 @@ PlacedShape placeShape(const CtmatShape& shape, const Pose& pose) {
   return out;
 }
 
-void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out) {
+void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out,
+                    const Vec2* heading) {
   out.tuples.resize(tupleCount(shape));  // no reallocation once the capacity is there
   // pose.apply per circle, with cos and sin taken once (the same operations, so the same bits).
-  const double cos_t = std::cos(pose.theta), sin_t = std::sin(pose.theta);
+  const Vec2 u = heading != nullptr ? *heading : unitFromAngle(pose.theta);
+  const double cos_t = u.x, sin_t = u.y;
+  out.theta = pose.theta;
+  out.heading = u;
   const auto apply = [&](Vec2 b) {
     return pose.p + Vec2{cos_t * b.x - sin_t * b.y, sin_t * b.x + cos_t * b.y};
   };

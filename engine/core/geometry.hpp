@@ -41,12 +41,18 @@ struct CtmatShape {
 struct PlacedShape {
   std::vector<Tuple> tuples;
   Circle bound;
+  /// The pose's heading and its (cos, sin) as the placement took them, so that others who need
+  /// that unit vector at this heading (ORCA's velocity vectors) need no sincos of their own.
+  double theta = 0.0;
+  Vec2 heading{1.0, 0.0};
 };
 
 /// Places a body-frame shape at a pose.
 PlacedShape placeShape(const CtmatShape& shape, const Pose& pose);
-/// Same, reusing the output's storage (no allocation once warm).
-void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out);
+/// Same, reusing the output's storage (no allocation once warm). `heading`, when given, must be
+/// unitFromAngle(pose.theta) (a caller that has it saves the sincos).
+void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out,
+                    const Vec2* heading = nullptr);
 
 /// Signed distance from point x to tuple T (negative inside). Exact inside and outside.
 double signedDistanceToTuple(const Tuple& t, Vec2 x);

@@ -140,15 +140,20 @@ AgentState stepAgent(const AgentType& type, const AgentState& s, const Controls&
 }
 
 AgentState stepHolonomic(const AgentType& type, const AgentState& s, const HolonomicCommand& c,
-                         double dt) {
-  if (!(dt > 0.0) || !std::isfinite(dt) || !finiteState(s) || !isFinite(c.velocity)) return s;
+                         double dt, Vec2* heading) {
+  if (!(dt > 0.0) || !std::isfinite(dt) || !finiteState(s) || !isFinite(c.velocity)) {
+    if (heading != nullptr) *heading = unitFromAngle(s.theta);
+    return s;
+  }
   const double magnitude = norm(c.velocity);
   AgentState out = s;
   out.phi = 0.0;
   out.v = std::min(magnitude, type.v_max);
   // A (near-)zero command has no usable direction: keep the heading.
   if (magnitude > kStillSpeed) out.theta = angleOf(c.velocity);
-  out.p = s.p + (out.v * dt) * unitFromAngle(out.theta);
+  const Vec2 u = unitFromAngle(out.theta);
+  out.p = s.p + (out.v * dt) * u;
+  if (heading != nullptr) *heading = u;
   return out;
 }
 

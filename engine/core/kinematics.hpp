@@ -53,8 +53,9 @@ double steerFor(const AgentType& type, double phi_target);
 /// exact arc with the step's mean speed and mean steering angle.
 AgentState stepAgent(const AgentType& type, const AgentState& s, const Controls& u, double dt);
 /// One step for a holonomic command: speed |v| (capped at v_max), heading = direction of v.
+/// `heading`, when given, receives unitFromAngle of the result's theta (for placeShapeInto).
 AgentState stepHolonomic(const AgentType& type, const AgentState& s, const HolonomicCommand& c,
-                         double dt);
+                         double dt, Vec2* heading = nullptr);
 
 /// World pose of the body frame (origin = p).
 inline Pose poseOf(const AgentState& s) { return {s.p, s.theta}; }

@@ -215,17 +215,23 @@ void World::step() {
       if (!decisions_[i].holonomic) agents_[i].last_controls = decisions_[i].controls;
     }
   }
+  // Each agent's shape is placed as soon as it has moved (refreshShapes' placement, agent by
+  // agent), so a holonomic step hands its heading's sincos on to the placement.
+  shapes_.resize(agents_.size());
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& a = agents_[i];
     const AgentType& type = types_[a.type_index];
     const Decision& d = i < decisions_.size() ? decisions_[i] : Decision{};
-    a.state = d.holonomic ? stepHolonomic(type, a.state, d.command, cfg_.dt)
-                          : stepAgent(type, a.state, a.last_controls, cfg_.dt);
+    Vec2 heading;
+    if (d.holonomic)
+      a.state = stepHolonomic(type, a.state, d.command, cfg_.dt, &heading);
+    else
+      a.state = stepAgent(type, a.state, a.last_controls, cfg_.dt);
     if (!a.reached_goal && withinDistance(footprintCentreOf(type, a.state) - a.goal, a.goal_tolerance))
       a.reached_goal = true;
+    placeShapeInto(type.shape, poseOf(a.state), shapes_[i], d.holonomic ? &heading : nullptr);
   }
   ++step_count_;
-  refreshShapes();
 }
 
 std::uint64_t World::stateHash() const {

@@ -611,34 +611,45 @@ class NeighbourGrid {
   void findAgents(std::size_t i, double agent_range, int k_max, NearestAgents& nearest) const {
     nearest.reset(k_max, agent_range);
     const Circle self = bounds_[i];
-    if (k_max != 0 && agent_range >= 0.0) {
-      const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
-      const int rings = std::max({xc, nx_ - 1 - xc, yc, ny_ - 1 - yc});
-      const double slack = 1e-6 * (1.0 + agent_range + self.r + max_r_);
-      for (int ring = 0; ring <= rings; ++ring) {
-        // Every centre in this ring lies at least (ring - 1) cells from the agent's.
-        const double reach = nearest.cut() + self.r + max_r_ + slack;
-        if (reach < 0.0 || (ring - 1) * cell_ > reach) break;
-        for (int y = std::max(0, yc - ring); y <= std::min(ny_ - 1, yc + ring); ++y) {
-          const bool edge_row = y == yc - ring || y == yc + ring;
-          const int step = edge_row ? 1 : 2 * ring;
-          for (int x = xc - ring; x <= xc + ring; x += std::max(1, step)) {
-            if (x < 0 || x >= nx_) continue;
-            if (ring > 1) {
-              // A cell wholly beyond the current reach holds nothing that can enter.
-              const double bx = origin_.x + cell_ * x, by = origin_.y + cell_ * y;
-              const double dx = std::max({bx - self.c.x, self.c.x - (bx + cell_), 0.0});
-              const double dy = std::max({by - self.c.y, self.c.y - (by + cell_), 0.0});
-              const double lim = nearest.cut() + self.r + max_r_ + slack;
-              if (dx * dx + dy * dy > lim * lim) continue;
-            }
-            const int cell = y * nx_ + x;
-            for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
-              const Item& it = items_[static_cast<std::size_t>(k)];
-              if (static_cast<std::size_t>(it.index) != i)
-                offerAgent(self, it.bound, it.index, it.id, nearest);
-            }
-          }
+    if (k_max == 0 || !(agent_range >= 0.0)) return;
+    const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
+    const int rings = std::max({xc, nx_ - 1 - xc, yc, ny_ - 1 - yc});
+    const double slack = 1e-6 * (1.0 + agent_range + self.r + max_r_);
+    // The agents of items_[begin, end) (cells in a row are contiguous there).
+    const auto scan = [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const Item& it = items_[static_cast<std::size_t>(k)];
+        if (static_cast<std::size_t>(it.index) != i)
+          offerAgent(self, it.bound, it.index, it.id, nearest);
+      }
+    };
+    // Rings 0 and 1, which are scanned whole: the 3 x 3 block, one span per row.
+    const int bx0 = std::max(0, xc - 1), bx1 = std::min(nx_ - 1, xc + 1);
+    for (int y = std::max(0, yc - 1); y <= std::min(ny_ - 1, yc + 1); ++y)
+      scan(start_[y * nx_ + bx0], start_[y * nx_ + bx1 + 1]);
+    // Farther rings, until none can hold an agent nearer than the K-th found.
+    for (int ring = 2; ring <= rings; ++ring) {
+      // Every centre in this ring lies at least (ring - 1) cells from the agent's.
+      if ((ring - 1) * cell_ > nearest.cut() + self.r + max_r_ + slack) break;
+      const int x_lo = std::max(0, xc - ring), x_hi = std::min(nx_ - 1, xc + ring);
+      for (int y = std::max(0, yc - ring); y <= std::min(ny_ - 1, yc + ring); ++y) {
+        // A cell wholly beyond the current reach holds nothing that can enter (the reach only
+        // shrinks, so the row's is a bound for its cells).
+        const double by = origin_.y + cell_ * y;
+        const double dy = std::max(std::max(by - self.c.y, self.c.y - (by + cell_)), 0.0);
+        const double lim = nearest.cut() + self.r + max_r_ + slack;
+        if (dy > lim) continue;
+        const double dx_lim_sq = lim * lim - dy * dy;
+        const auto cell = [&](int x) {
+          const double bx = origin_.x + cell_ * x;
+          const double dx = std::max(std::max(bx - self.c.x, self.c.x - (bx + cell_)), 0.0);
+          if (dx * dx <= dx_lim_sq) scan(start_[y * nx_ + x], start_[y * nx_ + x + 1]);
+        };
+        if (y == yc - ring || y == yc + ring) {
+          for (int x = x_lo; x <= x_hi; ++x) cell(x);
+        } else {
+          if (xc - ring >= 0) cell(xc - ring);
+          if (xc + ring < nx_) cell(xc + ring);
         }
       }
     }

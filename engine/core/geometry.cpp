@@ -179,7 +179,7 @@ PlacedShape placeShape(const CtmatShape& shape, const Pose& pose) {
 }
 
 void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out,
-                    const Vec2* heading) {
+                    const Vec2* heading, const Circle* body_bound) {
   out.tuples.resize(tupleCount(shape));  // no reallocation once the capacity is there
   // pose.apply per circle, with cos and sin taken once (the same operations, so the same bits).
   const Vec2 u = heading != nullptr ? *heading : unitFromAngle(pose.theta);
@@ -201,8 +201,8 @@ void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out,
     const Circle c = place(shape.circles[i]);
     out.tuples[next++] = {c, c};
   }
-  const Circle body_bound = shape.boundingCircle();
-  out.bound = {apply(body_bound.c), body_bound.r};
+  const Circle bound = body_bound != nullptr ? *body_bound : shape.boundingCircle();
+  out.bound = {apply(bound.c), bound.r};
 }
 
 double signedDistanceToTuple(const Tuple& t, Vec2 x) {

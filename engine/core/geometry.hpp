@@ -50,9 +50,10 @@ struct PlacedShape {
 /// Places a body-frame shape at a pose.
 PlacedShape placeShape(const CtmatShape& shape, const Pose& pose);
 /// Same, reusing the output's storage (no allocation once warm). `heading`, when given, must be
-/// unitFromAngle(pose.theta) (a caller that has it saves the sincos).
+/// unitFromAngle(pose.theta) (a caller that has it saves the sincos); `body_bound`, when given,
+/// must be shape.boundingCircle() (a caller placing many agents of one shape saves its hypots).
 void placeShapeInto(const CtmatShape& shape, const Pose& pose, PlacedShape& out,
-                    const Vec2* heading = nullptr);
+                    const Vec2* heading = nullptr, const Circle* body_bound = nullptr);
 
 /// Signed distance from point x to tuple T (negative inside). Exact inside and outside.
 double signedDistanceToTuple(const Tuple& t, Vec2 x);

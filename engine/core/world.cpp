@@ -218,6 +218,9 @@ void World::step() {
   // Each agent's shape is placed as soon as it has moved (refreshShapes' placement, agent by
   // agent), so a holonomic step hands its heading's sincos on to the placement.
   shapes_.resize(agents_.size());
+  // Each type's body bound once per step, not once per agent (the same circle).
+  type_bounds_.resize(types_.size());
+  for (std::size_t t = 0; t < types_.size(); ++t) type_bounds_[t] = types_[t].shape.boundingCircle();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& a = agents_[i];
     const AgentType& type = types_[a.type_index];
@@ -229,7 +232,8 @@ void World::step() {
       a.state = stepAgent(type, a.state, a.last_controls, cfg_.dt);
     if (!a.reached_goal && withinDistance(footprintCentreOf(type, a.state) - a.goal, a.goal_tolerance))
       a.reached_goal = true;
-    placeShapeInto(type.shape, poseOf(a.state), shapes_[i], d.holonomic ? &heading : nullptr);
+    placeShapeInto(type.shape, poseOf(a.state), shapes_[i], d.holonomic ? &heading : nullptr,
+                   &type_bounds_[static_cast<std::size_t>(a.type_index)]);
   }
   ++step_count_;
 }

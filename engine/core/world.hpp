@@ -224,6 +224,7 @@ class World {
   ParamSet params_;
   std::vector<Agent> agents_;            ///< ordered by id
   std::vector<PlacedShape> shapes_;
+  std::vector<Circle> type_bounds_;  ///< step(): each type's shape.boundingCircle()
   std::vector<Polygon> obstacles_;
   mutable SpatialIndex index_;  ///< rebuilt by snapshot()
   std::unique_ptr<Method> method_;

@@ -468,8 +468,7 @@ class NearestAgents {
       --k;
     }
     for (; k > 0 && nearer(gap, id, found_[k - 1]); --k) found_[k] = found_[k - 1];
-    // Field by field: an Entry built on the stack and copied whole stalled on store
-    // forwarding (a tenth of decide at 100 agents).
+    // Field by field, no Entry temporary (measured neutral, docs/performance.md).
     found_[k].gap = gap;
     found_[k].id = id;
     found_[k].index = j;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "autorvo/neighbours.hpp"
@@ -458,17 +459,19 @@ class NearestAgents {
   }
   void offer(int j, AgentId id, double gap) {
     if (gap > range_) return;
-    const Entry entry{gap, id, j};
     std::size_t k = count_;
     if (count_ < limit_) {
-      if (count_ == found_.size()) found_.push_back(entry);
+      if (count_ == found_.size()) found_.emplace_back();
       ++count_;
     } else {
-      if (!nearer(entry, found_[count_ - 1])) return;
+      if (!nearer(gap, id, found_[count_ - 1])) return;
       --k;
     }
-    for (; k > 0 && nearer(entry, found_[k - 1]); --k) found_[k] = found_[k - 1];
-    found_[k] = entry;
+    for (; k > 0 && nearer(gap, id, found_[k - 1]); --k) found_[k] = found_[k - 1];
+    // Field by field, no Entry temporary (measured neutral, docs/performance.md).
+    found_[k].gap = gap;
+    found_[k].id = id;
+    found_[k].index = j;
     if (count_ == limit_) cut_ = found_[count_ - 1].gap;
   }
   std::size_t size() const { return count_; }
@@ -481,8 +484,8 @@ class NearestAgents {
     AgentId id;
     int index;
   };
-  static bool nearer(const Entry& a, const Entry& b) {
-    return a.gap != b.gap ? a.gap < b.gap : a.id < b.id;
+  static bool nearer(double gap, AgentId id, const Entry& b) {
+    return gap != b.gap ? gap < b.gap : id < b.id;
   }
   std::size_t limit_ = 0;  // K, or no limit (k_max < 0; 0 is the caller's: no agents)
   std::size_t count_ = 0;
@@ -607,34 +610,45 @@ class NeighbourGrid {
   void findAgents(std::size_t i, double agent_range, int k_max, NearestAgents& nearest) const {
     nearest.reset(k_max, agent_range);
     const Circle self = bounds_[i];
-    if (k_max != 0 && agent_range >= 0.0) {
-      const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
-      const int rings = std::max({xc, nx_ - 1 - xc, yc, ny_ - 1 - yc});
-      const double slack = 1e-6 * (1.0 + agent_range + self.r + max_r_);
-      for (int ring = 0; ring <= rings; ++ring) {
-        // Every centre in this ring lies at least (ring - 1) cells from the agent's.
-        const double reach = nearest.cut() + self.r + max_r_ + slack;
-        if (reach < 0.0 || (ring - 1) * cell_ > reach) break;
-        for (int y = std::max(0, yc - ring); y <= std::min(ny_ - 1, yc + ring); ++y) {
-          const bool edge_row = y == yc - ring || y == yc + ring;
-          const int step = edge_row ? 1 : 2 * ring;
-          for (int x = xc - ring; x <= xc + ring; x += std::max(1, step)) {
-            if (x < 0 || x >= nx_) continue;
-            if (ring > 1) {
-              // A cell wholly beyond the current reach holds nothing that can enter.
-              const double bx = origin_.x + cell_ * x, by = origin_.y + cell_ * y;
-              const double dx = std::max({bx - self.c.x, self.c.x - (bx + cell_), 0.0});
-              const double dy = std::max({by - self.c.y, self.c.y - (by + cell_), 0.0});
-              const double lim = nearest.cut() + self.r + max_r_ + slack;
-              if (dx * dx + dy * dy > lim * lim) continue;
-            }
-            const int cell = y * nx_ + x;
-            for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
-              const Item& it = items_[static_cast<std::size_t>(k)];
-              if (static_cast<std::size_t>(it.index) != i)
-                offerAgent(self, it.bound, it.index, it.id, nearest);
-            }
-          }
+    if (k_max == 0 || !(agent_range >= 0.0)) return;
+    const int xc = coord(self.c.x, origin_.x, nx_), yc = coord(self.c.y, origin_.y, ny_);
+    const int rings = std::max({xc, nx_ - 1 - xc, yc, ny_ - 1 - yc});
+    const double slack = 1e-6 * (1.0 + agent_range + self.r + max_r_);
+    // The agents of items_[begin, end) (cells in a row are contiguous there).
+    const auto scan = [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const Item& it = items_[static_cast<std::size_t>(k)];
+        if (static_cast<std::size_t>(it.index) != i)
+          offerAgent(self, it.bound, it.index, it.id, nearest);
+      }
+    };
+    // Rings 0 and 1, which are scanned whole: the 3 x 3 block, one span per row.
+    const int bx0 = std::max(0, xc - 1), bx1 = std::min(nx_ - 1, xc + 1);
+    for (int y = std::max(0, yc - 1); y <= std::min(ny_ - 1, yc + 1); ++y)
+      scan(start_[y * nx_ + bx0], start_[y * nx_ + bx1 + 1]);
+    // Farther rings, until none can hold an agent nearer than the K-th found.
+    for (int ring = 2; ring <= rings; ++ring) {
+      // Every centre in this ring lies at least (ring - 1) cells from the agent's.
+      if ((ring - 1) * cell_ > nearest.cut() + self.r + max_r_ + slack) break;
+      const int x_lo = std::max(0, xc - ring), x_hi = std::min(nx_ - 1, xc + ring);
+      for (int y = std::max(0, yc - ring); y <= std::min(ny_ - 1, yc + ring); ++y) {
+        // A cell wholly beyond the current reach holds nothing that can enter (the reach only
+        // shrinks, so the row's is a bound for its cells).
+        const double by = origin_.y + cell_ * y;
+        const double dy = std::max(std::max(by - self.c.y, self.c.y - (by + cell_)), 0.0);
+        const double lim = nearest.cut() + self.r + max_r_ + slack;
+        if (dy > lim) continue;
+        const double dx_lim_sq = lim * lim - dy * dy;
+        const auto cell = [&](int x) {
+          const double bx = origin_.x + cell_ * x;
+          const double dx = std::max(std::max(bx - self.c.x, self.c.x - (bx + cell_)), 0.0);
+          if (dx * dx <= dx_lim_sq) scan(start_[y * nx_ + x], start_[y * nx_ + x + 1]);
+        };
+        if (y == yc - ring || y == yc + ring) {
+          for (int x = x_lo; x <= x_hi; ++x) cell(x);
+        } else {
+          if (xc - ring >= 0) cell(xc - ring);
+          if (xc + ring < nx_) cell(xc + ring);
         }
       }
     }
@@ -681,8 +695,15 @@ class OrcaMethod final : public Method {
     // Every agent's disk once per step: each agent is ~10 others' neighbour, and a disk costs
     // two cos/sin pairs. decide() uses an entry only while the agent's state is unchanged.
     cache_.clear();
-    if (snap.agents != nullptr && snap.types != nullptr)
-      for (const Agent& a : *snap.agents) cache_.push_back({a.state, a.type_index, diskOf(a, snap.typeOf(a))});
+    if (snap.agents != nullptr && snap.types != nullptr) {
+      const std::vector<Agent>& agents = *snap.agents;
+      for (std::size_t j = 0; j < agents.size(); ++j) {
+        const PlacedShape* placed =
+            snap.shapes != nullptr && j < snap.shapes->size() ? &(*snap.shapes)[j] : nullptr;
+        cache_.push_back({agents[j].state, agents[j].type_index,
+                          diskOf(agents[j], snap.typeOf(agents[j]), placed)});
+      }
+    }
     grid_.build(snap, params_.neighbour_dist);
     // Obstacles may change between steps (editor); rebuilding the chains is cheap.
     vertices_.clear();
@@ -711,14 +732,8 @@ class OrcaMethod final : public Method {
     settings.time_step = snap.control_interval;
     settings.max_speed = type.v_max;
 
-    // RVO2's obstacle range: what the agent can reach within the obstacle horizon. The
-    // neighbour search measures from the snapshot's bounding circle, so widen by its offset.
+    // RVO2's obstacle range: what the agent can reach within the obstacle horizon.
     const double obstacle_range = params_.obstacle_time_horizon * type.v_max + self.radius;
-    double search_range = obstacle_range;
-    if (snap.shapes != nullptr && i < snap.shapes->size()) {
-      const Circle& bound = (*snap.shapes)[i].bound;
-      search_range += norm(bound.c - self.position) - bound.r;
-    }
 
     thread_local std::vector<Neighbour> found;
     thread_local std::vector<OrcaDisk> disks;
@@ -733,7 +748,16 @@ class OrcaMethod final : public Method {
     for (std::size_t k = 0; k < nearest.size(); ++k)
       disks.push_back(diskFor(snap, static_cast<std::size_t>(nearest.index(k))));
     found.clear();
-    appendObstacles(snap, boundOf(snap, i), std::max(0.0, search_range), found);
+    // Without obstacles the search range's offset (a hypot) is not needed.
+    if (snap.obstacles != nullptr && !snap.obstacles->empty()) {
+      // The obstacle search measures from the snapshot's bounding circle: widen by its offset.
+      double search_range = obstacle_range;
+      if (snap.shapes != nullptr && i < snap.shapes->size()) {
+        const Circle& bound = (*snap.shapes)[i].bound;
+        search_range += norm(bound.c - self.position) - bound.r;
+      }
+      appendObstacles(snap, boundOf(snap, i), std::max(0.0, search_range), found);
+    }
     edges.clear();
     for (const Neighbour& n : found)
       if (first_vertex_[n.index] >= 0)
@@ -786,9 +810,14 @@ class OrcaMethod final : public Method {
   }
 
   // The world turns a holonomic agent about its pose origin (the rear axle of a car) to face
-  // its velocity; a disk about that origin stays put when it turns.
-  OrcaDisk diskOf(const Agent& agent, const AgentType& type) const {
-    const Vec2 velocity = agent.state.v * unitFromAngle(agent.state.theta);
+  // its velocity; a disk about that origin stays put when it turns. The heading's unit vector
+  // comes from the agent's placed shape when that was placed at the same theta (the same bits).
+  OrcaDisk diskOf(const Agent& agent, const AgentType& type,
+                  const PlacedShape* placed = nullptr) const {
+    const bool same_theta = placed != nullptr && std::memcmp(&placed->theta, &agent.state.theta,
+                                                             sizeof(double)) == 0;
+    const Vec2 velocity =
+        agent.state.v * (same_theta ? placed->heading : unitFromAngle(agent.state.theta));
     if (!params_.pivot_disks) return {footprintCentreOf(type, agent.state), velocity, type.bounding_radius};
     double reach = 0.0;
     for (const Circle& c : type.shape.circles) reach = std::max(reach, norm(c.c) + c.r);

@@ -185,6 +185,17 @@ void World::decideAll() {
   last_decide_us_ = total / static_cast<double>(agents_.size());
 }
 
+namespace {
+// norm(d) <= limit, without the hypot where the squared length already says no: hypot is
+// within an ulp of the exact length and d's squared length within a few, far inside the
+// relative 1e-9 left here, so the answer is norm's (NaN, infinite and tiny values go to norm).
+bool withinDistance(Vec2 d, double limit) {
+  const double d2 = d.x * d.x + d.y * d.y;
+  if (limit > 1e-100 && limit < 1e100 && d2 > limit * limit * (1.0 + 1e-9)) return false;
+  return norm(d) <= limit;
+}
+}  // namespace
+
 void World::step() {
   // Sinks: removed one step after arrival, so observers see every agent at its goal once.
   if (WorldParams::from(params_).remove_at_goal) {
@@ -204,18 +215,27 @@ void World::step() {
       if (!decisions_[i].holonomic) agents_[i].last_controls = decisions_[i].controls;
     }
   }
+  // Each agent's shape is placed as soon as it has moved (refreshShapes' placement, agent by
+  // agent), so a holonomic step hands its heading's sincos on to the placement.
+  shapes_.resize(agents_.size());
+  // Each type's body bound once per step, not once per agent (the same circle).
+  type_bounds_.resize(types_.size());
+  for (std::size_t t = 0; t < types_.size(); ++t) type_bounds_[t] = types_[t].shape.boundingCircle();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& a = agents_[i];
     const AgentType& type = types_[a.type_index];
     const Decision& d = i < decisions_.size() ? decisions_[i] : Decision{};
-    a.state = d.holonomic ? stepHolonomic(type, a.state, d.command, cfg_.dt)
-                          : stepAgent(type, a.state, a.last_controls, cfg_.dt);
-    if (!a.reached_goal &&
-        norm(footprintCentreOf(type, a.state) - a.goal) <= a.goal_tolerance)
+    Vec2 heading;
+    if (d.holonomic)
+      a.state = stepHolonomic(type, a.state, d.command, cfg_.dt, &heading);
+    else
+      a.state = stepAgent(type, a.state, a.last_controls, cfg_.dt);
+    if (!a.reached_goal && withinDistance(footprintCentreOf(type, a.state) - a.goal, a.goal_tolerance))
       a.reached_goal = true;
+    placeShapeInto(type.shape, poseOf(a.state), shapes_[i], d.holonomic ? &heading : nullptr,
+                   &type_bounds_[static_cast<std::size_t>(a.type_index)]);
   }
   ++step_count_;
-  refreshShapes();
 }
 
 std::uint64_t World::stateHash() const {

@@ -415,7 +415,11 @@ TEST_CASE("docs/params/walkers-joint-calibrated.json loads in run: walkers' dyna
   REQUIRE_MESSAGE(r.rc == 0, r.err);
   const auto run = nlohmann::json::parse(readText(d / "run" / "run.json"));
   CHECK(run["params"]["autorvo.ped_turn"] == "accel");
-  CHECK(run["params"]["autorvo.ped_relaxation_time"].get<double>() == 1.0);
+  // Every key of the file is the run's value.
+  const auto file = nlohmann::json::parse(
+      readText(fs::path(AUTORVO_SOURCE_DIR) / "docs/params/walkers-joint-calibrated.json"));
+  for (auto it = file.begin(); it != file.end(); ++it)
+    if (it.key()[0] != '$') CHECK_MESSAGE(run["params"][it.key()] == it.value(), it.key());
   const auto m = nlohmann::json::parse(readText(d / "run" / "metrics.json"));
   CHECK(m["collision_pairs"].get<int>() == 0);
 }

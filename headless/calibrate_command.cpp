@@ -199,7 +199,8 @@ void CalibrateCommands::add(CLI::App& app, const std::string& line) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--range", opt.ranges,
                   "KEY=LO:HI: search one tuned key in [LO, HI] (repeatable; 0 < LO < HI within its "
-                  "table range; default a-e [--lower, --upper], other keys [0.1 x max, max])");
+                  "table range; default a-e [--lower, --upper], other keys a decade either side of "
+                  "the start value)");
   cmd->add_option("--params", opt.params_file, "start from this parameter file");
   cmd->add_option("--set", opt.sets, "override a parameter, key=value (repeatable)");
   cmd->add_option("--params-out", opt.params_out, "write the calibrated keys as a parameter file (--params)");
@@ -243,13 +244,19 @@ int CalibrateCommands::dispatch() const {
     if (keys.empty()) throw UsageError("--keys is empty");
     if (!errors.empty()) throw InputErrors(std::move(errors));
   }
-  // Search ranges: the defaults, then --range for single keys.
+  const ParamSet base = resolveParams(opt.params_file, opt.sets);
+  // Search ranges: the defaults, then --range for single keys. A weight a-e: [--lower,
+  // --upper]; another key: a decade either side of its start value ([max / 10, max] when it
+  // starts at 0), within its table range.
   std::vector<std::pair<double, double>> ranges(keys.size());
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const ParamSpec* s = ParamTable::instance().find(keys[i]);
     const bool weight = keys[i].size() == 9 && keys[i].rfind("autorvo.", 0) == 0;  // autorvo.a..e
-    const double lo = std::max(weight ? opt.lower : 0.1 * std::max(s->max, 1e-3), std::max(s->min, 1e-3));
-    ranges[i] = {lo, std::min(weight ? opt.upper : s->max, s->max)};
+    const double start = base.get(keys[i]);
+    const double floor = std::max(s->min, 1e-3);
+    if (weight) ranges[i] = {std::max(opt.lower, floor), std::min(opt.upper, s->max)};
+    else if (start > 0.0) ranges[i] = {std::max(start / 10.0, floor), std::min(start * 10.0, s->max)};
+    else ranges[i] = {std::max(0.1 * std::max(s->max, 1e-3), floor), s->max};
   }
   {
     std::vector<InputError> errors;
@@ -287,7 +294,6 @@ int CalibrateCommands::dispatch() const {
     }
     if (!errors.empty()) throw InputErrors(std::move(errors));
   }
-  const ParamSet base = resolveParams(opt.params_file, opt.sets);
   const WindowSet train = loadWindowSet(opt.train, "--train", opt.frames, true);
   const WindowSet test = loadWindowSet(opt.test, "--test", opt.frames, false);
 

@@ -31,7 +31,7 @@ struct CalibrateCommands {
     double step = 0.5;                ///< initial step in ln(value)
     double lower = 0.01, upper = 100.0;  ///< bounds of the a-e weights
     /// KEY=LO:HI search ranges of single keys (0 < LO < HI, within the key's table range);
-    /// without one: a-e [lower, upper], other keys [0.1 x table max, table max].
+    /// without one: a-e [lower, upper], other keys [start / 10, start x 10] within the table.
     std::vector<std::string> ranges;
     std::string params_file;          ///< start point (default: table defaults)
     std::vector<std::string> sets;

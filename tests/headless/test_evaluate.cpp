@@ -320,13 +320,17 @@ TEST_CASE("calibrate --range: a key is searched in the range given, and the repo
   const fs::path d = scratch("cal-range");
   const std::string t = citrTracks();
   const Result r = cli("calibrate --train " + t + "@150:10 --test " + t + "@250:10 --objective ade "
-                       "--keys autorvo.a,autorvo.ped_relaxation_time --range autorvo.ped_relaxation_time=0.2:0.4 "
+                       "--keys autorvo.a,autorvo.ped_relaxation_time,autorvo.reaction_time "
+                       "--range autorvo.ped_relaxation_time=0.2:0.4 "
                        "--set autorvo.ped_turn=accel --max-evals 4 --ensemble 3 --iterations 1 --threads 1 "
                        "--quiet --out " + (d / "out").string());
   REQUIRE_MESSAGE(r.rc == 0, r.err);
   const auto j = nlohmann::json::parse(readText(d / "out" / "calibration.json"));
   CHECK(j["searched"]["autorvo.ped_relaxation_time"] == nlohmann::json::array({0.2, 0.4}));
   CHECK(j["searched"]["autorvo.a"] == nlohmann::json::array({0.01, 100.0}));  // --lower, --upper
+  // Without --range: a decade either side of the start (1.5 s), within the table's [0, 5] s.
+  CHECK(j["searched"]["autorvo.reaction_time"][0].get<double>() == doctest::Approx(0.15));
+  CHECK(j["searched"]["autorvo.reaction_time"][1].get<double>() == 5.0);
   const double T = j["calibrated"]["autorvo.ped_relaxation_time"].get<double>();
   CHECK(T >= 0.2 - 1e-12);
   CHECK(T <= 0.4 + 1e-12);
